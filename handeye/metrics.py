@@ -1,0 +1,116 @@
+"""Error metrics: the AX = XB residual of the paper's Table 1 and what it can detect.
+
+With X = ``T_gripper2cam`` (the paper's convention), a motion from pose i to pose j gives
+
+* the camera motion A = ``T_cam_i2cam_j = T_target2cam_j · T_target2cam_i⁻¹`` and
+* the gripper motion B = ``T_gripper_i2gripper_j = T_base2gripper_j · T_gripper2base_i``,
+
+and ``A·X = X·B`` holds exactly (both map gripper-i coordinates to camera-j coordinates).
+This matches Table 1's wording: "A represents the camera …, B the manipulator".  OpenCV's
+``calibrateHandEye`` writes the same constraint for ``T_cam2gripper`` with the roles of the
+two motions swapped.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .transforms import geodesic_angle, invert_transform, rotation_from_matrix, skew
+from .validation import Array, check_array, check_transform
+
+
+def camera_motion_from_extrinsics(*, T_target2cam_before: ArrayLike, T_target2cam_after: ArrayLike) -> Array:
+    """Camera motion ``T_cam_before2cam_after = T_target2cam_after · T_target2cam_before⁻¹`` (4, 4)."""
+    before = check_transform(T_target2cam_before, "T_target2cam_before")
+    after = check_transform(T_target2cam_after, "T_target2cam_after")
+    return after @ invert_transform(before)
+
+
+def gripper_motion_from_poses(*, T_gripper2base_before: ArrayLike, T_gripper2base_after: ArrayLike) -> Array:
+    """Gripper motion ``T_gripper_before2gripper_after = T_gripper2base_after⁻¹ · T_gripper2base_before`` (4, 4)."""
+    before = check_transform(T_gripper2base_before, "T_gripper2base_before")
+    after = check_transform(T_gripper2base_after, "T_gripper2base_after")
+    return invert_transform(after) @ before
+
+
+def ax_xb_residual(*, AX: ArrayLike, XB: ArrayLike) -> Array:
+    """Element-wise residual ``err = AX − XB``, shape (4, 4), as Table 1 prints it.
+
+    Takes the two products rather than A, X, B so that the paper's printed AX and XB (which
+    are not exact rigid transforms) can be checked as printed.
+    """
+    return check_array(AX, "AX", (4, 4)) - check_array(XB, "XB", (4, 4))
+
+
+def products_from_motions(*, T_cam_motion: ArrayLike, T_gripper2cam: ArrayLike, T_gripper_motion: ArrayLike) -> tuple[Array, Array]:
+    """The two sides ``(A·X, X·B)`` of the hand-eye equation, each shape (4, 4).
+
+    Parameters
+    ----------
+    T_cam_motion : array_like, shape (4, 4)
+        A = ``T_cam_i2cam_j`` (see :func:`camera_motion_from_extrinsics`).
+    T_gripper2cam : array_like, shape (4, 4)
+        X, the paper's hand-eye transform.
+    T_gripper_motion : array_like, shape (4, 4)
+        B = ``T_gripper_i2gripper_j`` (see :func:`gripper_motion_from_poses`).
+    """
+    A = check_transform(T_cam_motion, "T_cam_motion")
+    X = check_transform(T_gripper2cam, "T_gripper2cam")
+    B = check_transform(T_gripper_motion, "T_gripper_motion")
+    return A @ X, X @ B
+
+
+def residual_angle_translation(*, AX: ArrayLike, XB: ArrayLike) -> tuple[float, float]:
+    """Geodesic angle (radians) and translation distance (mm) between the two sides.
+
+    Rotation blocks that are not exact rotations (printed with 3 decimals) are first projected
+    to the nearest rotation (polar decomposition), so the angle is defined.
+    """
+    AX = check_array(AX, "AX", (4, 4))
+    XB = check_array(XB, "XB", (4, 4))
+    angle = geodesic_angle(rotation_from_matrix(AX[:3, :3]), rotation_from_matrix(XB[:3, :3]))
+    return angle, float(np.linalg.norm(AX[:3, 3] - XB[:3, 3]))
+
+
+def residual_jacobian(*, T_cam_motion: ArrayLike, T_gripper2cam: ArrayLike, T_gripper_motion: ArrayLike) -> Array:
+    """Sensitivity of ``AX − XB`` to an error in X, shape (12, 6).
+
+    X is perturbed as ``R ← exp([δθ]×)·R``, ``t ← t + δt``; rows are the 12 entries of the top
+    three rows of the residual (row-major), columns are (δθx, δθy, δθz, δtx, δty, δtz).  The
+    residual is linear in (δθ, δt) to first order:
+
+    * rotation block: ``R_A·[δθ]×·R − [δθ]×·R·R_B``,
+    * translation block: ``(R_A − I)·δt + R_A·[δθ]×·t − [δθ]×·(R·t_B + t)``.
+
+    A perturbation in the null space of this matrix cannot be seen by the check.
+    """
+    A = check_transform(T_cam_motion, "T_cam_motion")
+    X = check_transform(T_gripper2cam, "T_gripper2cam")
+    B = check_transform(T_gripper_motion, "T_gripper_motion")
+    R_A, R, t, R_B, t_B = A[:3, :3], X[:3, :3], X[:3, 3], B[:3, :3], B[:3, 3]
+    J = np.zeros((12, 6))
+    for k in range(6):
+        e = np.zeros(6)
+        e[k] = 1.0
+        W, dt = skew(e[:3]), e[3:]
+        d_rot = R_A @ W @ R - W @ R @ R_B
+        d_trans = (R_A - np.eye(3)) @ dt + R_A @ W @ t - W @ (R @ t_B + t)
+        J[:, k] = np.column_stack([d_rot, d_trans]).ravel()
+    return J
+
+
+def undetectable_directions(jacobians: list[ArrayLike] | ArrayLike, *, rtol: float = 1e-9) -> Array:
+    """Orthonormal basis, shape (6, m), of X-errors (δθ, δt) that no residual in the set detects.
+
+    Parameters
+    ----------
+    jacobians : sequence of array_like, each shape (12, 6)
+        From :func:`residual_jacobian`, one per motion pair of the check.
+    rtol : float
+        Singular values below ``rtol · max(1, largest)`` count as zero.
+    """
+    J = np.vstack([check_array(j, f"jacobians[{i}]", (12, 6)) for i, j in enumerate(jacobians)])
+    _, s, Vt = np.linalg.svd(J)
+    rank = int(np.sum(s > rtol * max(1.0, s[0])))
+    return Vt[rank:].T

@@ -1,0 +1,158 @@
+"""The paper's printed numbers, read from ``paper_data/paper.toml`` (the only module that reads it).
+
+Paper symbols ↔ frames (see :mod:`handeye.method` for the full table): W1–W3 are
+``T_target2cam`` at positions A, B, C; a, a2 (the paper's a') are ``u_gripper``,
+``u2_gripper``; eR, eT of eq. 20–21 are ``T_base2gripper``; bP is ``p_base``; R, T, X are
+``R_gripper2cam``, ``t_gripper2cam``, ``T_gripper2cam``; Table 1's AX, XB are the two sides of
+``A·X = X·B`` with A the camera motion and B the gripper motion.
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib.resources
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .validation import Array
+
+#: Paper symbols in reading order, as used in reports (a2 is the paper's a').
+SYMBOLS = ("W1", "W2", "W3", "a", "a2", "A", "B", "R", "eR", "eT", "bP", "eP", "T", "X",
+           "AX1", "XB1", "err1", "AX2", "XB2", "err2")
+
+
+def _decimals(text: str) -> int:
+    return len(text.split(".")[1]) if "." in text else 0
+
+
+@dataclass(frozen=True)
+class PrintedQuantity:
+    """One printed quantity: its text exactly as printed, and that text parsed.
+
+    Attributes
+    ----------
+    name : str
+        Paper symbol (``"a2"`` for a').
+    source, section, role, frame : str
+        Equation/table, section heading, ``"input" | "result" | "check"``, frame reading.
+    text : tuple of str
+        The printed rows (matrices) or entries (vectors).
+    value : ndarray, shape (3,), (3, 3) or (4, 4)
+        The text parsed as numbers, uncorrected.
+    half_unit : ndarray, same shape as `value`
+        Rounding half-unit of each entry (0 where exact by construction).
+    """
+
+    name: str
+    source: str
+    section: str
+    role: str
+    frame: str
+    text: tuple[str, ...]
+    value: Array
+    half_unit: Array
+    note: str = ""
+
+    @property
+    def is_matrix(self) -> bool:
+        return self.value.ndim == 2
+
+    def entry_text(self, index: tuple[int, ...]) -> str:
+        """The printed text of one entry, e.g. ``entry_text((2, 3)) == "12540218"`` for W1."""
+        if self.is_matrix:
+            return self.text[index[0]].split()[index[1]]
+        return self.text[index[0]]
+
+
+@dataclass(frozen=True)
+class Paper:
+    """All printed quantities, the hardware and the claims of the text."""
+
+    quantities: dict[str, PrintedQuantity]
+    hardware: dict[str, Any]
+    claims: tuple[dict[str, Any], ...]
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    def __getitem__(self, name: str) -> PrintedQuantity:
+        if name not in self.quantities:
+            raise KeyError(f"no printed quantity {name!r}; expected one of {sorted(self.quantities)}")
+        return self.quantities[name]
+
+    def value(self, name: str) -> Array:
+        """Parsed printed value of `name` (a copy)."""
+        return self[name].value.copy()
+
+    def half_unit(self, name: str) -> Array:
+        """Rounding half-unit of each entry of `name`."""
+        return self[name].half_unit.copy()
+
+
+def _parse(name: str, spec: dict[str, Any]) -> PrintedQuantity:
+    if "rows" in spec:
+        text = tuple(spec["rows"])
+        cells = [row.split() for row in text]
+        if len({len(c) for c in cells}) != 1:
+            raise ValueError(f"paper_data: {name}: expected rows of equal length, got {[len(c) for c in cells]}")
+        value = np.array([[float(x) for x in row] for row in cells])
+        decimals = np.array([[_decimals(x) for x in row] for row in cells])
+    elif "entries" in spec:
+        text = tuple(spec["entries"])
+        value = np.array([float(x) for x in text])
+        decimals = np.array([_decimals(x) for x in text])
+    else:
+        raise ValueError(f"paper_data: {name}: expected `rows` or `entries`")
+    d = int(spec.get("decimals", decimals.max()))
+    half = np.full(value.shape, 0.5 * 10.0 ** (-d))
+    if spec.get("exact", False):
+        half[:] = 0.0
+    if value.shape == (4, 4):
+        half[3] = 0.0  # the homogeneous row [0 0 0 1] (or [0 0 0 0] for err) is exact
+    return PrintedQuantity(
+        name=name,
+        source=spec["source"],
+        section=spec.get("section", ""),
+        role=spec["role"],
+        frame=spec.get("frame", ""),
+        text=text,
+        value=value,
+        half_unit=half,
+        note=spec.get("text_as_printed", ""),
+    )
+
+
+def default_paper_path() -> Path:
+    """Location of ``paper.toml``: shipped in the package as ``handeye.paper_data``."""
+    return Path(str(importlib.resources.files("handeye.paper_data") / "paper.toml"))
+
+
+@functools.cache
+def _load(path: str) -> Paper:
+    with open(path, "rb") as fh:
+        raw = tomllib.load(fh)
+    quantities = {name: _parse(name, spec) for name, spec in raw["quantities"].items()}
+    return Paper(quantities=quantities, hardware=raw.get("hardware", {}), claims=tuple(raw.get("claims", ())), meta=raw.get("meta", {}))
+
+
+def load_paper(path: str | Path | None = None) -> Paper:
+    """Read the paper's printed numbers (cached; nothing is read at import time).
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        Another TOML file of the same form, e.g. an engineer's own readings.
+    """
+    return _load(str(Path(path) if path is not None else default_paper_path()))
+
+
+def rounding_orthonormality_bound(half_unit: float) -> float:
+    """Largest ``max |MᵀM − I|`` that rounding alone can cause in a rotation printed to ±`half_unit`.
+
+    Each entry of ``MᵀM`` is a dot product of two columns: a change of at most h in each of
+    the 6 entries changes it by at most ``h·(Σ|u_k| + Σ|v_k|) + 3h² ≤ 2√3·h + 3h²``.
+    For 3 printed decimals (h = 5e-4) that is 1.73e-3.
+    """
+    return 2.0 * np.sqrt(3.0) * half_unit + 3.0 * half_unit**2

@@ -1,0 +1,151 @@
+"""Validators: each ``check_*`` returns a clean float64 array or raises ``ValueError``.
+
+Every message names the argument, says what was expected and what arrived, so that a
+user feeding in their own robot's data learns which input is wrong and how.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+Array = NDArray[np.float64]
+
+#: Default tolerance on ``max |RᵀR − I|`` and ``|det R − 1|`` for a rotation matrix given
+#: at full floating-point precision.  Printed (rounded) matrices need a looser bound: see
+#: :func:`handeye.paper.rounding_orthonormality_bound`.
+ROTATION_ATOL = 1e-6
+
+
+class DegenerateMotionError(ValueError):
+    """The motions given cannot determine what was asked (raised before any solving)."""
+
+
+def _describe(x: np.ndarray) -> str:
+    return f"an array of shape {x.shape}"
+
+
+def check_array(x: ArrayLike, name: str, shape: tuple[int | None, ...]) -> Array:
+    """Return `x` as a finite float64 array of the given shape (``None`` = any length).
+
+    Raises
+    ------
+    ValueError
+        If `x` is not numeric, has another shape, or holds NaN or inf.
+    """
+    try:
+        arr = np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"`{name}`: expected a numeric array, got {type(x).__name__} ({exc})") from None
+    expected = "(" + ", ".join("n" if s is None else str(s) for s in shape) + ")"
+    if arr.ndim != len(shape) or any(s is not None and s != d for s, d in zip(shape, arr.shape)):
+        raise ValueError(f"`{name}`: expected shape {expected}, got {_describe(arr)}")
+    if not np.all(np.isfinite(arr)):
+        bad = np.argwhere(~np.isfinite(arr))[0].tolist()
+        raise ValueError(f"`{name}`: expected finite values, got {arr[tuple(bad)]} at index {bad}")
+    return arr
+
+
+def check_vector(v: ArrayLike, name: str, *, nonzero: bool = False) -> Array:
+    """Return `v` as a finite 3-vector; with ``nonzero=True`` refuse a zero-length one."""
+    arr = check_array(v, name, (3,))
+    if nonzero and np.linalg.norm(arr) <= 1e-12 * max(1.0, np.abs(arr).max(initial=0.0)):
+        raise ValueError(f"`{name}`: expected a non-zero vector, got {arr.tolist()} (length 0)")
+    return arr
+
+
+def check_unit_vector(v: ArrayLike, name: str) -> Array:
+    """Return `v` scaled to unit length, refusing a zero-length vector."""
+    arr = check_vector(v, name, nonzero=True)
+    return arr / np.linalg.norm(arr)
+
+
+def orthonormality_error(M: ArrayLike) -> float:
+    """Largest entry of ``|MᵀM − I|`` for a 3 × 3 matrix (0 for an exact rotation)."""
+    M = np.asarray(M, dtype=np.float64)
+    return float(np.abs(M.T @ M - np.eye(3)).max())
+
+
+def check_rotation(R: ArrayLike, name: str, *, atol: float = ROTATION_ATOL) -> Array:
+    """Return `R` as a float64 rotation matrix, shape (3, 3).
+
+    Parameters
+    ----------
+    R : array_like, shape (3, 3)
+        Candidate rotation matrix.
+    name : str
+        Argument name used in error messages, e.g. ``"R_gripper2cam"``.
+    atol : float
+        Allowed ``max |RᵀR − I|`` and ``|det R − 1|``.
+
+    Raises
+    ------
+    ValueError
+        Wrong shape (a rotation vector of shape (3,) included), non-finite entries,
+        non-orthonormal columns, or a reflection (det = −1).
+    """
+    arr = np.asarray(R, dtype=np.float64) if not isinstance(R, np.ndarray) else R.astype(np.float64)
+    if arr.shape == (3,) or arr.shape == (3, 1):
+        raise ValueError(
+            f"`{name}`: expected a 3 × 3 rotation matrix, got {_describe(arr)} "
+            "(a rotation vector? convert it with scipy.spatial.transform.Rotation.from_rotvec)"
+        )
+    arr = check_array(arr, name, (3, 3))
+    err = orthonormality_error(arr)
+    if err > atol:
+        raise ValueError(
+            f"`{name}`: expected a rotation matrix with orthonormal columns (max |RᵀR − I| ≤ {atol:g}), "
+            f"got max |RᵀR − I| = {err:.3g}"
+        )
+    det = float(np.linalg.det(arr))
+    if abs(det - 1.0) > max(atol, 1e-9):
+        raise ValueError(f"`{name}`: expected a rotation matrix with det = +1, got det = {det:.3f}")
+    return arr
+
+
+def check_transform(T: ArrayLike, name: str, *, atol: float = ROTATION_ATOL) -> Array:
+    """Return `T` as a float64 homogeneous rigid transform, shape (4, 4).
+
+    Raises
+    ------
+    ValueError
+        Wrong shape, non-finite entries, a last row other than ``[0, 0, 0, 1]``, or a
+        rotation block that is not a rotation (see :func:`check_rotation`).
+    """
+    arr = check_array(T, name, (4, 4))
+    if not np.allclose(arr[3], [0.0, 0.0, 0.0, 1.0], atol=atol, rtol=0.0):
+        raise ValueError(f"`{name}`: expected last row [0, 0, 0, 1], got {arr[3].tolist()}")
+    check_rotation(arr[:3, :3], f"{name}[:3, :3]", atol=atol)
+    return arr
+
+
+def check_transforms(Ts: ArrayLike, name: str, *, n: int | None = None, atol: float = ROTATION_ATOL) -> Array:
+    """Return a stack of rigid transforms, shape (n, 4, 4), each checked by :func:`check_transform`."""
+    arr = check_array(Ts, name, (n, 4, 4))
+    for i, T in enumerate(arr):
+        check_transform(T, f"{name}[{i}]", atol=atol)
+    return arr
+
+
+def check_not_parallel(u: ArrayLike, v: ArrayLike, names: tuple[str, str], *, min_angle: float = np.radians(1.0)) -> None:
+    """Raise :class:`DegenerateMotionError` if directions `u` and `v` are (anti)parallel.
+
+    Parameters
+    ----------
+    u, v : array_like, shape (3,)
+        Non-zero directions.
+    names : (str, str)
+        Their argument names, for the message.
+    min_angle : float
+        Smallest accepted angle between the lines, in radians (default 1°).
+    """
+    u = check_unit_vector(u, names[0])
+    v = check_unit_vector(v, names[1])
+    sin_angle = float(np.linalg.norm(np.cross(u, v)))
+    if sin_angle < np.sin(min_angle):
+        angle = np.degrees(np.arcsin(min(sin_angle, 1.0)))
+        raise DegenerateMotionError(
+            f"`{names[0]}` and `{names[1]}`: expected two non-parallel translation directions "
+            f"(at least {np.degrees(min_angle):.1f}° apart), got directions {angle:.2f}° from parallel; "
+            "two parallel translations determine only one axis of the rotation"
+        )
