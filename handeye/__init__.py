@@ -27,7 +27,7 @@ from .metrics import (
     residual_jacobian,
     undetectable_directions,
 )
-from .paper import SYMBOLS, Paper, PrintedQuantity, load_paper, rounding_orthonormality_bound
+from .paper import SYMBOLS, Paper, PrintedQuantity, load_paper, paper_from_dict, raw_paper_data, rounding_orthonormality_bound
 from .reproduce import Report, build_report, first_order_bound, format_report, input_values, paper_procedure
 from .transforms import (
     apply_transform,

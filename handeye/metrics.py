@@ -81,21 +81,21 @@ def residual_jacobian(*, T_cam_motion: ArrayLike, T_gripper2cam: ArrayLike, T_gr
     residual is linear in (δθ, δt) to first order:
 
     * rotation block: ``R_A·[δθ]×·R − [δθ]×·R·R_B``,
-    * translation block: ``(R_A − I)·δt + R_A·[δθ]×·t − [δθ]×·(R·t_B + t)``.
+    * translation block: ``(R_A − I)·δt − [δθ]×·R·t_B``.
 
     A perturbation in the null space of this matrix cannot be seen by the check.
     """
     A = check_transform(T_cam_motion, "T_cam_motion")
     X = check_transform(T_gripper2cam, "T_gripper2cam")
     B = check_transform(T_gripper_motion, "T_gripper_motion")
-    R_A, R, t, R_B, t_B = A[:3, :3], X[:3, :3], X[:3, 3], B[:3, :3], B[:3, 3]
+    R_A, R, R_B, t_B = A[:3, :3], X[:3, :3], B[:3, :3], B[:3, 3]
     J = np.zeros((12, 6))
     for k in range(6):
         e = np.zeros(6)
         e[k] = 1.0
         W, dt = skew(e[:3]), e[3:]
         d_rot = R_A @ W @ R - W @ R @ R_B
-        d_trans = (R_A - np.eye(3)) @ dt + R_A @ W @ t - W @ (R @ t_B + t)
+        d_trans = (R_A - np.eye(3)) @ dt - W @ R @ t_B
         J[:, k] = np.column_stack([d_rot, d_trans]).ravel()
     return J
 

@@ -129,12 +129,29 @@ def default_paper_path() -> Path:
     return Path(str(importlib.resources.files("handeye.paper_data") / "paper.toml"))
 
 
+def paper_from_dict(raw: dict[str, Any]) -> Paper:
+    """Build a :class:`Paper` from the parsed TOML structure (``quantities``, ``hardware``, ``claims``).
+
+    Lets an engineer audit their own readings, or a test build a variant of the paper.
+    """
+    if "quantities" not in raw:
+        raise ValueError("paper data: expected a [quantities] table, got keys " + repr(sorted(raw)))
+    quantities = {name: _parse(name, spec) for name, spec in raw["quantities"].items()}
+    missing = [s for s in SYMBOLS if s not in quantities]
+    if missing:
+        raise ValueError(f"paper data: expected every symbol of {SYMBOLS}, missing {missing}")
+    return Paper(quantities=quantities, hardware=raw.get("hardware", {}), claims=tuple(raw.get("claims", ())), meta=raw.get("meta", {}))
+
+
+def raw_paper_data(path: str | Path | None = None) -> dict[str, Any]:
+    """The TOML file as nested dicts (a fresh copy each call)."""
+    with open(Path(path) if path is not None else default_paper_path(), "rb") as fh:
+        return tomllib.load(fh)
+
+
 @functools.cache
 def _load(path: str) -> Paper:
-    with open(path, "rb") as fh:
-        raw = tomllib.load(fh)
-    quantities = {name: _parse(name, spec) for name, spec in raw["quantities"].items()}
-    return Paper(quantities=quantities, hardware=raw.get("hardware", {}), claims=tuple(raw.get("claims", ())), meta=raw.get("meta", {}))
+    return paper_from_dict(raw_paper_data(path))
 
 
 def load_paper(path: str | Path | None = None) -> Paper:

@@ -1,0 +1,82 @@
+import numpy as np
+import pytest
+
+import handeye as he
+
+
+def test_check_array_names_argument_shape_and_arrival():
+    with pytest.raises(ValueError, match=r"`W1`: expected shape \(4, 4\), got an array of shape \(3, 4\)"):
+        he.check_array(np.zeros((3, 4)), "W1", (4, 4))
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_check_array_refuses_non_finite(bad):
+    v = np.array([1.0, bad, 3.0])
+    with pytest.raises(ValueError, match=r"`p_base`: expected finite values, got .* at index \[1\]"):
+        he.check_vector(v, "p_base")
+
+
+def test_check_array_refuses_non_numeric():
+    with pytest.raises(ValueError, match="`t`: expected a numeric array"):
+        he.check_vector(["a", "b", "c"], "t")
+
+
+def test_zero_vector_refused_when_nonzero_required():
+    with pytest.raises(ValueError, match=r"`u_cam`: expected a non-zero vector, got \[0.0, 0.0, 0.0\]"):
+        he.check_unit_vector([0, 0, 0], "u_cam")
+
+
+def test_check_rotation_accepts_rotation_and_returns_float64(rng):
+    out = he.check_rotation([[0, 1, 0], [1, 0, 0], [0, 0, -1]], "R_base2gripper")  # ints in, floats out
+    assert out.dtype == np.float64
+    R = he.synthetic.random_rotation(rng)
+    np.testing.assert_array_equal(he.check_rotation(R, "R"), R)
+
+
+def test_check_rotation_refuses_rotation_vector():
+    with pytest.raises(ValueError, match=r"`R_cam2gripper`: expected a 3 × 3 rotation matrix, got an array of shape \(3,\) \(a rotation vector\?"):
+        he.check_rotation([0.1, 0.2, 0.3], "R_cam2gripper")
+
+
+def test_check_rotation_refuses_non_orthonormal(paper):
+    with pytest.raises(ValueError, match=r"`R`: expected a rotation matrix with orthonormal columns .* got max \|RᵀR − I\| = 0.18"):
+        he.check_rotation(paper.value("R"), "R")
+
+
+def test_check_rotation_refuses_reflection():
+    with pytest.raises(ValueError, match=r"`R_gripper2cam`: expected a rotation matrix with det = \+1, got det = -1.000"):
+        he.check_rotation(np.diag([1.0, 1.0, -1.0]), "R_gripper2cam")
+
+
+def test_check_transform_last_row_and_rotation_block(rng):
+    T = he.synthetic.random_transform(rng)
+    np.testing.assert_array_equal(he.check_transform(T, "T"), T)
+    bad = T.copy()
+    bad[3, 0] = 0.5
+    with pytest.raises(ValueError, match=r"`T_gripper2base`: expected last row \[0, 0, 0, 1\], got \[0.5, 0.0, 0.0, 1.0\]"):
+        he.check_transform(bad, "T_gripper2base")
+    bad = T.copy()
+    bad[:3, :3] *= 1.01
+    with pytest.raises(ValueError, match=r"`T_x\[:3, :3\]`: expected a rotation matrix with orthonormal"):
+        he.check_transform(bad, "T_x")
+
+
+def test_check_transforms_names_the_bad_element(rng):
+    Ts = np.stack([he.synthetic.random_transform(rng) for _ in range(3)])
+    Ts[2, 0, 0] = np.nan
+    with pytest.raises(ValueError, match=r"`Ts_gripper2base`: expected finite values"):
+        he.check_transforms(Ts, "Ts_gripper2base")
+    Ts[2, 0, 0] = 5.0
+    with pytest.raises(ValueError, match=r"`Ts_gripper2base\[2\]\[:3, :3\]`"):
+        he.check_transforms(Ts, "Ts_gripper2base")
+
+
+@pytest.mark.parametrize("v", [[0.0, 1.0, 0.0], [0.0, -2.0, 0.0], [1e-3, 1.0, 0.0]])
+def test_parallel_directions_are_degenerate(v):
+    with pytest.raises(he.DegenerateMotionError, match=r"`a` and `a2`: expected two non-parallel translation directions") as info:
+        he.check_not_parallel([0.0, 1.0, 0.0], v, ("a", "a2"))
+    assert isinstance(info.value, ValueError)
+
+
+def test_non_parallel_directions_pass():
+    he.check_not_parallel([0.0, 1.0, 0.0], [0.1, 1.0, 0.0], ("a", "a2"))  # 5.7° apart: accepted
