@@ -22,6 +22,7 @@ from .metrics import (
     ax_xb_residual,
     camera_motion_from_extrinsics,
     gripper_motion_from_poses,
+    motions_from_products,
     products_from_motions,
     residual_angle_translation,
     residual_jacobian,
@@ -29,6 +30,7 @@ from .metrics import (
 )
 from .paper import SYMBOLS, Paper, PrintedQuantity, load_paper, paper_from_dict, raw_paper_data, rounding_orthonormality_bound
 from .reproduce import Report, build_report, first_order_bound, format_report, input_values, paper_procedure
+from . import synthetic
 from .transforms import (
     apply_transform,
     geodesic_angle,

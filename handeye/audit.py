@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from .method import EQUATION_OUTPUTS, basis_from_directions
+from .metrics import motions_from_products
 from .paper import Paper, rounding_orthonormality_bound
 from .transforms import geodesic_angle, rotation_from_matrix
 from .validation import Array, orthonormality_error
@@ -332,8 +333,9 @@ def table1_consistency(paper: Paper) -> list[Finding]:
                     check="table1_consistency",
                 ))
         # AX's rotation block is R_A·R; for a pure-translation B, R_A must be the identity.
-        R_A = rotation_from_matrix(AX[:3, :3] @ np.linalg.inv(R))
-        angle = geodesic_angle(np.eye(3), R_A)
+        X = paper.value("X")
+        A, _ = motions_from_products(AX=AX, XB=XB, T_gripper2cam=X)
+        angle = geodesic_angle(np.eye(3), A[:3, :3])
         if angle > FIXED_ROTATION_TOL:
             findings.append(Finding(
                 where="AX" + k, index=None, printed=np.round(AX[:3, :3], 3).tolist(), implied=np.round(R, 3).tolist(), kind="physics",

@@ -61,6 +61,25 @@ def products_from_motions(*, T_cam_motion: ArrayLike, T_gripper2cam: ArrayLike, 
     return A @ X, X @ B
 
 
+def motions_from_products(*, AX: ArrayLike, XB: ArrayLike, T_gripper2cam: ArrayLike) -> tuple[Array, Array]:
+    """Recover the motions A and B of a check from its printed products and X, each shape (4, 4).
+
+    ``A = (A·X)·X⁻¹`` and ``B = X⁻¹·(X·B)``, with the general matrix inverse so that the
+    paper's printed (not exactly rigid) matrices can be used; the rotation blocks are then
+    projected to the nearest rotation.  This is how the motions behind Table 1, which the
+    paper does not print, are read back.
+    """
+    AX = check_array(AX, "AX", (4, 4))
+    XB = check_array(XB, "XB", (4, 4))
+    X = check_array(T_gripper2cam, "T_gripper2cam", (4, 4))
+    X_inv = np.linalg.inv(X)
+    A, B = AX @ X_inv, X_inv @ XB
+    for M in (A, B):
+        M[:3, :3] = rotation_from_matrix(M[:3, :3])
+        M[3] = [0.0, 0.0, 0.0, 1.0]
+    return A, B
+
+
 def residual_angle_translation(*, AX: ArrayLike, XB: ArrayLike) -> tuple[float, float]:
     """Geodesic angle (radians) and translation distance (mm) between the two sides.
 
