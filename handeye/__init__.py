@@ -30,7 +30,7 @@ from .metrics import (
 )
 from .paper import SYMBOLS, Paper, PrintedQuantity, load_paper, paper_from_dict, raw_paper_data, rounding_orthonormality_bound
 from .reproduce import Report, build_report, first_order_bound, format_report, input_values, paper_procedure
-from . import synthetic
+from . import audit, synthetic
 from .transforms import (
     apply_transform,
     geodesic_angle,

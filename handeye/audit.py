@@ -238,10 +238,14 @@ def single_entry_corrections(paper: Paper, *, corrected: dict[str, Array] | None
 
 
 def corrected_values(paper: Paper, findings: list[Finding]) -> dict[str, Array]:
-    """Printed values of W1–W3 and the rotation blocks with every single-entry finding applied."""
-    out = {}
+    """Printed values with every single-entry ``sign`` or ``digits`` finding applied.
+
+    Returns only the quantities that change, each a corrected copy of the printed value.
+    Findings about whole quantities, or of other kinds, are evidence, not corrections.
+    """
+    out: dict[str, Array] = {}
     for f in findings:
-        if f.index is None or f.kind not in ("sign", "digits") or f.check not in ("garbled_view_entries", "single_entry_corrections"):
+        if f.index is None or f.kind not in ("sign", "digits") or not isinstance(f.implied, (int, float)):
             continue
         v = out.setdefault(f.where, paper.value(f.where))
         v[tuple(f.index)] = f.implied
