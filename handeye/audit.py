@@ -15,6 +15,7 @@ import numpy as np
 from .method import EQUATION_OUTPUTS, basis_from_directions
 from .metrics import motions_from_products
 from .paper import Paper, rounding_orthonormality_bound
+from .propagation import first_order_bound
 from .transforms import geodesic_angle, rotation_from_matrix
 from .validation import Array, orthonormality_error
 
@@ -30,10 +31,12 @@ ROTATION_BLOCKS = ("W1", "W2", "W3", "eR", "A")
 #: their translation columns differ by a move of the arm (tens of mm).
 VIEWS = ("W1", "W2", "W3")
 
-#: Largest camera rotation (rad) accepted between views of a pure translation: the rounding of
-#: 3-decimal entries moves the angle by < 0.1°, and checkerboard extrinsics at 1.25 m are good
-#: to a few tenths of a degree, so 1° leaves a wide margin.
-FIXED_ROTATION_TOL = np.radians(1.0)
+#: Measurement allowance (rad) added to the propagated rounding before an angle that should be
+#: zero (camera rotation during a pure translation) or 90° (between b and b') is called
+#: inconsistent: checkerboard extrinsics at 1.25 m give orientations to a few tenths of a degree
+#: and shift directions over 37–55 mm moves to about half a degree (REFERENCE.md), so 1° is a
+#: generous margin, stated rather than derived.
+MEASUREMENT_MARGIN = np.radians(1.0)
 
 
 @dataclass(frozen=True)
@@ -66,6 +69,7 @@ class Finding:
     evidence: str
     verdict: str
     check: str
+    confirmed_by: list[list[Any]] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -98,18 +102,32 @@ def _single_edit(a: str, b: str) -> bool:
 def classify_discrepancy(printed_text: str, implied: float, decimals: int) -> str:
     """``"sign"``, ``"digits"`` or ``"arithmetic"`` for a printed entry that should be `implied`.
 
-    sign: the printed value is −implied at the printed precision; digits: the printed text is
-    one character away from the implied value's text, or shows the same digits with the
-    decimal point moved; arithmetic: anything else.
+    sign: the printed value is −implied at the printed precision; digits: the printed text, sign
+    included, is one character away from the implied value's text, or shows the same digits with
+    the decimal point moved; arithmetic: anything else (a sign and a digit change together count
+    here, as no single slip explains them).
     """
     printed = float(printed_text)
-    implied_text = _fmt(implied, decimals)
     if printed != 0 and abs(printed + implied) <= 0.5 * 10.0**-decimals + 1e-12:
         return "sign"
-    stripped = printed_text.lstrip("+-")
-    if _single_edit(stripped, implied_text.lstrip("+-")) or _digits(printed_text) == _digits(_fmt(implied, max(decimals, 3)).rstrip("0")):
+    implied_text = _fmt(implied, decimals)
+    same_sign = printed_text.startswith("-") == implied_text.startswith("-")
+    if same_sign and (_single_edit(printed_text, implied_text)
+                      or _digits(printed_text) == _digits(_fmt(implied, max(decimals, 3)).rstrip("0"))):
         return "digits"
     return "arithmetic"
+
+
+def describe_edit(printed: str, implied: str) -> str:
+    """Words for a one-character edit turning `printed` into `implied`, e.g. "'.' printed as '0'"."""
+    if len(printed) == len(implied):
+        i = next(k for k, (x, y) in enumerate(zip(printed, implied)) if x != y)
+        return f"'{implied[i]}' printed as '{printed[i]}' (character {i + 1})"
+    if len(printed) > len(implied):
+        i = next((k for k in range(len(printed)) if printed[:k] + printed[k + 1:] == implied), 0)
+        return f"an extra '{printed[i]}' printed (character {i + 1})"
+    i = next((k for k in range(len(implied)) if implied[:k] + implied[k + 1:] == printed), 0)
+    return f"'{implied[i]}' dropped (character {i + 1})"
 
 
 def _single_character_edits(text: str) -> set[str]:
@@ -135,46 +153,58 @@ def _single_character_edits(text: str) -> set[str]:
 
 
 # ---------------------------------------------------------------- checks on single numbers
-def garbled_view_entries(paper: Paper) -> list[Finding]:
-    """Translation entries of W1–W3 whose magnitude is impossible next to the other views.
+#: No entry of two views of one board during the protocol can differ by more than the arm's
+#: size: the arm moves the camera tens of millimetres between views, and its reach is ~1.3 m.
+MAX_VIEW_SPREAD_MM = 2000.0
 
-    The views differ by moves of the arm (the camera moves tens of mm), so the same entry of
-    two views cannot differ by orders of magnitude.  For an outlier, every one-character edit
-    of its text is tried; the edit closest to the other views is the implied value, and it is
-    confirmed if it appears verbatim elsewhere in the paper.
+#: A reading of a garbled entry is plausible if it lies within the views' moves (≤ 100 mm,
+#: the paper's are 37 and 55 mm) of the other views' median.
+PLAUSIBLE_MOVE_MM = 100.0
+
+
+def garbled_view_entries(paper: Paper) -> list[Finding]:
+    """Translation entries of W1–W3 that lie farther from the other views than the arm could move them.
+
+    For such an entry every one-character edit of its text is tried; the readings within
+    :data:`PLAUSIBLE_MOVE_MM` of the other views are kept, and one printed verbatim elsewhere in the
+    paper is preferred (else the nearest).  Limitation: a sign error in a translation entry of a
+    view near the optical axis (tens of mm) stays within the arm's moves and is not flagged here.
     """
     findings = []
-    printed_elsewhere = {
-        (q.name, i): t
-        for q in paper.quantities.values()
-        for i, t in enumerate(q.text if not q.is_matrix else [])
-    }
+    printed_elsewhere = {(q.name, i): t for q in paper.quantities.values() if not q.is_matrix for i, t in enumerate(q.text)}
     for name in VIEWS:
         q = paper[name]
+        others_names = [o for o in VIEWS if o != name]
         for row in range(3):
-            others = [paper.value(o)[row, 3] for o in VIEWS if o != name]
-            v = q.value[row, 3]
-            ref = float(np.median([paper.value(o)[row, 3] for o in VIEWS]))
-            if abs(ref) < 1.0 or 0.2 < abs(v / ref) < 5.0:
+            others = [float(paper.value(o)[row, 3]) for o in others_names]
+            v = float(q.value[row, 3])
+            # the median of all views is robust to one garbled view; readings are judged against the others
+            if abs(v - float(np.median(others + [v]))) <= MAX_VIEW_SPREAD_MM:
                 continue
+            ref = float(np.median(others))
             text = q.entry_text((row, 3))
-            # Plausible readings lie within an arm's move (100 mm) of the views' median;
-            # one printed verbatim elsewhere in the paper wins, else the nearest.
-            plausible = [s for s in _single_character_edits(text) if abs(float(s) - ref) < 100.0]
+            plausible = [e for e in _single_character_edits(text) if abs(float(e) - ref) <= PLAUSIBLE_MOVE_MM]
             if not plausible:
+                findings.append(Finding(
+                    where=name, index=[row, 3], printed=v, implied=None, kind="digits",
+                    evidence=(f"'{text}' is {abs(v - ref):.0f} mm from the same entry of {', '.join(others_names)} "
+                              f"({', '.join(f'{x:g}' for x in others)}), more than the arm could move; no one-character edit "
+                              f"comes within {PLAUSIBLE_MOVE_MM:.0f} mm of them"),
+                    verdict=f"{name}[{row}, 3] is garbled and cannot be read back", check="garbled_view_entries"))
                 continue
-            confirmed = [s for s in plausible if s in printed_elsewhere.values()]
-            best = min(confirmed or plausible, key=lambda s: abs(float(s) - ref))
+            confirmed = [e for e in plausible if e in printed_elsewhere.values()]
+            best = min(confirmed or plausible, key=lambda e: abs(float(e) - ref))
             confirm = [f"{src} entry {i} prints {t}" for (src, i), t in printed_elsewhere.items() if t == best]
-            readings = ", ".join(sorted(plausible, key=lambda s: abs(float(s) - ref)))
+            confirmed_by = [[src, i] for (src, i), t in printed_elsewhere.items() if t == best]
+            readings = ", ".join(sorted(plausible, key=lambda e: abs(float(e) - ref)))
             findings.append(Finding(
-                where=name, index=[row, 3], printed=float(v), implied=float(best), kind="digits",
-                evidence=(f"printed text '{text}' is {abs(v / ref):.0f}× the same entry of the other views "
-                          f"({', '.join(f'{o}: {x:g}' for o, x in zip([o for o in VIEWS if o != name], others))}); "
-                          f"the one-character edits of the text within 100 mm of the other views are {readings}"
-                          + (f"; {', '.join(confirm)}" if confirm else "")),
-                verdict=f"a typesetting error: '{text}' stands for {best} mm (decimal point printed as a digit); the reproduction uses {best}",
-                check="garbled_view_entries",
+                where=name, index=[row, 3], printed=v, implied=float(best), kind="digits",
+                evidence=(f"'{text}' is {abs(v - ref):.0f} mm from the same entry of {', '.join(others_names)} "
+                          f"({', '.join(f'{x:g}' for x in others)}), more than the arm could move; the one-character "
+                          f"edits of the text within {PLAUSIBLE_MOVE_MM:.0f} mm of them are {readings}"
+                          + (f"; {', '.join(confirm)}" if confirm else "; none is printed elsewhere, so the nearest is taken")),
+                verdict=f"a typesetting error: '{text}' stands for {best} mm ({describe_edit(text, best)}); the reproduction uses {best}",
+                check="garbled_view_entries", confirmed_by=confirmed_by,
             ))
     return findings
 
@@ -191,9 +221,11 @@ def single_entry_corrections(paper: Paper, *, corrected: dict[str, Array] | None
     """For each printed rotation block that rounding cannot explain, the one entry whose change restores it.
 
     A rotation printed with 3 decimals can miss orthonormality by at most
-    :func:`handeye.paper.rounding_orthonormality_bound` (1.7e-3).  Above that, each of the 9
-    entries is varied over [−1.2, 1.2] in steps of 0.001; an entry whose best value brings the
-    error back under the bound is reported (a sign if the best value is −printed).
+    :func:`handeye.paper.rounding_orthonormality_bound` (1.7e-3) and its determinant 1 by about as
+    much.  Above that, each of the 9 entries is varied over [−1.2, 1.2] in steps of 0.001; an entry
+    whose change brings both back under the bound is reported (a sign if −printed is among the
+    values that do).  A block no single entry repairs, and an orthonormal reflection (det = −1,
+    a whole row or column of signs flipped), are reported as such.
     """
     findings = []
     grid = np.round(np.arange(-1.2, 1.2005, 0.001), 3)
@@ -202,36 +234,50 @@ def single_entry_corrections(paper: Paper, *, corrected: dict[str, Array] | None
         M = (corrected or {}).get(name, q.value)[:3, :3]
         h = float(q.half_unit[:3, :3].max())
         bound = rounding_orthonormality_bound(h) if h > 0 else 1e-12
-        err = orthonormality_error(M)
+        err, det = orthonormality_error(M), float(np.linalg.det(M))
+        if err <= bound and abs(det - 1) <= bound:
+            continue
         if err <= bound:
+            findings.append(Finding(
+                where=name, index=None, printed=np.round(M, 3).tolist(), implied=np.round(-M, 3).tolist(), kind="sign",
+                evidence=f"the columns are orthonormal (max |MᵀM − I| = {err:.4f}) but det = {det:.4f}: a reflection",
+                verdict=f"the rotation block of {name} is a reflection: the signs of a whole row or column are flipped",
+                check="single_entry_corrections"))
             continue
         best = None
         for i in range(3):
             for j in range(3):
+                Ms = np.repeat(M[None], grid.size, axis=0)
+                Ms[:, i, j] = grid
                 errs = _orthonormality_along_entry(M, i, j, grid)
-                ok = grid[errs <= bound]
-                if ok.size == 0:
+                dets = np.linalg.det(Ms)
+                ok_mask = (errs <= bound) & (np.abs(dets - 1) <= bound)
+                if not ok_mask.any():
                     continue
-                # Every value in `ok` restores orthonormality at the printed precision; prefer
-                # the sign flip when it is among them, else the best value.
+                ok = grid[ok_mask]
                 flipped = -round(float(M[i, j]), 3)
-                v = flipped if np.any(np.abs(ok - flipped) < 1e-9) else float(grid[int(np.argmin(errs))])
-                e = float(errs[int(np.argmin(np.abs(grid - v)))])
-                span = (float(ok.min()), float(ok.max()))
-                if best is None or e < best[3]:
-                    best = (i, j, v, e, span)
-        i, j, v, e, span = best
+                k_best = int(np.argmin(np.where(ok_mask, errs, np.inf)))
+                v = flipped if np.any(np.abs(ok - flipped) < 1e-9) else float(grid[k_best])
+                k = int(np.argmin(np.abs(grid - v)))
+                if best is None or errs[k] < best[3]:
+                    best = (i, j, v, float(errs[k]), (float(ok.min()), float(ok.max())), float(dets[k]))
+        if best is None:
+            findings.append(Finding(
+                where=name, index=None, printed=np.round(M, 3).tolist(), implied=None, kind="arithmetic",
+                evidence=(f"max |MᵀM − I| = {err:.4f}, det = {det:.4f}; the rounding bound is {bound:.4f}, and no change of a "
+                          "single entry brings both back within it"),
+                verdict=f"the rotation block of {name} is not a rotation and no single-entry correction explains it",
+                check="single_entry_corrections"))
+            continue
+        i, j, v, e, span, det_after = best
         text = q.entry_text((i, j))
         kind = classify_discrepancy(text, float(v), 3)
-        det_before = np.linalg.det(M)
-        M2 = M.copy()
-        M2[i, j] = v
         findings.append(Finding(
             where=name, index=[i, j], printed=float(M[i, j]), implied=_r(v), kind=kind,
-            evidence=(f"as printed max |MᵀM − I| = {err:.4f} (det {det_before:.4f}), above the 3-decimal rounding bound "
+            evidence=(f"as printed max |MᵀM − I| = {err:.4f} (det {det:.4f}), above the 3-decimal rounding bound "
                       f"{bound:.4f}; any value of entry [{i}, {j}] in [{span[0]:.3f}, {span[1]:.3f}] restores it; with "
-                      f"{v:.3f} it is {e:.4f} (det {np.linalg.det(M2):.4f}); no other single entry does as well"),
-            verdict=f"{'a sign' if kind == 'sign' else 'a digit'} error in {name}[{i}, {j}]: printed {text}, implied {v:.3f}",
+                      f"{v:.3f} it is {e:.4f} (det {det_after:.4f}); no other single entry does as well"),
+            verdict=f"a {'sign' if kind == 'sign' else 'digit'} error in {name}[{i}, {j}]: printed {text}, implied {v:.3f}",
             check="single_entry_corrections",
         ))
     return findings
@@ -256,25 +302,33 @@ def corrected_values(paper: Paper, findings: list[Finding]) -> dict[str, Array]:
 def fixed_camera_rotation(paper: Paper, values: dict[str, Array]) -> list[Finding]:
     """During a pure translation the camera's orientation to the board cannot change.
 
-    Compares the (sign-corrected, polar-projected) rotation blocks of consecutive views; also
-    tries the 180° symmetry of the 9 × 7 board (origin detected at the opposite corner).
+    Compares the (corrected, polar-projected) rotation blocks of consecutive views against the
+    rounding of their printed entries (propagated) plus :data:`MEASUREMENT_MARGIN`; also tries
+    the 180° symmetry of the 9 × 7 board (origin detected at the opposite corner).
     """
     flip = np.diag([-1.0, -1.0, 1.0])
-    rot = {v: rotation_from_matrix(values.get(v, paper.value(v))[:3, :3]) for v in VIEWS}
+    mats = {v: values.get(v, paper.value(v))[:3, :3] for v in VIEWS}
+
+    def angle(m: dict[str, Array], a: str, b: str) -> float:
+        return geodesic_angle(rotation_from_matrix(m[a]), rotation_from_matrix(m[b]))
+
     pairs = list(zip(VIEWS[:-1], VIEWS[1:]))
-    angles = {p: geodesic_angle(rot[p[0]], rot[p[1]]) for p in pairs}
+    angles = {p: angle(mats, *p) for p in pairs}
     summary = "; ".join(f"{a} → {b}: {np.degrees(angles[(a, b)]):.2f}°" for a, b in pairs)
     findings = []
-    for (first, second), angle in angles.items():
-        if angle <= FIXED_ROTATION_TOL:
+    for (first, second), ang in angles.items():
+        halves = {v: paper.half_unit(v)[:3, :3] for v in (first, second)}
+        rounding = float(first_order_bound(lambda m: angle(m, first, second), {v: mats[v] for v in (first, second)}, halves))
+        if ang <= rounding + MEASUREMENT_MARGIN:
             continue
-        flipped = geodesic_angle(rot[first] @ flip, rot[second])
+        flipped = geodesic_angle(rotation_from_matrix(mats[first]) @ flip, rotation_from_matrix(mats[second]))
         findings.append(Finding(
-            where=first, index=None, printed=np.round(values.get(first, paper.value(first))[:3, :3], 3).tolist(),
-            implied=np.round(rot[second], 3).tolist(), kind="physics",
-            evidence=(f"after the single-entry corrections, the board's orientation in the camera changes by {summary} "
-                      f"(accepted: ≤ {np.degrees(FIXED_ROTATION_TOL):.0f}°); for {first} → {second}, allowing the 180° "
-                      f"symmetry of the 9 × 7 board (origin found at the opposite corner), it is still {np.degrees(flipped):.1f}°"),
+            where=first, index=None, printed=np.round(mats[first], 3).tolist(),
+            implied=np.round(rotation_from_matrix(mats[second]), 3).tolist(), kind="physics",
+            evidence=(f"after the single-entry corrections, the board's orientation in the camera changes by {summary}; "
+                      f"for {first} → {second} the rounding of the printed entries accounts for ≤ {np.degrees(rounding):.3f}° "
+                      f"and the measurement margin is {np.degrees(MEASUREMENT_MARGIN):.0f}°; allowing the 180° symmetry of "
+                      f"the 9 × 7 board (origin found at the opposite corner) it is still {np.degrees(flipped):.1f}°"),
             verdict=(f"{first} and {second} cannot both be views of one fixed board taken during a pure translation of the arm; "
                      "the method uses only their translation columns, but the data do not show the motion the method assumes"),
             check="fixed_camera_rotation",
@@ -282,24 +336,38 @@ def fixed_camera_rotation(paper: Paper, values: dict[str, Array]) -> list[Findin
     return findings
 
 
+def _shift_angle(m: dict[str, Array]) -> float:
+    b, b2 = m["W2"][:3, 3] - m["W1"][:3, 3], m["W3"][:3, 3] - m["W2"][:3, 3]
+    return float(np.arccos(np.clip(b @ b2 / (np.linalg.norm(b) * np.linalg.norm(b2)), -1.0, 1.0)))
+
+
 def perpendicular_shifts(paper: Paper, values: dict[str, Array]) -> list[Finding]:
-    """a ⟂ a' must give b ⟂ b': a rotation preserves angles (eq. 8–10)."""
-    W = [values.get(v, paper.value(v)) for v in VIEWS]
-    b, b2 = W[1][:3, 3] - W[0][:3, 3], W[2][:3, 3] - W[1][:3, 3]
+    """a ⟂ a' must give b ⟂ b': a rotation preserves angles (eq. 8–10).
+
+    The angle between b and b' is compared with that between a and a' against the propagated
+    rounding of the six translation entries plus :data:`MEASUREMENT_MARGIN`.
+    """
+    W = {v: values.get(v, paper.value(v)) for v in VIEWS}
+    b, b2 = W["W2"][:3, 3] - W["W1"][:3, 3], W["W3"][:3, 3] - W["W2"][:3, 3]
+    if min(np.linalg.norm(b), np.linalg.norm(b2)) == 0:
+        return [Finding(where="B", index=None, printed=None, implied=None, kind="physics",
+                        evidence="two consecutive views have the same translation column", verdict="a translation did not move the board in the camera",
+                        check="perpendicular_shifts")]
     a, a2 = paper.value("a"), paper.value("a2")
-    ang_a = np.degrees(np.arccos(a @ a2 / np.linalg.norm(a) / np.linalg.norm(a2)))
-    ang_b = np.degrees(np.arccos(b @ b2 / np.linalg.norm(b) / np.linalg.norm(b2)))
-    # Rounding of the six translation entries (±5e-4 mm) moves the angle by < 0.01°.
-    if abs(ang_b - ang_a) < 1.0:
+    ang_a = float(np.arccos(np.clip(a @ a2 / (np.linalg.norm(a) * np.linalg.norm(a2)), -1.0, 1.0)))
+    ang_b = _shift_angle(W)
+    rounding = float(first_order_bound(_shift_angle, W, {v: paper.half_unit(v) for v in VIEWS}))
+    if abs(ang_b - ang_a) <= rounding + MEASUREMENT_MARGIN:
         return []
     B = basis_from_directions(b, b2)
     return [Finding(
         where="B", index=None, printed=np.round(paper.value("B"), 3).tolist(), implied=None, kind="physics",
-        evidence=(f"∠(a, a') = {ang_a:.2f}° but ∠(b, b') = {ang_b:.2f}° (|b| = {np.linalg.norm(b):.2f} mm, "
-                  f"|b'| = {np.linalg.norm(b2):.2f} mm, from W1–W3); so det B = {np.linalg.det(B):.4f}, not 1, and "
-                  "B·A⁻¹ cannot be a rotation"),
-        verdict=("the camera-side shifts are not perpendicular although the arm's were: the commanded moves, the arm, "
-                 "or the extrinsics are off by ~10°, far beyond what the method tolerates"),
+        evidence=(f"∠(a, a') = {np.degrees(ang_a):.2f}° but ∠(b, b') = {np.degrees(ang_b):.2f}° (|b| = {np.linalg.norm(b):.2f} mm, "
+                  f"|b'| = {np.linalg.norm(b2):.2f} mm, from W1–W3); rounding accounts for ≤ {np.degrees(rounding):.4f}°, the "
+                  f"measurement margin is {np.degrees(MEASUREMENT_MARGIN):.0f}°; so det B = {np.linalg.det(B):.4f}, not 1, "
+                  "and B·A⁻¹ cannot be a rotation"),
+        verdict=(f"the camera-side shifts are {np.degrees(abs(ang_b - ang_a)):.1f}° from the angle of the arm's moves: the commanded "
+                 "moves, the arm, or the extrinsics are off by far more than the method tolerates"),
         check="perpendicular_shifts",
     )]
 
@@ -337,14 +405,20 @@ def table1_consistency(paper: Paper) -> list[Finding]:
                     check="table1_consistency",
                 ))
         # AX's rotation block is R_A·R; for a pure-translation B, R_A must be the identity.
-        X = paper.value("X")
-        A, _ = motions_from_products(AX=AX, XB=XB, T_gripper2cam=X)
-        angle = geodesic_angle(np.eye(3), A[:3, :3])
-        if angle > FIXED_ROTATION_TOL:
+        def camera_rotation(m: dict[str, Array]) -> float:
+            A, _ = motions_from_products(AX=m["AX"], XB=m["XB"], T_gripper2cam=m["X"])
+            return geodesic_angle(np.eye(3), A[:3, :3])
+
+        mats = {"AX": AX, "XB": XB, "X": paper.value("X")}
+        angle = camera_rotation(mats)
+        halves = {"AX": paper.half_unit("AX" + k), "X": paper.half_unit("X")}
+        rounding = float(first_order_bound(camera_rotation, mats, halves))
+        if angle > rounding + MEASUREMENT_MARGIN:
             findings.append(Finding(
                 where="AX" + k, index=None, printed=np.round(AX[:3, :3], 3).tolist(), implied=np.round(R, 3).tolist(), kind="physics",
                 evidence=(f"XB{k}'s rotation block is R, so the arm did not rotate; then A = X·B·X⁻¹ cannot rotate either, "
-                          f"yet AX{k}·R⁻¹ is a rotation of {np.degrees(angle):.2f}° (rounding of the printed entries moves it by < 0.1°)"),
+                          f"yet A = AX{k}·X⁻¹ is a rotation of {np.degrees(angle):.2f}°; the rounding of the printed AX{k} and X "
+                          f"accounts for ≤ {np.degrees(rounding):.3f}°"),
                 verdict=f"the camera measured a {np.degrees(angle):.1f}° rotation during a motion without rotation: the check's camera data show the same inconsistency as W1–W3",
                 check="table1_consistency",
             ))
@@ -383,9 +457,10 @@ def _claim_max_abs(paper: Paper, c: dict[str, Any]) -> list[Finding]:
         index = [int(idx[0]), int(idx[1])] if c["block"] == "rotation" else [int(idx[0]), 3]
         out.append(Finding(
             where=where, index=index, printed=f"{c['value']} {c['unit']}", implied=f"{c['value']} (dimensionless)", kind="units",
-            evidence=(f"\"{c['text']}\": {top:.3f} is the largest |entry| of the rotation blocks of {', '.join(c['of'])} "
+            evidence=(f"\"{c['text']}\": the largest |entry| of the rotation blocks of {', '.join(c['of'])} is {top:.3f} "
                       "(at the index given); entries of a rotation matrix are dimensionless, not millimetres"),
-            verdict="the value is right but its unit is not; an entry difference of 0.104 is a rotation error of several degrees, not a length",
+            verdict=(f"the unit of the claimed {c['value']} is wrong: a difference of rotation-matrix entries is not a length"
+                     + ("" if abs(top - value) <= 5e-4 else f" (and the largest entry is {top:.3f}, see the other finding)")),
             check="claims",
         ))
     return out
@@ -412,22 +487,33 @@ def _claim_equation_inputs(c: dict[str, Any]) -> list[Finding]:
                     verdict=f"a symbol is misprinted in the inputs of eq. {c['equation']}", check="claims")]
 
 
-def _claim_same_vector(paper: Paper, c: dict[str, Any], values: dict[str, Array], recomputed: dict[str, Array]) -> list[Finding]:
+def _claim_same_vector(paper: Paper, c: dict[str, Any], values: dict[str, Array], recomputed: dict[str, Array],
+                       used: set[tuple[str, int]]) -> list[Finding]:
+    """Which computed vector a printed vector equals, against what the text says it is.
+
+    Entries of the printed vector that were used to read back a garbled entry (`used`) are left
+    out of the comparison, so the match is not circular.
+    """
     v = paper.value(c["quantity"])
-    candidates = {f"cP of {w} (translation column)": values.get(w, paper.value(w))[:3, 3] for w in VIEWS}
-    candidates[f"{c['symbol']} recomputed by eq. 13"] = recomputed["eP"]
-    dists = {k: float(np.abs(v - x).max()) for k, x in candidates.items()}
+    keep = np.array([(c["quantity"], i) not in used for i in range(3)])
+    candidates = {f"cP of {w} (its 4th column)": values.get(w, paper.value(w))[:3, 3] for w in VIEWS}
+    candidates[f"{c['symbol']} by eq. 13"] = recomputed["eP"]
+    dists = {k: float(np.abs(v - x)[keep].max()) for k, x in candidates.items()}
     match = min(dists, key=dists.get)
-    claimed = f"cP of {c['from']} (translation column)"
-    if dists[match] < 5e-4 + 1e-9 and match != f"{c['symbol']} recomputed by eq. 13":
-        return [Finding(
-            where=c["quantity"], index=None, printed=f"{c['symbol']} from {c['from']}", implied=match, kind="label",
-            evidence=("max |difference| to each candidate: " + "; ".join(f"{k}: {d:.3f}" for k, d in dists.items())
-                      + f"; the text claims {claimed}"),
-            verdict=f"eq. 23 prints cP, the board origin in the camera at position A ({match}), under the label eP; eP itself (eq. 13) is {np.round(recomputed['eP'], 3).tolist()}",
-            check="claims",
-        )]
-    return []
+    claimed = f"cP of {c['from']} (its 4th column)"
+    if dists[match] > 5e-4 + 1e-9 or match == f"{c['symbol']} by eq. 13":
+        return []
+    view = match.split()[2]
+    skipped = [i for i in range(3) if not keep[i]]
+    note = (f" (entries {skipped} left out: they served to read a garbled entry of a view)" if skipped else "")
+    return [Finding(
+        where=c["quantity"], index=None, printed=f"{c['symbol']} from {c['from']}", implied=match, kind="label",
+        evidence=("max |difference| to each candidate" + note + ": " + "; ".join(f"{k}: {d:.3f}" for k, d in dists.items())
+                  + f"; the text claims {claimed}"),
+        verdict=(f"{c['where']} prints cP, the board origin in the camera at position {'ABC'[VIEWS.index(view)]} ({view}), "
+                 f"under the label {c['symbol']}; {c['symbol']} itself (eq. 13) is {np.round(recomputed['eP'], 3).tolist()}"),
+        check="claims",
+    )]
 
 
 def _claim_orthonormal(paper: Paper, c: dict[str, Any], recomputed: dict[str, Array], variants: dict[str, Array],
@@ -464,8 +550,12 @@ def _claim_same_symbol(paper: Paper, c: dict[str, Any]) -> list[Finding]:
 
 
 def text_claims(paper: Paper, values: dict[str, Array], recomputed: dict[str, Array], r_variants: dict[str, Array],
-                t_variants: dict[str, Array]) -> list[Finding]:
-    """Labels, equation references and units of the text against the numbers."""
+                t_variants: dict[str, Array], used: set[tuple[str, int]] = frozenset()) -> list[Finding]:
+    """Labels, equation references and units of the text against the numbers.
+
+    `used`: (quantity, entry) pairs of printed vectors that confirmed the reading of a garbled
+    entry, which the same-vector claims then leave out.
+    """
     out: list[Finding] = []
     for c in paper.claims:
         kind = c["kind"]
@@ -476,7 +566,7 @@ def text_claims(paper: Paper, values: dict[str, Array], recomputed: dict[str, Ar
         elif kind == "equation_inputs":
             out += _claim_equation_inputs(c)
         elif kind == "same_vector":
-            out += _claim_same_vector(paper, c, values, recomputed)
+            out += _claim_same_vector(paper, c, values, recomputed, set(used))
         elif kind == "orthonormal":
             out += _claim_orthonormal(paper, c, recomputed, r_variants, t_variants)
         elif kind == "same_symbol":

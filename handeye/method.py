@@ -277,8 +277,8 @@ def calibrate_translations_touch(
     TranslationTouchCalibration
     """
     Ts = check_array(Ts_target2cam, "Ts_target2cam", (3, 4, 4))
-    if touch_view not in (0, 1, 2):
-        raise ValueError(f"`touch_view`: expected 0, 1 or 2 (position A, B or C), got {touch_view!r}")
+    if isinstance(touch_view, bool) or not isinstance(touch_view, (int, np.integer)) or touch_view not in (0, 1, 2):
+        raise ValueError(f"`touch_view`: expected the integer 0, 1 or 2 (position A, B or C), got {touch_view!r}")
     d_cam = displacement_from_extrinsics(T_target2cam_before=Ts[0], T_target2cam_after=Ts[1])
     d2_cam = displacement_from_extrinsics(T_target2cam_before=Ts[1], T_target2cam_after=Ts[2])
     for name, d in (("Ts_target2cam[1] − Ts_target2cam[0]", d_cam), ("Ts_target2cam[2] − Ts_target2cam[1]", d2_cam)):

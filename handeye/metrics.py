@@ -72,10 +72,12 @@ def motions_from_products(*, AX: ArrayLike, XB: ArrayLike, T_gripper2cam: ArrayL
     AX = check_array(AX, "AX", (4, 4))
     XB = check_array(XB, "XB", (4, 4))
     X = check_array(T_gripper2cam, "T_gripper2cam", (4, 4))
+    if abs(np.linalg.det(X)) < 1e-9:
+        raise ValueError(f"`T_gripper2cam`: expected an invertible 4 × 4 matrix, got det = {np.linalg.det(X):.3g}")
     X_inv = np.linalg.inv(X)
     A, B = AX @ X_inv, X_inv @ XB
-    for M in (A, B):
-        M[:3, :3] = rotation_from_matrix(M[:3, :3])
+    for label, M in (("AX·X⁻¹", A), ("X⁻¹·XB", B)):
+        M[:3, :3] = rotation_from_matrix(M[:3, :3], name=label)
         M[3] = [0.0, 0.0, 0.0, 1.0]
     return A, B
 
@@ -88,7 +90,7 @@ def residual_angle_translation(*, AX: ArrayLike, XB: ArrayLike) -> tuple[float, 
     """
     AX = check_array(AX, "AX", (4, 4))
     XB = check_array(XB, "XB", (4, 4))
-    angle = geodesic_angle(rotation_from_matrix(AX[:3, :3]), rotation_from_matrix(XB[:3, :3]))
+    angle = geodesic_angle(rotation_from_matrix(AX[:3, :3], name="AX[:3, :3]"), rotation_from_matrix(XB[:3, :3], name="XB[:3, :3]"))
     return angle, float(np.linalg.norm(AX[:3, 3] - XB[:3, 3]))
 
 
@@ -129,6 +131,10 @@ def undetectable_directions(jacobians: list[ArrayLike] | ArrayLike, *, rtol: flo
     rtol : float
         Singular values below ``rtol · max(1, largest)`` count as zero.
     """
+    if isinstance(jacobians, np.ndarray) and jacobians.ndim == 2:
+        jacobians = [jacobians]
+    if len(jacobians) == 0:
+        raise ValueError("`jacobians`: expected at least one (12, 6) Jacobian, got none")
     J = np.vstack([check_array(j, f"jacobians[{i}]", (12, 6)) for i, j in enumerate(jacobians)])
     _, s, Vt = np.linalg.svd(J)
     rank = int(np.sum(s > rtol * max(1.0, s[0])))

@@ -8,7 +8,7 @@ rounding every input to its printed precision (:func:`first_order_bound`).
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -17,6 +17,7 @@ import numpy as np
 from . import audit
 from .method import ROTATION_METHODS, calibrate_translations_touch, basis_from_directions
 from .paper import SYMBOLS, Paper, load_paper
+from .propagation import first_order_bound
 from .transforms import transform_from
 from .validation import Array
 
@@ -46,23 +47,6 @@ def paper_procedure(values: Mapping[str, Array], *, method: str = "paper", touch
     )
     return {"A": cal.basis_gripper, "B": cal.basis_cam, "R": cal.R_gripper2cam, "eP": cal.p_gripper,
             "cP": cal.p_cam, "T": cal.t_gripper2cam, "X": cal.T_gripper2cam}
-
-
-def first_order_bound(f: Callable[[dict[str, Array]], Array], values: Mapping[str, Array], half_units: Mapping[str, Array], *, step: float = 1e-6) -> Array:
-    """Worst-case first-order change of ``f(values)`` when each input entry moves by its half-unit.
-
-    ``Σ_k |∂f/∂x_k| · h_k`` with central differences; entries with ``h_k = 0`` (exact) are skipped.
-    """
-    base = {k: np.array(v, dtype=float) for k, v in values.items()}
-    out = np.zeros_like(np.asarray(f(base), dtype=float))
-    for name, h in half_units.items():
-        for idx in zip(*np.nonzero(h)):
-            plus = {k: v.copy() for k, v in base.items()}
-            minus = {k: v.copy() for k, v in base.items()}
-            plus[name][idx] += step
-            minus[name][idx] -= step
-            out += np.abs((f(plus) - f(minus)) / (2 * step)) * h[idx]
-    return out
 
 
 @dataclass
@@ -188,7 +172,8 @@ def build_report(paper: Paper | None = None) -> Report:
     findings += audit.fixed_camera_rotation(paper, values)
     findings += audit.perpendicular_shifts(paper, values)
     findings += audit.table1_consistency(paper)
-    findings += audit.text_claims(paper, values, rec, r_variants, t_variants)
+    used = {(src, i) for f in entry_findings for src, i in (f.confirmed_by or [])}
+    findings += audit.text_claims(paper, values, rec, r_variants, t_variants, used)
     return Report(rows, findings, corrections)
 
 

@@ -49,7 +49,7 @@ def apply_transform(T: ArrayLike, p: ArrayLike) -> Array:
     return T[:3, :3] @ check_vector(p, "p") + T[:3, 3]
 
 
-def rotation_from_matrix(M: ArrayLike) -> Array:
+def rotation_from_matrix(M: ArrayLike, *, name: str = "M") -> Array:
     """Nearest rotation to a 3 × 3 matrix in the Frobenius norm (polar decomposition, via SVD).
 
     Raises
@@ -57,28 +57,31 @@ def rotation_from_matrix(M: ArrayLike) -> Array:
     ValueError
         If `M` is singular to working precision (no unique nearest rotation).
     """
-    M = check_array(M, "M", (3, 3))
+    M = check_array(M, name, (3, 3))
     U, s, Vt = np.linalg.svd(M)
     if s[-1] <= 1e-12 * max(s[0], 1.0):
-        raise ValueError(f"`M`: expected a non-singular 3 × 3 matrix, got singular values {np.round(s, 6).tolist()}")
+        raise ValueError(f"`{name}`: expected a non-singular 3 × 3 matrix, got singular values {np.round(s, 6).tolist()}")
     D = np.diag([1.0, 1.0, np.sign(np.linalg.det(U @ Vt))])
     return U @ D @ Vt
 
 
-def rotation_angle(R: ArrayLike) -> float:
-    """Rotation angle of `R` in radians, in [0, π] (robust near 0 and π)."""
-    R = check_rotation(R, "R", atol=1e-5)
+def _angle(R: Array) -> float:
     # atan2 of |axis·sin| and cos is accurate at both ends, unlike arccos of the trace.
     s = 0.5 * np.linalg.norm([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
     c = 0.5 * (np.trace(R) - 1.0)
     return float(np.arctan2(s, c))
 
 
+def rotation_angle(R: ArrayLike, *, name: str = "R") -> float:
+    """Rotation angle of `R` in radians, in [0, π] (robust near 0 and π)."""
+    return _angle(check_rotation(R, name, atol=1e-5))
+
+
 def geodesic_angle(R_a: ArrayLike, R_b: ArrayLike) -> float:
     """Geodesic distance on SO(3) between two rotations, in radians: angle of ``R_aᵀ R_b``."""
     R_a = check_rotation(R_a, "R_a", atol=1e-5)
     R_b = check_rotation(R_b, "R_b", atol=1e-5)
-    return rotation_angle(R_a.T @ R_b)
+    return _angle(R_a.T @ R_b)
 
 
 def matrix_from_rotvec(rotvec: ArrayLike) -> Array:

@@ -37,6 +37,8 @@ def check_array(x: ArrayLike, name: str, shape: tuple[int | None, ...]) -> Array
         arr = np.asarray(x, dtype=np.float64)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"`{name}`: expected a numeric array, got {type(x).__name__} ({exc})") from None
+    if arr.dtype != np.float64:  # pragma: no cover - asarray with dtype always gives float64
+        raise ValueError(f"`{name}`: expected a numeric array, got dtype {arr.dtype}")
     expected = "(" + ", ".join("n" if s is None else str(s) for s in shape) + ")"
     if arr.ndim != len(shape) or any(s is not None and s != d for s, d in zip(shape, arr.shape)):
         raise ValueError(f"`{name}`: expected shape {expected}, got {_describe(arr)}")
@@ -49,14 +51,16 @@ def check_array(x: ArrayLike, name: str, shape: tuple[int | None, ...]) -> Array
 def check_vector(v: ArrayLike, name: str, *, nonzero: bool = False) -> Array:
     """Return `v` as a finite 3-vector; with ``nonzero=True`` refuse a zero-length one."""
     arr = check_array(v, name, (3,))
-    if nonzero and np.linalg.norm(arr) <= 1e-12 * max(1.0, np.abs(arr).max(initial=0.0)):
+    scale = np.abs(arr).max()
+    if nonzero and (scale == 0 or np.linalg.norm(arr / scale) * scale <= 1e-12):
         raise ValueError(f"`{name}`: expected a non-zero vector, got {arr.tolist()} (length 0)")
     return arr
 
 
 def check_unit_vector(v: ArrayLike, name: str) -> Array:
-    """Return `v` scaled to unit length, refusing a zero-length vector."""
+    """Return `v` scaled to unit length, refusing a zero-length vector (safe for huge components)."""
     arr = check_vector(v, name, nonzero=True)
+    arr = arr / np.abs(arr).max()
     return arr / np.linalg.norm(arr)
 
 
@@ -84,7 +88,10 @@ def check_rotation(R: ArrayLike, name: str, *, atol: float = ROTATION_ATOL) -> A
         Wrong shape (a rotation vector of shape (3,) included), non-finite entries,
         non-orthonormal columns, or a reflection (det = −1).
     """
-    arr = np.asarray(R, dtype=np.float64) if not isinstance(R, np.ndarray) else R.astype(np.float64)
+    try:
+        arr = np.asarray(R, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"`{name}`: expected a numeric 3 × 3 rotation matrix, got {type(R).__name__} ({exc})") from None
     if arr.shape == (3,) or arr.shape == (3, 1):
         raise ValueError(
             f"`{name}`: expected a 3 × 3 rotation matrix, got {_describe(arr)} "
@@ -99,7 +106,7 @@ def check_rotation(R: ArrayLike, name: str, *, atol: float = ROTATION_ATOL) -> A
         )
     det = float(np.linalg.det(arr))
     if abs(det - 1.0) > max(atol, 1e-9):
-        raise ValueError(f"`{name}`: expected a rotation matrix with det = +1, got det = {det:.3f}")
+        raise ValueError(f"`{name}`: expected a rotation matrix with det = +1, got det = {det:.6g} (det − 1 = {det - 1:.3g})")
     return arr
 
 

@@ -54,7 +54,7 @@ def test_xb1_misprint_and_its_err_entry(report):
 
 def test_err2_entries_that_are_not_ax_minus_xb(report):
     found = {tuple(f.index): (f.kind, f.implied) for f in report.errata if f.where == "err2" and f.index}
-    assert found == {(0, 2): ("digits", 0.005), (1, 0): ("digits", -0.004), (1, 3): ("arithmetic", -1.127)}
+    assert found == {(0, 2): ("arithmetic", 0.005), (1, 0): ("digits", -0.004), (1, 3): ("arithmetic", -1.127)}
 
 
 def test_rotation_error_is_not_in_millimetres(report):
@@ -146,3 +146,46 @@ def test_audit_catches_a_planted_sign_error(paper):
     planted = he.paper_from_dict(raw)
     found = audit.single_entry_corrections(planted)
     assert [(f.where, f.index, f.kind) for f in found] == [("W3", [0, 1], "sign")]
+
+
+def _with_rows(paper, name, rows):
+    raw = he.raw_paper_data()
+    raw["quantities"][name]["rows"] = rows
+    return he.paper_from_dict(raw)
+
+
+def test_translation_entries_near_zero_are_not_called_garbled(paper):
+    raw = he.raw_paper_data()
+    for name, x in (("W1", "-20.000"), ("W2", "4.354"), ("W3", "44.354")):
+        row = raw["quantities"][name]["rows"][0].split()
+        row[3] = x
+        raw["quantities"][name]["rows"][0] = " ".join(row)
+    found = audit.garbled_view_entries(he.paper_from_dict(raw))
+    assert [(f.where, f.index) for f in found] == [("W1", [2, 3])]  # only the real one
+
+
+def test_two_sign_errors_in_a_row_are_not_repaired_into_a_reflection(paper):
+    rows = list(paper["W3"].text)
+    rows[0] = "-0.921 -0.372 0.118 110.904"
+    found = audit.single_entry_corrections(_with_rows(paper, "W3", rows))
+    w3 = [f for f in found if f.where == "W3"]
+    assert len(w3) == 1 and w3[0].index is None and w3[0].kind == "arithmetic"
+
+
+def test_a_block_no_single_entry_repairs_is_reported_not_crashed(paper):
+    rows = list(paper["W3"].text)
+    rows[0] = "0.5 0.5 0.5 110.904"
+    (f,) = [f for f in audit.single_entry_corrections(_with_rows(paper, "W3", rows)) if f.where == "W3"]
+    assert f.index is None and "no change of a single entry" in f.evidence
+
+
+def test_a_reflection_is_reported(paper):
+    rows = list(paper["W3"].text)
+    rows[0] = " ".join([str(-float(x)) for x in rows[0].split()[:3]] + ["110.904"])
+    (f,) = [f for f in audit.single_entry_corrections(_with_rows(paper, "W3", rows)) if f.where == "W3"]
+    assert f.kind == "sign" and f.index is None and "reflection" in f.verdict
+
+
+def test_eq23_match_leaves_out_the_entry_used_to_read_w1(report):
+    (f,) = [f for f in report.errata if f.where == "eP" and f.check == "claims" and "eq. 23" in f.verdict]
+    assert "entries [2] left out" in f.evidence

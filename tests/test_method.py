@@ -126,7 +126,8 @@ def test_protocol_wrong_stack_shape_names_argument():
                                         T_base2gripper=np.eye(4), p_base=[0, 0, 0])
 
 
-def test_touch_view_must_be_a_position():
-    with pytest.raises(ValueError, match="`touch_view`: expected 0, 1 or 2"):
+@pytest.mark.parametrize("view", [3, -1, 1.0, True, "0"])
+def test_touch_view_must_be_a_position(view):
+    with pytest.raises(ValueError, match="`touch_view`: expected the integer 0, 1 or 2"):
         he.calibrate_translations_touch(Ts_target2cam=np.zeros((3, 4, 4)), u_gripper=[0, 1, 0], u2_gripper=[1, 0, 0],
-                                        T_base2gripper=np.eye(4), p_base=[0, 0, 0], touch_view=3)
+                                        T_base2gripper=np.eye(4), p_base=[0, 0, 0], touch_view=view)

@@ -44,7 +44,7 @@ def test_check_rotation_refuses_non_orthonormal(paper):
 
 
 def test_check_rotation_refuses_reflection():
-    with pytest.raises(ValueError, match=r"`R_gripper2cam`: expected a rotation matrix with det = \+1, got det = -1.000"):
+    with pytest.raises(ValueError, match=r"`R_gripper2cam`: expected a rotation matrix with det = \+1, got det = -1 \(det − 1 = -2\)"):
         he.check_rotation(np.diag([1.0, 1.0, -1.0]), "R_gripper2cam")
 
 
@@ -80,3 +80,17 @@ def test_parallel_directions_are_degenerate(v):
 
 def test_non_parallel_directions_pass():
     he.check_not_parallel([0.0, 1.0, 0.0], [0.1, 1.0, 0.0], ("a", "a2"))  # 5.7° apart: accepted
+
+
+@pytest.mark.parametrize("bad", ["abc", [[1, 2], [3]], {}])
+def test_non_numeric_input_is_a_named_value_error(bad):
+    with pytest.raises(ValueError, match="`R_x`: expected a numeric"):
+        he.check_rotation(bad, "R_x")
+    with pytest.raises(ValueError, match="`v`: expected a numeric array"):
+        he.check_vector(bad, "v")
+
+
+def test_unit_vector_of_huge_components_is_not_zero():
+    np.testing.assert_allclose(he.check_unit_vector([1e200, 1e200, 0.0], "u"), [2**-0.5, 2**-0.5, 0.0], atol=1e-15, rtol=0)
+    with pytest.raises(he.DegenerateMotionError):
+        he.check_not_parallel([1e200, 0, 0], [2e200, 1e180, 0], ("a", "a2"))

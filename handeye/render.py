@@ -1,0 +1,104 @@
+"""Grayscale images of the checkerboard seen by the paper's camera.
+
+Each pixel is the exact average of the board's reflectance over the pixel's footprint on the
+board (a box filter, computed in closed form per board axis), so edges are anti-aliased without
+supersampling.  Distortion is applied by tracing each pixel's undistorted ray.  Optional
+Gaussian blur (defocus) and sensor noise follow; the result is quantised to 8 bits, as a real
+camera's output is, so a detector has to work on it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy.ndimage import gaussian_filter
+
+from .camera import BoardOutOfViewError, Checkerboard, PinholeCamera, pixel_rays, project_points
+from .validation import Array, check_transform
+
+#: Gray levels (8-bit) of the black squares, the white squares and margin, and the background.
+BLACK, WHITE, BACKGROUND = 35.0, 215.0, 110.0
+
+
+def _box_square_wave(x: Array, w: Array, s: float) -> Array:
+    """Average over [x − w, x + w] of the ±1 square wave with squares of side `s` (+1 on [0, s))."""
+    def integral(t: Array) -> Array:  # ∫₀ᵗ f, a triangle wave of period 2s
+        return s * (1.0 - np.abs(np.mod(t / s, 2.0) - 1.0))
+    w = np.maximum(w, 1e-9)
+    return (integral(x + w) - integral(x - w)) / (2.0 * w)
+
+
+def _box_inside(x: Array, w: Array, lo: float, hi: float) -> Array:
+    """Fraction of [x − w, x + w] inside [lo, hi]."""
+    w = np.maximum(w, 1e-9)
+    return np.clip((np.minimum(x + w, hi) - np.maximum(x - w, lo)) / (2.0 * w), 0.0, 1.0)
+
+
+def board_coordinates(camera: PinholeCamera, T_target2cam: ArrayLike) -> tuple[Array, Array, Array]:
+    """Board-plane coordinates (x, y) in mm hit by every pixel's ray, and a mask of rays that hit it in front."""
+    T = check_transform(T_target2cam, "T_target2cam")
+    R, t = T[:3, :3], T[:3, 3]
+    rays = pixel_rays(camera)
+    d = np.concatenate([rays, np.ones(rays.shape[:2] + (1,))], axis=-1)
+    n = R[:, 2]
+    denom = d @ n
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = (n @ t) / denom
+    hit = np.isfinite(s) & (s > 0)
+    s = np.where(hit, s, 0.0)
+    p = s[..., None] * d - t  # camera-frame offset from the board origin
+    xy = p @ R[:, :2]
+    return xy[..., 0], xy[..., 1], hit
+
+
+def render_board(
+    camera: PinholeCamera,
+    board: Checkerboard,
+    T_target2cam: ArrayLike,
+    *,
+    blur_px: float = 0.0,
+    noise_sigma: float = 0.0,
+    rng: np.random.Generator | None = None,
+    require_full_view: bool = True,
+) -> np.ndarray:
+    """Render the board as an 8-bit grayscale image, shape (height, width).
+
+    Parameters
+    ----------
+    camera, board
+        The camera (intrinsics, distortion) and the board.
+    T_target2cam : array_like, shape (4, 4)
+        Board → camera pose (the paper's extrinsic matrix W).
+    blur_px : float
+        Standard deviation of a Gaussian defocus blur, pixels (0: none).
+    noise_sigma : float
+        Standard deviation of additive sensor noise, gray levels; needs `rng`.
+    rng : numpy.random.Generator
+        Required when ``noise_sigma > 0``.
+    require_full_view : bool
+        Raise :class:`BoardOutOfViewError` if an inner corner leaves the image.
+    """
+    if require_full_view:
+        project_points(camera, T_target2cam, board.corners)
+    if noise_sigma > 0 and rng is None:
+        raise ValueError("`rng`: expected a numpy Generator when noise_sigma > 0, got None")
+    x, y, hit = board_coordinates(camera, T_target2cam)
+    # footprint of a pixel on the board, per board axis (half-widths)
+    wx = 0.5 * (np.abs(np.gradient(x, axis=1)) + np.abs(np.gradient(x, axis=0)))
+    wy = 0.5 * (np.abs(np.gradient(y, axis=1)) + np.abs(np.gradient(y, axis=0)))
+    x0, x1, y0, y1 = board.checker_extent
+    m = board.margin_mm
+    checker = _box_square_wave(x, wx, board.square_mm) * _box_square_wave(y, wy, board.square_mm)  # +1: black
+    in_checker = _box_inside(x, wx, x0, x1) * _box_inside(y, wy, y0, y1)
+    in_board = _box_inside(x, wx, x0 - m, x1 + m) * _box_inside(y, wy, y0 - m, y1 + m)
+    squares = BLACK * (1 + checker) / 2 + WHITE * (1 - checker) / 2
+    img = BACKGROUND + in_board * (WHITE - BACKGROUND) + in_checker * (squares - WHITE)
+    img = np.where(hit, img, BACKGROUND)
+    if blur_px > 0:
+        img = gaussian_filter(img, blur_px, mode="nearest")
+    if noise_sigma > 0:
+        img = img + noise_sigma * rng.standard_normal(img.shape)
+    return np.clip(np.round(img), 0, 255).astype(np.uint8)
+
+
+__all__ = ["render_board", "board_coordinates", "BoardOutOfViewError", "BLACK", "WHITE", "BACKGROUND"]
