@@ -23,7 +23,7 @@ def _cv2():
     return cv2
 
 
-def detect_corners(image: ArrayLike, board: Checkerboard, *, name: str = "image", subpix_window: int = 5) -> Array:
+def detect_corners(image: ArrayLike, board: Checkerboard, *, name: str = "image", subpix_window: int = 7) -> Array:
     """Inner corners of `board` in `image`, shape (n, 2), sub-pixel refined, in OpenCV's order.
 
     The order may start at either end (the 9 × 7 board's 180° symmetry): see
@@ -51,13 +51,38 @@ def detect_corners(image: ArrayLike, board: Checkerboard, *, name: str = "image"
     return corners.reshape(-1, 2).astype(np.float64)
 
 
-def orient_corners(corners: ArrayLike, reference: ArrayLike) -> tuple[Array, bool]:
-    """Put detected corners in the order of `reference`, undoing a 180° flip of the origin.
+#: The four orders a detector can return the inner corners of a board with 8 × 6 inner corners in:
+#: rows of 8 starting at any of the four outer corners.  "rotated_180" is the board's symmetry (a
+#: rigid turn, indistinguishable in the image); the two mirrored orders describe a left-handed
+#: board frame (the board "seen from behind").
+CORNER_ORDERS = ("as_detected", "rotated_180", "mirrored_rows", "mirrored_columns")
+
+
+def reorder_corners(corners: ArrayLike, board: Checkerboard, order: str) -> Array:
+    """Corners (n, 2) re-indexed by one of :data:`CORNER_ORDERS` (each is its own inverse)."""
+    nx, ny = board.inner
+    g = check_array(corners, "corners", (nx * ny, 2)).reshape(ny, nx, 2)
+    if order == "as_detected":
+        out = g
+    elif order == "rotated_180":
+        out = g[::-1, ::-1]
+    elif order == "mirrored_rows":
+        out = g[:, ::-1]
+    elif order == "mirrored_columns":
+        out = g[::-1, :]
+    else:
+        raise ValueError(f"`order`: expected one of {CORNER_ORDERS}, got {order!r}")
+    return out.reshape(-1, 2).copy()
+
+
+def orient_corners(corners: ArrayLike, board: Checkerboard, reference: ArrayLike) -> tuple[Array, str]:
+    """Put detected corners in the order of `reference`, undoing a flip of the detector's origin.
 
     Parameters
     ----------
     corners : array_like, shape (n, 2)
         Detected corners, in the detector's order.
+    board : Checkerboard
     reference : array_like, shape (n, 2)
         Corners of the same board in a known order: the previous view of a small motion, or
         the projection of a rough prior pose.
@@ -66,14 +91,14 @@ def orient_corners(corners: ArrayLike, reference: ArrayLike) -> tuple[Array, boo
     -------
     corners : ndarray, shape (n, 2)
         In the reference's order.
-    flipped : bool
-        Whether the detector's order was reversed (its origin at the opposite corner).
+    order : str
+        Which of :data:`CORNER_ORDERS` the detector had used relative to the reference
+        (``"rotated_180"``: its origin was at the opposite corner).
     """
-    c = check_array(corners, "corners", (None, 2))
-    ref = check_array(reference, "reference", (len(c), 2))
-    keep = np.linalg.norm(c - ref, axis=1).mean()
-    flip = np.linalg.norm(c[::-1] - ref, axis=1).mean()
-    return (c[::-1].copy(), True) if flip < keep else (c.copy(), False)
+    ref = check_array(reference, "reference", (len(board.corners), 2))
+    dist = {o: float(np.linalg.norm(reorder_corners(corners, board, o) - ref, axis=1).mean()) for o in CORNER_ORDERS}
+    best = min(dist, key=dist.get)
+    return reorder_corners(corners, board, best), best
 
 
 def calibrate_intrinsics(corner_sets: list[ArrayLike], board: Checkerboard, image_size: tuple[int, int]) -> tuple[PinholeCamera, float]:
@@ -95,12 +120,20 @@ def calibrate_intrinsics(corner_sets: list[ArrayLike], board: Checkerboard, imag
 
 
 def extrinsics_from_corners(corners: ArrayLike, board: Checkerboard, camera: PinholeCamera) -> Array:
-    """The extrinsic matrix of one image, ``T_target2cam`` (the paper's W), by ``solvePnP``."""
+    """The extrinsic matrix of one image, ``T_target2cam`` (the paper's W).
+
+    ``solvePnP`` with IPPE (the closed-form solution for a planar target), then Levenberg–Marquardt
+    refinement of the reprojection error to convergence (``solvePnPRefineLM``, tight criteria), so
+    that exact corners give the exact pose (to ~1e-9) and noisy ones the least-squares pose.
+    """
     cv2 = _cv2()
     c = check_array(corners, "corners", (len(board.corners), 2))
-    ok, rvec, tvec = cv2.solvePnP(board.corners, c, camera.K, np.array(camera.dist), flags=cv2.SOLVEPNP_ITERATIVE)
+    dist = np.array(camera.dist)
+    ok, rvec, tvec = cv2.solvePnP(board.corners, c, camera.K, dist, flags=cv2.SOLVEPNP_IPPE)
     if not ok:
         raise ValueError("`corners`: solvePnP found no pose for these corners")
+    criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_COUNT, 100, 1e-15)
+    rvec, tvec = cv2.solvePnPRefineLM(board.corners, c, camera.K, dist, rvec, tvec, criteria=criteria)
     R, _ = cv2.Rodrigues(rvec)
     T = np.eye(4)
     T[:3, :3] = R

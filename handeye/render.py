@@ -34,21 +34,29 @@ def _box_inside(x: Array, w: Array, lo: float, hi: float) -> Array:
     return np.clip((np.minimum(x + w, hi) - np.maximum(x - w, lo)) / (2.0 * w), 0.0, 1.0)
 
 
-def board_coordinates(camera: PinholeCamera, T_target2cam: ArrayLike) -> tuple[Array, Array, Array]:
-    """Board-plane coordinates (x, y) in mm hit by every pixel's ray, and a mask of rays that hit it in front."""
+def board_coordinates(camera: PinholeCamera, T_target2cam: ArrayLike, roi: tuple[slice, slice] | None = None) -> tuple[Array, Array, Array]:
+    """Board-plane coordinates (x, y) in mm hit by every pixel's ray, and a mask of rays that hit it in front.
+
+    A pixel's ray is ``s·(u, v, 1)`` in normalized undistorted coordinates; it meets the board
+    plane ``n·(p − t) = 0`` (n the board normal, t its origin, camera frame) at
+    ``s = n·t / n·(u, v, 1)``, and the board coordinates are ``R[:, :2]ᵀ (s·(u, v, 1) − t)``.
+    """
     T = check_transform(T_target2cam, "T_target2cam")
     R, t = T[:3, :3], T[:3, 3]
     rays = pixel_rays(camera)
-    d = np.concatenate([rays, np.ones(rays.shape[:2] + (1,))], axis=-1)
+    if roi is not None:
+        rays = rays[roi]
+    u, v = rays[..., 0], rays[..., 1]
     n = R[:, 2]
-    denom = d @ n
+    denom = n[0] * u + n[1] * v + n[2]
     with np.errstate(divide="ignore", invalid="ignore"):
         s = (n @ t) / denom
     hit = np.isfinite(s) & (s > 0)
     s = np.where(hit, s, 0.0)
-    p = s[..., None] * d - t  # camera-frame offset from the board origin
-    xy = p @ R[:, :2]
-    return xy[..., 0], xy[..., 1], hit
+    ex, ey = R[:, 0], R[:, 1]
+    x = s * (ex[0] * u + ex[1] * v + ex[2]) - ex @ t
+    y = s * (ey[0] * u + ey[1] * v + ey[2]) - ey @ t
+    return x, y, hit
 
 
 def render_board(
@@ -82,7 +90,43 @@ def render_board(
         project_points(camera, T_target2cam, board.corners)
     if noise_sigma > 0 and rng is None:
         raise ValueError("`rng`: expected a numpy Generator when noise_sigma > 0, got None")
-    x, y, hit = board_coordinates(camera, T_target2cam)
+    img = np.full((camera.height, camera.width), BACKGROUND)
+    roi = _board_roi(camera, board, T_target2cam)
+    if roi is not None:
+        img[roi] = _render_region(camera, board, T_target2cam, roi)
+    if blur_px > 0:
+        img = gaussian_filter(img, blur_px, mode="nearest")
+    if noise_sigma > 0:
+        img = img + noise_sigma * rng.standard_normal(img.shape)
+    return np.clip(np.round(img), 0, 255).astype(np.uint8)
+
+
+def _board_roi(camera: PinholeCamera, board: Checkerboard, T_target2cam: ArrayLike, pad_px: int = 8) -> tuple[slice, slice] | None:
+    """Pixel window holding the board's image (outer edge and margin), padded; None if it is not in view.
+
+    Only this window is computed: outside it every pixel is background.  The padding covers
+    the curvature of the board's edges under the lens distortion (< 1 %, a few pixels).
+    """
+    x0, x1, y0, y1 = board.checker_extent
+    m = board.margin_mm
+    xs, ys = np.linspace(x0 - m, x1 + m, 9), np.linspace(y0 - m, y1 + m, 9)
+    edge = np.array([(x, y, 0.0) for x in xs for y in (ys[0], ys[-1])] + [(x, y, 0.0) for y in ys for x in (xs[0], xs[-1])])
+    try:
+        uv = project_points(camera, T_target2cam, edge, check_view=False)
+    except BoardOutOfViewError:
+        return (slice(0, camera.height), slice(0, camera.width))  # part of the board behind the camera: do it all
+    c0 = int(np.clip(np.floor(uv[:, 0].min()) - pad_px, 0, camera.width))
+    c1 = int(np.clip(np.ceil(uv[:, 0].max()) + pad_px + 1, 0, camera.width))
+    r0 = int(np.clip(np.floor(uv[:, 1].min()) - pad_px, 0, camera.height))
+    r1 = int(np.clip(np.ceil(uv[:, 1].max()) + pad_px + 1, 0, camera.height))
+    if c1 <= c0 or r1 <= r0:
+        return None
+    return (slice(r0, r1), slice(c0, c1))
+
+
+def _render_region(camera: PinholeCamera, board: Checkerboard, T_target2cam: ArrayLike, roi: tuple[slice, slice]) -> Array:
+    """Box-filtered board reflectance (gray levels, float) over the pixel window `roi`."""
+    x, y, hit = board_coordinates(camera, T_target2cam, roi)
     # footprint of a pixel on the board, per board axis (half-widths)
     wx = 0.5 * (np.abs(np.gradient(x, axis=1)) + np.abs(np.gradient(x, axis=0)))
     wy = 0.5 * (np.abs(np.gradient(y, axis=1)) + np.abs(np.gradient(y, axis=0)))
@@ -93,12 +137,7 @@ def render_board(
     in_board = _box_inside(x, wx, x0 - m, x1 + m) * _box_inside(y, wy, y0 - m, y1 + m)
     squares = BLACK * (1 + checker) / 2 + WHITE * (1 - checker) / 2
     img = BACKGROUND + in_board * (WHITE - BACKGROUND) + in_checker * (squares - WHITE)
-    img = np.where(hit, img, BACKGROUND)
-    if blur_px > 0:
-        img = gaussian_filter(img, blur_px, mode="nearest")
-    if noise_sigma > 0:
-        img = img + noise_sigma * rng.standard_normal(img.shape)
-    return np.clip(np.round(img), 0, 255).astype(np.uint8)
+    return np.where(hit, img, BACKGROUND)
 
 
 __all__ = ["render_board", "board_coordinates", "BoardOutOfViewError", "BLACK", "WHITE", "BACKGROUND"]

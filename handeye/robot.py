@@ -137,7 +137,7 @@ def inverse_kinematics(
     T_gripper2base: ArrayLike,
     *,
     q_start: ArrayLike,
-    tol_mm: float = 1e-6,
+    tol_mm: float = 1e-9,
     max_iter: int = 200,
 ) -> Array:
     """Joint vector reaching `T_gripper2base`, by damped least squares from `q_start`.
@@ -157,24 +157,22 @@ def inverse_kinematics(
         raise UnreachablePoseError(
             f"`T_gripper2base`: expected a pose within the {arm.name}'s reach ({arm.reach_mm:.0f} mm from the shoulder), "
             f"got one {dist:.0f} mm away")
-    lam = 1e-2
-    err = _pose_error(forward_kinematics(arm, q), T_goal)
+    lam = 1e-6
+    err = _pose_error(forward_kinematics_unchecked(arm, q), T_goal)
     for _ in range(max_iter):
         if np.abs(err).max() < tol_mm:
             break
-        J = np.empty((6, arm.n_joints))
-        h = 1e-7
-        for j in range(arm.n_joints):
-            dq = q.copy()
-            dq[j] += h
-            J[:, j] = -(_pose_error(forward_kinematics_unchecked(arm, dq), T_goal) - err) / h
+        J = geometric_jacobian(arm, q)
+        J[3:] *= 1000.0  # orientation rows in the units of _pose_error
         step = np.linalg.solve(J.T @ J + lam * np.eye(arm.n_joints), J.T @ err)
         q_new = q + step
         err_new = _pose_error(forward_kinematics_unchecked(arm, q_new), T_goal)
         if np.linalg.norm(err_new) < np.linalg.norm(err):
-            q, err, lam = q_new, err_new, max(lam / 3, 1e-9)
+            q, err, lam = q_new, err_new, max(lam / 10, 1e-12)
         else:
             lam *= 10
+            if lam > 1e8:
+                break
     if np.abs(err).max() >= tol_mm:
         raise UnreachablePoseError(
             f"`T_gripper2base`: the {arm.name} does not reach this pose from the start configuration "
@@ -185,6 +183,20 @@ def inverse_kinematics(
     except ValueError as exc:
         raise UnreachablePoseError(f"`T_gripper2base`: reachable only outside the joint limits ({exc})") from None
     return q
+
+
+def geometric_jacobian(arm: SerialArm, q: Array) -> Array:
+    """Geometric Jacobian of the flange, shape (6, n): rows (v in mm/rad, ω in rad/rad), base frame."""
+    frames = [np.eye(4)]
+    for qi, link in zip(q, arm.links):
+        frames.append(frames[-1] @ link.transform(qi))
+    p_end = frames[-1][:3, 3]
+    J = np.empty((6, arm.n_joints))
+    for i in range(arm.n_joints):
+        z, p = frames[i][:3, 2], frames[i][:3, 3]
+        J[:3, i] = np.cross(z, p_end - p)
+        J[3:, i] = z
+    return J
 
 
 def forward_kinematics_unchecked(arm: SerialArm, q: Array) -> Array:
@@ -220,7 +232,7 @@ def translate_gripper(arm: SerialArm, q: ArrayLike, *, d_base: ArrayLike, steps:
             ) from None
     T_end = forward_kinematics(arm, q)
     assert_pose = np.abs(T_end[:3, 3] - (T0[:3, 3] + d)).max()
-    if assert_pose > 1e-5 or np.abs(T_end[:3, :3] - T0[:3, :3]).max() > 1e-8:
+    if assert_pose > 1e-6 or np.abs(T_end[:3, :3] - T0[:3, :3]).max() > 1e-9:
         raise UnreachablePoseError(f"`d_base`: forward kinematics does not confirm the translation (off by {assert_pose:.3g} mm)")
     return q
 
