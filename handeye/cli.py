@@ -1,4 +1,4 @@
-"""Command line: ``python -m handeye reproduce [--json PATH]``."""
+"""Command line: ``python -m handeye reproduce | simulate | figures``."""
 
 from __future__ import annotations
 
@@ -19,6 +19,53 @@ def _reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _simulate(args: argparse.Namespace) -> int:
+    import json
+
+    import numpy as np
+
+    from .opencv import write_image
+    from .simulate import SimulationConfig, check_move, simulate_protocol
+    from .transforms import invert_transform
+
+    config = SimulationConfig(move_mm=check_move(args.move_mm), corners=args.corners, intrinsics=args.intrinsics,
+                              pixel_noise=args.pixel_noise, sensor_noise=args.sensor_noise, touch_noise_mm=args.touch_noise_mm,
+                              repeatability_mm=args.repeatability_mm, jitter_deg=args.jitter_deg,
+                              distortion=not args.no_distortion, method=args.method)
+    res = simulate_protocol(config, rng=np.random.default_rng(args.seed))
+    fmt = lambda M: "\n".join("    " + " ".join(f"{x + 0.0:10.4f}" for x in row) for row in np.asarray(M))  # noqa: E731
+    print(f"handeye simulate — the paper's protocol on a simulated {res.scene.arm.name} (seed {args.seed})")
+    print(f"moves {config.move_mm[0]:g} mm along a, {config.move_mm[1]:g} mm along a' (base frame); corners: {config.corners}; "
+          f"intrinsics: {config.intrinsics}; method: {config.method}")
+    if res.calibration_rms_px is not None:
+        print(f"Zhang calibration: {config.n_calibration_views} views, reprojection RMS {res.calibration_rms_px:.3f} px")
+    print(f"corner error against the true projections: {res.corner_rms_px:.4f} px RMS; detector orders: {', '.join(res.corner_orders)}")
+    for k, W in enumerate(res.Ts_target2cam):
+        print(f"W{k + 1} (T_target2cam at position {'ABC'[k]}):\n{fmt(W)}")
+    print(f"X_true (paper's X = T_gripper2cam):\n{fmt(res.X_true)}")
+    print(f"X_est:\n{fmt(res.X_est)}")
+    print(f"X_est⁻¹ (OpenCV's T_cam2gripper):\n{fmt(invert_transform(res.X_est, check=False))}")
+    print(f"rotation error {res.rotation_error_deg:.4f}°, translation error {res.translation_error_mm:.3f} mm")
+    if args.save_images:
+        out = Path(args.save_images)
+        out.mkdir(parents=True, exist_ok=True)
+        for k, img in enumerate(res.images):
+            write_image(out / f"position_{'ABC'[k]}.png", img)
+        print(f"{len(res.images)} images written to {out}" if res.images else "no images to save (corners were projected, not rendered)")
+    if args.json:
+        Path(args.json).write_text(json.dumps(res.to_dict(), indent=1) + "\n", encoding="utf-8")
+        print(f"JSON written to {args.json}")
+    return 0
+
+
+def _figures(args: argparse.Namespace) -> int:
+    from .figures import write_figures
+
+    for p in write_figures(args.outdir):
+        print(p)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m handeye", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -26,6 +73,28 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--json", metavar="PATH", help="also write the report as JSON to PATH")
     rep.add_argument("--paper", metavar="TOML", default=None, help="another paper_data file of the same form (default: the paper's)")
     rep.set_defaults(func=_reproduce)
+
+    sim = sub.add_parser("simulate", help="run the paper's protocol in a simulated scene with ground truth")
+    sim.add_argument("--seed", type=int, default=0, help="seed of the random generator (default 0)")
+    sim.add_argument("--move-mm", type=float, nargs="+", default=[37.0, 55.0], metavar="MM",
+                     help="length of the translations along a and a' (one value for both; default 37 55)")
+    sim.add_argument("--pixel-noise", type=float, default=0.0, metavar="PX", help="std of noise added to each corner coordinate, px")
+    sim.add_argument("--sensor-noise", type=float, default=2.0, metavar="GRAY", help="std of image noise when rendering, gray levels")
+    sim.add_argument("--touch-noise-mm", type=float, default=0.5, metavar="MM", help="std per axis of the touch error, mm")
+    sim.add_argument("--repeatability-mm", type=float, default=0.03, metavar="MM", help="std per axis of the arm's position error, mm")
+    sim.add_argument("--jitter-deg", type=float, default=0.005, metavar="DEG", help="std per axis of the arm's orientation error, degrees")
+    sim.add_argument("--corners", choices=("rendered", "projected"), default="rendered",
+                     help="detect corners in rendered images, or use exact projections")
+    sim.add_argument("--intrinsics", choices=("zhang", "true"), default="zhang", help="Zhang calibration or the true intrinsics")
+    sim.add_argument("--method", default="polar", help="orthonormalisation of eq. 11 (paper, gram_schmidt, gram_schmidt_reversed, polar)")
+    sim.add_argument("--no-distortion", action="store_true", help="a lens without distortion")
+    sim.add_argument("--save-images", metavar="DIR", help="write the rendered images at A, B, C as PNG into DIR")
+    sim.add_argument("--json", metavar="PATH", help="also write the result as JSON to PATH")
+    sim.set_defaults(func=_simulate)
+
+    fig = sub.add_parser("figures", help="regenerate every figure into figures/ (PNG and SVG)")
+    fig.add_argument("--outdir", default="figures", help="output folder (default: figures)")
+    fig.set_defaults(func=_figures)
     return parser
 
 

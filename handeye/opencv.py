@@ -139,3 +139,13 @@ def extrinsics_from_corners(corners: ArrayLike, board: Checkerboard, camera: Pin
     T[:3, :3] = R
     T[:3, 3] = tvec.ravel()
     return T
+
+
+def write_image(path, image: ArrayLike) -> None:
+    """Write an 8-bit grayscale image as PNG (``cv2.imwrite``), refusing anything else."""
+    cv2 = _cv2()
+    img = np.asarray(image)
+    if img.ndim != 2 or img.dtype != np.uint8:
+        raise ValueError(f"`image`: expected a 2-D uint8 image, got {img.ndim}-D {img.dtype}")
+    if not cv2.imwrite(str(path), img):
+        raise ValueError(f"`path`: could not write an image to {path}")

@@ -79,6 +79,11 @@ class SerialArm:
     def n_joints(self) -> int:
         return len(self.links)
 
+    @property
+    def max_reach_mm(self) -> float:
+        """Geometric bound on the flange's distance from the shoulder (sum of the link lengths after joint 1)."""
+        return float(sum(abs(link.a_mm) + abs(link.d_mm) for link in self.links[1:]))
+
 
 #: The simulated arm (the one place the choice is made; see the module docstring).
 UR10 = SerialArm(
@@ -125,10 +130,10 @@ def forward_kinematics(arm: SerialArm, q: ArrayLike) -> Array:
 def _pose_error(T: Array, T_goal: Array) -> Array:
     """(position error mm, orientation error rad × 1000 mm): 1 mrad weighs like 1 mm."""
     dR = T_goal[:3, :3] @ T[:3, :3].T
-    angle = np.arccos(np.clip((np.trace(dR) - 1) / 2, -1.0, 1.0))
     w = np.array([dR[2, 1] - dR[1, 2], dR[0, 2] - dR[2, 0], dR[1, 0] - dR[0, 1]])
     s = np.linalg.norm(w)
-    rotvec = w * (angle / s) if s > 1e-12 else 0.5 * w
+    angle = np.arctan2(0.5 * s, 0.5 * (np.trace(dR) - 1.0))  # accurate near 0, unlike arccos
+    rotvec = w * (angle / s) if s > 1e-300 else 0.5 * w
     return np.concatenate([T_goal[:3, 3] - T[:3, 3], 1000.0 * rotvec])
 
 
@@ -153,10 +158,10 @@ def inverse_kinematics(
     T_goal = check_transform(T_gripper2base, "T_gripper2base")
     q = check_joints(arm, q_start, "q_start").copy()
     dist = np.linalg.norm(T_goal[:3, 3] - np.array([0.0, 0.0, arm.links[0].d_mm]))
-    if dist > arm.reach_mm:
+    if dist > arm.max_reach_mm:
         raise UnreachablePoseError(
-            f"`T_gripper2base`: expected a pose within the {arm.name}'s reach ({arm.reach_mm:.0f} mm from the shoulder), "
-            f"got one {dist:.0f} mm away")
+            f"`T_gripper2base`: expected a pose within the {arm.name}'s reach (at most {arm.max_reach_mm:.0f} mm from the "
+            f"shoulder), got one {dist:.0f} mm away")
     lam = 1e-6
     err = _pose_error(forward_kinematics_unchecked(arm, q), T_goal)
     for _ in range(max_iter):

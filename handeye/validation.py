@@ -39,7 +39,7 @@ def check_array(x: ArrayLike, name: str, shape: tuple[int | None, ...]) -> Array
         raise ValueError(f"`{name}`: expected a numeric array, got {type(x).__name__} ({exc})") from None
     if arr.dtype != np.float64:  # pragma: no cover - asarray with dtype always gives float64
         raise ValueError(f"`{name}`: expected a numeric array, got dtype {arr.dtype}")
-    expected = "(" + ", ".join("n" if s is None else str(s) for s in shape) + ")"
+    expected = "(" + ", ".join("n" if s is None else str(s) for s in shape) + ("," if len(shape) == 1 else "") + ")"
     if arr.ndim != len(shape) or any(s is not None and s != d for s, d in zip(shape, arr.shape)):
         raise ValueError(f"`{name}`: expected shape {expected}, got {_describe(arr)}")
     if not np.all(np.isfinite(arr)):

@@ -1,0 +1,229 @@
+"""The paper's figures, regenerated (the only module that imports matplotlib).
+
+* Figure 1 — the frames base, gripper (end-effector), camera, board and the transforms between them;
+* Figure 2 — the arm's kinematic model with its D-H link frames;
+* Figure 3 — a photograph in the paper; here the simulated camera's rendered view at position A
+  and the arm in the scene;
+* Figure 4 — the extrinsics: board poses W1–W3 in the camera frame, from the printed values and
+  from the simulation, side by side.
+
+:func:`write_figures` writes each as PNG and SVG with identical bytes on every run (fixed SVG
+hash salt, no dates or software stamps in the metadata).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .camera import Checkerboard
+from .robot import link_frames
+from .simulate import Scene, SimulationConfig, paper_scene, simulate_protocol, true_extrinsics
+from .transforms import invert_transform, rotation_from_matrix, transform_from
+from .validation import Array
+
+#: Seed of the simulated data drawn in Figures 3 and 4.
+FIGURE_SEED = 20261213
+
+_AXIS_COLOURS = ("tab:red", "tab:green", "tab:blue")
+
+
+def _figure(**kwargs):
+    from matplotlib.figure import Figure
+
+    return Figure(**kwargs)
+
+
+def _axes3d(fig, *args):
+    return fig.add_subplot(*args, projection="3d")
+
+
+def plot_frame(ax, T_frame2world: Array, label: str, *, length: float = 100.0):
+    """Draw a frame's x, y, z axes (red, green, blue) at its origin, with a label; returns `ax`."""
+    o = T_frame2world[:3, 3]
+    for k in range(3):
+        d = T_frame2world[:3, k] * length
+        ax.quiver(o[0], o[1], o[2], d[0], d[1], d[2], color=_AXIS_COLOURS[k], linewidth=1.5, arrow_length_ratio=0.15)
+    ax.text(o[0], o[1], o[2], f"  {label}", fontsize=9)
+    return ax
+
+
+def plot_board(ax, T_target2world: Array, board: Checkerboard, *, color: str = "k", label: str | None = None, linestyle: str = "-"):
+    """Draw the board's squares area as an outline, and mark its origin; returns `ax`."""
+    x0, x1, y0, y1 = board.checker_extent
+    outline = np.array([[x0, y0, 0], [x1, y0, 0], [x1, y1, 0], [x0, y1, 0], [x0, y0, 0]], dtype=float)
+    pts = outline @ T_target2world[:3, :3].T + T_target2world[:3, 3]
+    ax.plot(pts[:, 0], pts[:, 1], pts[:, 2], color=color, linestyle=linestyle, label=label)
+    o = T_target2world[:3, 3]
+    ax.scatter([o[0]], [o[1]], [o[2]], color=color, s=12)
+    return ax
+
+
+def _equal_aspect(ax, points: Array) -> None:
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    centre, half = (lo + hi) / 2, max((hi - lo).max() / 2, 1.0) * 1.1
+    ax.set_xlim(centre[0] - half, centre[0] + half)
+    ax.set_ylim(centre[1] - half, centre[1] + half)
+    ax.set_zlim(centre[2] - half, centre[2] + half)
+    ax.set_box_aspect((1, 1, 1))
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    ax.set_zlabel("z (mm)")
+
+
+def plot_arm(ax, scene: Scene, q: Array, *, frames: bool = False, length: float = 60.0):
+    """Draw the arm's links through its D-H frame origins (and the frames themselves); returns `ax`."""
+    Ts = link_frames(scene.arm, q)
+    p = Ts[:, :3, 3]
+    ax.plot(p[:, 0], p[:, 1], p[:, 2], "-o", color="0.35", linewidth=3, markersize=4)
+    if frames:
+        for i, T in enumerate(Ts):
+            plot_frame(ax, T, f"{i}", length=length)
+    return ax
+
+
+def figure_frames(scene: Scene):
+    """Figure 1: base, gripper, camera and board frames at position A, and the transforms between them."""
+    fig = _figure(figsize=(7.5, 6.5))
+    ax = _axes3d(fig, 1, 1, 1)
+    G = scene.T_gripper2base_A
+    T_cam2base = G @ invert_transform(scene.T_gripper2cam)
+    frames = {"base": np.eye(4), "gripper": G, "camera": T_cam2base, "board": scene.T_target2base}
+    for name, T in frames.items():
+        plot_frame(ax, T, name, length=150)
+    plot_board(ax, scene.T_target2base, scene.board)
+    links = [("base", "gripper", "T_gripper2base (controller)"), ("gripper", "camera", "X = T_gripper2cam (sought)"),
+             ("camera", "board", "W = T_target2cam (extrinsics)"), ("base", "board", "bP (touch)")]
+    for a, b, text in links:
+        pa, pb = frames[a][:3, 3], frames[b][:3, 3]
+        ax.plot(*np.stack([pa, pb]).T, color="0.5", linestyle="--", linewidth=1)
+        m = (pa + pb) / 2
+        ax.text(m[0], m[1], m[2], text, fontsize=8, color="0.25")
+    _equal_aspect(ax, np.stack([T[:3, 3] for T in frames.values()]))
+    ax.view_init(elev=20, azim=-60)
+    ax.set_title("Figure 1 — frames of the hand-eye system (simulated scene, position A)")
+    return fig
+
+
+def figure_arm(scene: Scene):
+    """Figure 2: the arm's kinematic model, its D-H link frames at position A."""
+    fig = _figure(figsize=(7.5, 6.5))
+    ax = _axes3d(fig, 1, 1, 1)
+    plot_arm(ax, scene, scene.q_A, frames=True, length=80)
+    _equal_aspect(ax, link_frames(scene.arm, scene.q_A)[:, :3, 3])
+    ax.view_init(elev=20, azim=-60)
+    ax.set_title(f"Figure 2 — {scene.arm.name}, standard D-H frames 0–6 at position A")
+    return fig
+
+
+def figure_scene(scene: Scene, *, rng: np.random.Generator):
+    """Figure 3: the simulated camera's view at position A, and the arm, camera and board in the scene."""
+    from .render import render_board
+
+    fig = _figure(figsize=(12, 5))
+    ax_img = fig.add_subplot(1, 2, 1)
+    W = true_extrinsics(scene, scene.T_gripper2base_A)
+    img = render_board(scene.camera, scene.board, W, blur_px=0.7, noise_sigma=2.0, rng=rng)
+    ax_img.imshow(img, cmap="gray", vmin=0, vmax=255, interpolation="nearest")
+    ax_img.set_title(f"rendered view at position A ({scene.camera.width} × {scene.camera.height} px)")
+    ax_img.set_xlabel("u (px)")
+    ax_img.set_ylabel("v (px)")
+    ax = _axes3d(fig, 1, 2, 2)
+    plot_arm(ax, scene, scene.q_A)
+    T_cam2base = scene.T_gripper2base_A @ invert_transform(scene.T_gripper2cam)
+    plot_frame(ax, T_cam2base, "camera", length=120)
+    plot_board(ax, scene.T_target2base, scene.board)
+    cam_o = T_cam2base[:3, 3]
+    for c in scene.board.corners[[0, scene.board.inner[0] - 1, -scene.board.inner[0], -1]]:
+        p = scene.T_target2base[:3, :3] @ c + scene.T_target2base[:3, 3]
+        ax.plot(*np.stack([cam_o, p]).T, color="tab:orange", linewidth=0.8)
+    pts = np.vstack([link_frames(scene.arm, scene.q_A)[:, :3, 3], scene.T_target2base[:3, 3][None]])
+    _equal_aspect(ax, pts)
+    ax.view_init(elev=15, azim=-50)
+    ax.set_title("arm, camera and board (Figure 3 substitute)")
+    return fig
+
+
+def plot_board_in_image(ax, camera, T_target2cam: Array, board: Checkerboard, *, color: str, label: str):
+    """Draw the board's outline and origin as the camera sees them (pixel coordinates); returns `ax`."""
+    from .camera import distort_normalized
+
+    x0, x1, y0, y1 = board.checker_extent
+    t = np.linspace(0.0, 1.0, 20)
+    edge = np.concatenate([np.column_stack([x0 + (x1 - x0) * t, np.full_like(t, y0)]),
+                           np.column_stack([np.full_like(t, x1), y0 + (y1 - y0) * t]),
+                           np.column_stack([x1 - (x1 - x0) * t, np.full_like(t, y1)]),
+                           np.column_stack([np.full_like(t, x0), y1 - (y1 - y0) * t])])
+    pts = np.column_stack([edge, np.zeros(len(edge))]) @ T_target2cam[:3, :3].T + T_target2cam[:3, 3]
+    uv = distort_normalized(camera, pts[:, :2] / pts[:, 2:3]) * [camera.fx, camera.fy] + [camera.cx, camera.cy]
+    ax.plot(uv[:, 0], uv[:, 1], color=color, label=label)
+    o = T_target2cam[:3, 3]
+    ax.plot([camera.fx * o[0] / o[2] + camera.cx], [camera.fy * o[1] / o[2] + camera.cy], "o", color=color, markersize=5)
+    return ax
+
+
+def figure_extrinsics(scene: Scene, *, rng: np.random.Generator):
+    """Figure 4: board poses W1–W3 seen in the camera's image, printed (left) and simulated (right).
+
+    Each W is drawn as the outline of the board's squares and its origin (dot) as the paper's
+    camera would image it.  Printed: eq. 14–16 with the audit's single-entry corrections and the
+    rotation blocks projected to the nearest rotation.
+    """
+    from .paper import load_paper
+    from .reproduce import build_report
+
+    paper = load_paper()
+    corrected = build_report(paper).corrections
+    sim = simulate_protocol(SimulationConfig(), rng=rng, scene=scene)
+    fig = _figure(figsize=(12, 4.6))
+    colours = ("tab:blue", "tab:orange", "tab:green")
+    panels = (("printed W1–W3 (eq. 14–16)", [corrected.get(k, paper.value(k)) for k in ("W1", "W2", "W3")]),
+              ("simulated W1–W3 (rendered images, Zhang calibration)", list(sim.Ts_target2cam)))
+    for col, (title, Ws) in enumerate(panels):
+        ax = fig.add_subplot(1, 2, col + 1)
+        for k, W in enumerate(Ws):
+            T = transform_from(R=rotation_from_matrix(W[:3, :3]), t=W[:3, 3])
+            plot_board_in_image(ax, scene.camera, T, scene.board, color=colours[k], label=f"W{k + 1} (position {'ABC'[k]})")
+        ax.set_xlim(0, scene.camera.width)
+        ax.set_ylim(scene.camera.height, 0)
+        ax.set_aspect("equal")
+        ax.set_xlabel("u (px)")
+        ax.set_ylabel("v (px)")
+        ax.set_title(title, fontsize=10)
+        ax.legend(loc="lower right", fontsize=8)
+    fig.suptitle("Figure 4 — extrinsics: the board in the camera at positions A, B, C (dot: board origin)")
+    return fig
+
+
+FIGURES = {
+    "fig1_frames": lambda scene, rng: figure_frames(scene),
+    "fig2_arm": lambda scene, rng: figure_arm(scene),
+    "fig3_scene": lambda scene, rng: figure_scene(scene, rng=rng),
+    "fig4_extrinsics": lambda scene, rng: figure_extrinsics(scene, rng=rng),
+}
+
+
+def save_figure(fig, path_stem: Path) -> list[Path]:
+    """Save `fig` as PNG and SVG with reproducible bytes; returns the two paths."""
+    import matplotlib
+
+    paths = []
+    with matplotlib.rc_context({"svg.hashsalt": "handeye", "svg.fonttype": "path"}):
+        for ext, meta in (("png", {"Software": None}), ("svg", {"Date": None, "Creator": None})):
+            p = path_stem.with_suffix("." + ext)
+            fig.savefig(p, format=ext, dpi=100, metadata=meta)
+            paths.append(p)
+    return paths
+
+
+def write_figures(outdir: str | Path = "figures", *, seed: int = FIGURE_SEED) -> list[Path]:
+    """Write every figure of the package into `outdir` (PNG and SVG); returns the paths written."""
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    scene = paper_scene(distortion=True)
+    paths: list[Path] = []
+    for k, (name, build) in enumerate(FIGURES.items()):
+        rng = np.random.default_rng([seed, k])
+        paths += save_figure(build(scene, rng), outdir / name)
+    return paths

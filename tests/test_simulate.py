@@ -1,0 +1,80 @@
+import json
+
+import numpy as np
+import pytest
+
+from handeye import simulate
+from handeye.cli import main
+
+EXACT = dict(corners="projected", intrinsics="true", pixel_noise=0.0, touch_noise_mm=0.0, repeatability_mm=0.0, jitter_deg=0.0)
+
+
+@pytest.fixture(scope="module")
+def scene():
+    return simulate.paper_scene(distortion=True)
+
+
+def test_scene_matches_the_paper(scene, paper):
+    # position A is the paper's (eq. 20–21), the board origin the paper's bP (eq. 22), ~1.25 m from the camera
+    np.testing.assert_allclose(np.linalg.inv(scene.T_gripper2base_A)[:3, :3], paper.value("eR"), atol=1e-12)
+    np.testing.assert_allclose(scene.T_target2base[:3, 3], paper.value("bP"), atol=1e-9)
+    W_A = simulate.true_extrinsics(scene, scene.T_gripper2base_A)
+    assert 1200 < W_A[2, 3] < 1300
+
+
+@pytest.mark.parametrize("method", ["paper", "polar", "gram_schmidt"])
+def test_exact_corners_without_noise_give_back_the_truth(scene, method, rng):
+    res = simulate.simulate_protocol(simulate.SimulationConfig(**EXACT, method=method), rng=rng, scene=scene)
+    assert res.rotation_error_deg < 1e-6 and res.translation_error_mm < 1e-6
+    assert res.corner_rms_px == 0.0
+
+
+def test_rendered_result_is_consistent_with_its_corner_error(scene):
+    rendered = simulate.simulate_protocol(simulate.SimulationConfig(intrinsics="true", touch_noise_mm=0.0, repeatability_mm=0.0,
+                                                                    jitter_deg=0.0), rng=np.random.default_rng(5), scene=scene)
+    assert rendered.corner_rms_px < 0.1
+    # the same pipeline on exact projections plus i.i.d. noise of the measured size
+    sigma = rendered.corner_rms_px / np.sqrt(2)  # per coordinate
+    mc = [simulate.simulate_protocol(simulate.SimulationConfig(**{**EXACT, "pixel_noise": sigma}), rng=np.random.default_rng(100 + k),
+                                     scene=scene).rotation_error_deg for k in range(40)]
+    assert rendered.rotation_error_deg < 3 * np.percentile(mc, 95)
+    assert np.median(mc) > 0.01  # a few hundredths of a pixel already move R by a tenth of a degree or so
+
+
+def test_zhang_pipeline_end_to_end(scene):
+    res = simulate.simulate_protocol(simulate.SimulationConfig(), rng=np.random.default_rng(0), scene=scene)
+    assert res.calibration_rms_px < 0.2
+    assert res.rotation_error_deg < 3.0 and res.translation_error_mm < 60.0
+    assert len(res.images) == 3 and res.images[0].shape == (480, 752)
+
+
+def test_unresolved_flip_wrecks_b(scene):
+    W_A = simulate.true_extrinsics(scene, scene.T_gripper2base_A)
+    flipped = simulate.flipped_extrinsics(scene, W_A)
+    assert np.linalg.norm(flipped[:3, 3] - W_A[:3, 3]) > 200.0  # the origin jumps to the opposite inner corner
+    np.testing.assert_allclose(flipped[:3, :3] @ np.diag([-1.0, -1.0, 1.0]), W_A[:3, :3], atol=1e-12)
+
+
+def test_bad_config_is_refused():
+    with pytest.raises(ValueError, match="`corners`: expected 'rendered' or 'projected'"):
+        simulate.SimulationConfig(corners="exact")
+    with pytest.raises(ValueError, match="`touch_noise_mm`: expected a non-negative number"):
+        simulate.SimulationConfig(touch_noise_mm=-1)
+    with pytest.raises(ValueError, match="`move_mm`: expected one or two lengths"):
+        simulate.check_move([1, 2, 3])
+
+
+def test_a_move_out_of_view_is_a_clear_error(scene, rng):
+    with pytest.raises(ValueError, match="fall outside the 752 × 480 image"):
+        simulate.simulate_protocol(simulate.SimulationConfig(**EXACT, move_mm=(400.0, 55.0)), rng=rng, scene=scene)
+
+
+def test_cli_json(tmp_path, capsys):
+    path = tmp_path / "sim.json"
+    assert main(["simulate", "--seed", "1", "--corners", "projected", "--json", str(path), "--save-images", str(tmp_path / "img")]) == 0
+    out = capsys.readouterr().out
+    assert "rotation error" in out and "no images to save" in out
+    data = json.loads(path.read_text())
+    for key in ("X_true", "X_est", "rotation_error_deg", "translation_error_mm", "corner_rms_px", "W"):
+        assert key in data
+    assert np.shape(data["X_true"]) == (4, 4) and np.shape(data["W"]) == (3, 4, 4)
