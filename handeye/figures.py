@@ -196,6 +196,18 @@ def figure_extrinsics(scene: Scene, *, rng: np.random.Generator):
     return fig
 
 
+def figure_images(images: list[np.ndarray], titles: list[str]):
+    """Rendered images side by side (8-bit grayscale, shown without interpolation)."""
+    fig = _figure(figsize=(4.2 * len(images), 3.2))
+    for k, (img, title) in enumerate(zip(images, titles)):
+        ax = fig.add_subplot(1, len(images), k + 1)
+        ax.imshow(img, cmap="gray", vmin=0, vmax=255, interpolation="nearest")
+        ax.set_title(title, fontsize=10)
+        ax.set_xticks([])
+        ax.set_yticks([])
+    return fig
+
+
 FIGURES = {
     "fig1_frames": lambda scene, rng: figure_frames(scene),
     "fig2_arm": lambda scene, rng: figure_arm(scene),

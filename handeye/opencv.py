@@ -149,3 +149,8 @@ def write_image(path, image: ArrayLike) -> None:
         raise ValueError(f"`image`: expected a 2-D uint8 image, got {img.ndim}-D {img.dtype}")
     if not cv2.imwrite(str(path), img):
         raise ValueError(f"`path`: could not write an image to {path}")
+
+
+def set_threads(n: int) -> None:
+    """Limit OpenCV's worker threads (benchmarks on one core)."""
+    _cv2().setNumThreads(int(n))

@@ -184,6 +184,22 @@ class SimulationResult:
         }
 
 
+def corner_error_summary(result: SimulationResult) -> list[dict[str, float]]:
+    """Per view: RMS corner error, its mean (common shift, px), its radial mean (scale bias, px), and the W error.
+
+    A non-zero mean or radial component is a *systematic* error within the view, which i.i.d.
+    noise of the same RMS does not have; PnP turns a scale bias into a depth error of the board.
+    """
+    rows = []
+    for k, (c, t, W, Wt) in enumerate(zip(result.corners, result.corners_true, result.Ts_target2cam, result.Ts_target2cam_true)):
+        e = c - t
+        r = t - t.mean(axis=0)
+        radial = float(np.mean((e * r).sum(axis=1) / np.linalg.norm(r, axis=1)))
+        rows.append({"view": f"W{k + 1}", "rms_px": float(np.sqrt((e**2).sum(axis=1).mean())), "mean_u_px": float(e[:, 0].mean()),
+                     "mean_v_px": float(e[:, 1].mean()), "radial_px": radial, "depth_error_mm": float(W[2, 3] - Wt[2, 3])})
+    return rows
+
+
 def random_calibration_views(scene: Scene, n: int, *, rng: np.random.Generator, max_tilt_deg: float = 35.0) -> list[Array]:
     """`n` board → camera poses for Zhang calibration: tilted up to `max_tilt_deg`, 0.9–1.5 m away, in view."""
     views = []
