@@ -58,6 +58,24 @@ def _simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _compare(args: argparse.Namespace) -> int:
+    import json
+
+    from .compare import compare, format_table
+
+    result = compare(trials=args.trials, pixel_noise=args.pixel_noise, seed=args.seed, n_images=args.images,
+                     touch_noise_mm=args.touch_noise_mm, workers=args.workers, progress=not args.quiet)
+    s = result["settings"]
+    print(f"handeye compare — {s['trials']} trials, pixel noise {s['pixel_noise']} px per coordinate, {s['n_images']} images "
+          f"per design, touch noise {s['touch_noise_mm']} mm, seed {s['seed']}, OpenCV {s['opencv']}")
+    print("X is the paper's X (gripper → camera); errors against the truth; CRB: Cramér–Rao bound of the design under pixel noise")
+    print(format_table(result))
+    if args.json:
+        Path(args.json).write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
+        print(f"JSON written to {args.json}")
+    return 0
+
+
 def _figures(args: argparse.Namespace) -> int:
     from .figures import write_figures
 
@@ -91,6 +109,17 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--save-images", metavar="DIR", help="write the rendered images at A, B, C as PNG into DIR")
     sim.add_argument("--json", metavar="PATH", help="also write the result as JSON to PATH")
     sim.set_defaults(func=_simulate)
+
+    cmp = sub.add_parser("compare", help="every method (the paper's, OpenCV's seven, bundle adjustments) on common simulated data")
+    cmp.add_argument("--trials", type=int, default=200, help="Monte Carlo trials (default 200)")
+    cmp.add_argument("--pixel-noise", type=float, default=0.1, metavar="PX", help="std of corner noise per coordinate, px (default 0.1)")
+    cmp.add_argument("--seed", type=int, default=0)
+    cmp.add_argument("--images", type=int, default=3, help="images per design, the same budget for every method (default 3)")
+    cmp.add_argument("--touch-noise-mm", type=float, default=0.0, metavar="MM", help="std per axis of the touch error (default 0)")
+    cmp.add_argument("--workers", type=int, default=2, help="processes (default 2)")
+    cmp.add_argument("--quiet", action="store_true", help="no progress bar")
+    cmp.add_argument("--json", metavar="PATH", help="also write the result as JSON to PATH")
+    cmp.set_defaults(func=_compare)
 
     fig = sub.add_parser("figures", help="regenerate every figure into figures/ (PNG and SVG)")
     fig.add_argument("--outdir", default="figures", help="output folder (default: figures)")

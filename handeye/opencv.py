@@ -154,3 +154,45 @@ def write_image(path, image: ArrayLike) -> None:
 def set_threads(n: int) -> None:
     """Limit OpenCV's worker threads (benchmarks on one core)."""
     _cv2().setNumThreads(int(n))
+
+
+# ---------------------------------------------------------------- hand-eye solvers (raw OpenCV calls)
+#: ``calibrateHandEye`` methods and ``calibrateRobotWorldHandEye`` methods, by name.
+HAND_EYE_METHODS = ("tsai", "park", "horaud", "andreff", "daniilidis")
+ROBOT_WORLD_METHODS = ("shah", "li")
+
+
+def hand_eye_raw(Rs_gripper2base: Array, ts_gripper2base: Array, Rs_target2cam: Array, ts_target2cam: Array, method: str) -> tuple[Array, Array]:
+    """``cv2.calibrateHandEye`` exactly as OpenCV defines it: returns ``(R_cam2gripper, t_cam2gripper)``.
+
+    No checks beyond OpenCV's own: this is the raw behaviour (identity, NaN or a wrong rotation on
+    degenerate motions).  Use :func:`handeye.solvers.calibrate_opencv` for the checked, frame-named API.
+    """
+    cv2 = _cv2()
+    flag = {"tsai": cv2.CALIB_HAND_EYE_TSAI, "park": cv2.CALIB_HAND_EYE_PARK, "horaud": cv2.CALIB_HAND_EYE_HORAUD,
+            "andreff": cv2.CALIB_HAND_EYE_ANDREFF, "daniilidis": cv2.CALIB_HAND_EYE_DANIILIDIS}[method]
+    col = lambda ts: [np.asarray(t, dtype=float).reshape(3, 1) for t in ts]  # noqa: E731
+    try:
+        R, t = cv2.calibrateHandEye(list(Rs_gripper2base), col(ts_gripper2base), list(Rs_target2cam), col(ts_target2cam), method=flag)
+    except cv2.error as exc:
+        raise ValueError(f"OpenCV's calibrateHandEye ({method}) failed: {str(exc).strip().splitlines()[-1]}") from None
+    return np.asarray(R, dtype=float), np.asarray(t, dtype=float).ravel()
+
+
+def robot_world_raw(Rs_world2cam: Array, ts_world2cam: Array, Rs_base2gripper: Array, ts_base2gripper: Array,
+                    method: str) -> tuple[Array, Array, Array, Array]:
+    """``cv2.calibrateRobotWorldHandEye``: returns ``(R_base2world, t_base2world, R_gripper2cam, t_gripper2cam)``."""
+    cv2 = _cv2()
+    flag = {"shah": cv2.CALIB_ROBOT_WORLD_HAND_EYE_SHAH, "li": cv2.CALIB_ROBOT_WORLD_HAND_EYE_LI}[method]
+    col = lambda ts: [np.asarray(t, dtype=float).reshape(3, 1) for t in ts]  # noqa: E731 (OpenCV wants 3 × 1 vectors here)
+    try:
+        Rbw, tbw, Rgc, tgc = cv2.calibrateRobotWorldHandEye(list(Rs_world2cam), col(ts_world2cam), list(Rs_base2gripper),
+                                                             col(ts_base2gripper), method=flag)
+    except cv2.error as exc:
+        raise ValueError(f"OpenCV's calibrateRobotWorldHandEye ({method}) failed: {str(exc).strip().splitlines()[-1]}") from None
+    return (np.asarray(Rbw, dtype=float), np.asarray(tbw, dtype=float).ravel(),
+            np.asarray(Rgc, dtype=float), np.asarray(tgc, dtype=float).ravel())
+
+
+def opencv_version() -> str:
+    return _cv2().__version__

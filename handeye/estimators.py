@@ -1,0 +1,325 @@
+"""Estimators beyond the paper, and the uncertainty of any estimator.
+
+For the paper's kind of design (pure translations of the arm plus a touch):
+
+* ``procrustes``: the least-squares generalisation of eq. 11 to N ≥ 2 translations — the rotation
+  that best maps the gripper-side shifts onto the camera-side shifts (orthogonal Procrustes on the
+  displacements themselves, so long moves weigh more than short ones);
+* ``centroid``: the same on the shift of the board's centroid instead of its origin (the centroid
+  is where a checkerboard's position is best determined);
+* ``ba_translation``: a bundle adjustment of all corners of all images with one shared board
+  orientation and the hand-eye rotation, the touch giving T (scipy ``least_squares``).
+
+For rotation-rich designs: ``ba_reprojection``, the reprojection-error bundle adjustment over X and
+the board pose (Tabb & Yousef 2017; Koide & Menegatti 2019), started from OpenCV's Park.
+
+Uncertainty: :func:`crb_covariance` (σ²(JᵀJ)⁻¹ of the reprojection model, the Cramér–Rao bound
+under i.i.d. pixel noise) and :func:`propagated_covariance` (first-order, through any estimator).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy.optimize import least_squares
+
+from .camera import Checkerboard, PinholeCamera, distort_normalized
+from .method import point_in_gripper_from_touch, rotation_from_translations, translation_from_touch
+from .transforms import geodesic_angle, invert_transform, matrix_from_rotvec, rotation_from_matrix, transform_from
+from .validation import Array, DegenerateMotionError, check_array, check_transforms
+
+TRANSLATION_ESTIMATORS = ("paper", "paper_polar", "procrustes", "centroid", "ba_translation")
+
+
+def rotation_procrustes(*, ds_gripper: ArrayLike, ds_cam: ArrayLike) -> Array:
+    """``R_gripper2cam`` minimising ``Σ |R·g_i − c_i|²`` over rotations (Kabsch / orthogonal Procrustes).
+
+    Parameters
+    ----------
+    ds_gripper : array_like, shape (n, 3)
+        Shifts of a scene-fixed point in the gripper frame (the paper's k·a), mm.
+    ds_cam : array_like, shape (n, 3)
+        The matching shifts of the board point in the camera frame (k·b), mm.
+
+    Raises
+    ------
+    DegenerateMotionError
+        If the gripper shifts do not span at least two directions.
+    """
+    g = check_array(ds_gripper, "ds_gripper", (None, 3))
+    c = check_array(ds_cam, "ds_cam", (len(g), 3))
+    s = np.linalg.svd(g, compute_uv=False)
+    if len(g) < 2 or s[1] <= 1e-6 * max(s[0], 1e-12):
+        raise DegenerateMotionError(f"`ds_gripper`: expected shifts in at least two directions, got singular values {np.round(s, 6).tolist()}")
+    U, _, Vt = np.linalg.svd(c.T @ g)
+    D = np.diag([1.0, 1.0, np.sign(np.linalg.det(U @ Vt))])
+    return U @ D @ Vt
+
+
+def gripper_shifts(Ts_gripper2base: ArrayLike) -> Array:
+    """Shift of a scene-fixed point in the gripper frame for each pose after the first, shape (n − 1, 3).
+
+    For pure translations: ``−R_base2gripper·(t_i − t_0)``.
+    """
+    G = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
+    R_base2gripper = G[0, :3, :3].T
+    return np.array([-R_base2gripper @ (G[i, :3, 3] - G[0, :3, 3]) for i in range(1, len(G))])
+
+
+def board_point_shifts(Ts_target2cam: ArrayLike, p_target: ArrayLike) -> Array:
+    """Shift of board point `p_target` in the camera frame for each view after the first, shape (n − 1, 3)."""
+    W = check_array(Ts_target2cam, "Ts_target2cam", (None, 4, 4))
+    p = np.append(np.asarray(p_target, dtype=float), 1.0)
+    pts = np.array([(Wi @ p)[:3] for Wi in W])
+    return pts[1:] - pts[0]
+
+
+def _check_pure_translations(G: Array, tol_rad: float = np.radians(0.5)) -> None:
+    for i in range(1, len(G)):
+        ang = geodesic_angle(G[0, :3, :3], G[i, :3, :3])
+        if ang > tol_rad:
+            raise DegenerateMotionError(
+                f"`Ts_gripper2base`: expected pure translations, got pose {i} rotated by {np.degrees(ang):.2f}° from pose 0")
+
+
+def project(camera: PinholeCamera, T_target2cam: Array, points: Array) -> Array:
+    """Projection without view checks (inner loop of the bundle adjustments), shape (n, 2)."""
+    pc = points @ T_target2cam[:3, :3].T + T_target2cam[:3, 3]
+    xy = pc[:, :2] / pc[:, 2:3]
+    return distort_normalized(camera, xy) * [camera.fx, camera.fy] + [camera.cx, camera.cy]
+
+
+def _rv(R: Array) -> Array:
+    """Rotation vector of a rotation matrix (log map), robust near 0."""
+    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    s = np.linalg.norm(w)
+    ang = np.arctan2(0.5 * s, 0.5 * (np.trace(R) - 1.0))
+    if s < 1e-12:
+        return 0.5 * w
+    if np.pi - ang < 1e-6:  # near a half turn: axis from the symmetric part
+        vals, vecs = np.linalg.eigh((R + np.eye(3)) / 2)
+        return np.pi * vecs[:, np.argmax(vals)]
+    return w * (ang / s)
+
+
+def _translation_model(params: Array, shifts: Array) -> list[Array]:
+    R_tc, t_A, R_gc = matrix_from_rotvec(params[:3]), params[3:6], matrix_from_rotvec(params[6:9])
+    return [transform_from(R=R_tc, t=t_A + R_gc @ s, check=False) for s in np.vstack([np.zeros(3), shifts])]
+
+
+def ba_translation(*, corners: list[ArrayLike], board: Checkerboard, camera: PinholeCamera, Ts_gripper2base: ArrayLike,
+                   R_gripper2cam_init: ArrayLike, T_target2cam_init: ArrayLike) -> tuple[Array, Array, object]:
+    """Bundle adjustment for pure-translation designs: all corners, one board orientation, the hand-eye rotation.
+
+    Model for view i: ``T_target2cam_i = [R_target2cam, t_A + R_gripper2cam·s_i]`` with s_i the known
+    gripper-frame shift (:func:`gripper_shifts`).  Unknowns: R_target2cam, t_A, R_gripper2cam.
+
+    Returns
+    -------
+    R_gripper2cam : ndarray, shape (3, 3)
+    t_A : ndarray, shape (3,)
+        The board origin in the camera frame at the first view (the paper's cP).
+    result : scipy OptimizeResult
+        With ``jac`` for the covariance.
+    """
+    G = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
+    obs = np.concatenate([check_array(c, f"corners[{i}]", (len(board.corners), 2)) for i, c in enumerate(corners)])
+    shifts = gripper_shifts(G)
+    W0 = np.asarray(T_target2cam_init, dtype=float)
+    x0 = np.concatenate([_rv(W0[:3, :3]), W0[:3, 3], _rv(np.asarray(R_gripper2cam_init, dtype=float))])
+    pts = board.corners
+
+    def residuals(p: Array) -> Array:
+        return np.concatenate([project(camera, W, pts) for W in _translation_model(p, shifts)]) .ravel() - obs.ravel()
+
+    res = least_squares(residuals, x0, method="lm", xtol=1e-12, ftol=1e-12)
+    return matrix_from_rotvec(res.x[6:9]), res.x[3:6], res
+
+
+def calibrate_translation_design(
+    *,
+    Ts_target2cam: ArrayLike,
+    Ts_gripper2base: ArrayLike,
+    p_base: ArrayLike,
+    estimator: str,
+    corners: list[ArrayLike] | None = None,
+    board: Checkerboard | None = None,
+    camera: PinholeCamera | None = None,
+) -> Array:
+    """X (``T_gripper2cam``) from N ≥ 3 views of pure translations and a touch of the board origin.
+
+    Parameters
+    ----------
+    Ts_target2cam : array_like, shape (n, 4, 4)
+        Extrinsics of the n views (the paper's W1, W2, …).
+    Ts_gripper2base : array_like, shape (n, 4, 4)
+        Gripper poses of the views (pure translations of the first).
+    p_base : array_like, shape (3,)
+        The touched board origin, base frame (the paper's bP).
+    estimator : {"paper", "paper_polar", "procrustes", "centroid", "ba_translation"}
+        ``paper``: eq. 11 from the first two moves (A → B, B → C), not orthonormalised;
+        ``paper_polar``: the same, projected to the nearest rotation; ``procrustes`` and ``centroid``:
+        all shifts relative to the first view, of the origin or of the centroid; ``ba_translation``:
+        the bundle adjustment (needs `corners`, `board`, `camera`).
+    """
+    if estimator not in TRANSLATION_ESTIMATORS:
+        raise ValueError(f"`estimator`: expected one of {TRANSLATION_ESTIMATORS}, got {estimator!r}")
+    W = check_array(Ts_target2cam, "Ts_target2cam", (None, 4, 4))
+    G = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
+    if len(W) != len(G) or len(W) < 3:
+        raise ValueError(f"`Ts_target2cam`, `Ts_gripper2base`: expected the same number (≥ 3) of views, got {len(W)} and {len(G)}")
+    _check_pure_translations(G)
+    shifts = gripper_shifts(G)
+    T_base2gripper = invert_transform(G[0])
+    p_gripper = point_in_gripper_from_touch(T_base2gripper=T_base2gripper, p_base=p_base)
+    p_cam = W[0, :3, 3]
+    if estimator in ("paper", "paper_polar"):
+        d_cam = [W[1, :3, 3] - W[0, :3, 3], W[2, :3, 3] - W[1, :3, 3]]
+        d_grip = [shifts[0], shifts[1] - shifts[0]]
+        R = rotation_from_translations(u_gripper=d_grip[0], u2_gripper=d_grip[1], u_cam=d_cam[0], u2_cam=d_cam[1],
+                                       method="paper" if estimator == "paper" else "polar")
+    elif estimator == "procrustes":
+        R = rotation_procrustes(ds_gripper=shifts, ds_cam=board_point_shifts(W, np.zeros(3)))
+    elif estimator == "centroid":
+        if board is None:
+            raise ValueError("`board`: the centroid estimator needs the board, got None")
+        R = rotation_procrustes(ds_gripper=shifts, ds_cam=board_point_shifts(W, board.centroid))
+    else:
+        if corners is None or board is None or camera is None:
+            raise ValueError("`corners`, `board`, `camera`: the bundle adjustment needs all three")
+        R0 = rotation_procrustes(ds_gripper=shifts, ds_cam=board_point_shifts(W, board.centroid))
+        R, p_cam, _ = ba_translation(corners=corners, board=board, camera=camera, Ts_gripper2base=G, R_gripper2cam_init=R0,
+                                     T_target2cam_init=W[0])
+    t = translation_from_touch(R_gripper2cam=R, p_cam=p_cam, p_gripper=p_gripper, require_rotation=estimator != "paper")
+    return transform_from(R=R, t=t, check=estimator != "paper")
+
+
+def _rotation_model(params: Array, Gs: Array) -> list[Array]:
+    X = transform_from(R=matrix_from_rotvec(params[:3]), t=params[3:6], check=False)
+    P = transform_from(R=matrix_from_rotvec(params[6:9]), t=params[9:12], check=False)
+    return [X @ invert_transform(G) @ P for G in Gs]
+
+
+def ba_reprojection(*, corners: list[ArrayLike], board: Checkerboard, camera: PinholeCamera, Ts_gripper2base: ArrayLike,
+                    T_gripper2cam_init: ArrayLike, T_target2base_init: ArrayLike) -> tuple[Array, Array, object]:
+    """Reprojection-error bundle adjustment over X and the board pose, for rotation-rich designs.
+
+    Model: ``T_target2cam_i = X · T_gripper2base_i⁻¹ · T_target2base``.  Returns
+    ``(T_gripper2cam, T_target2base, result)``.
+    """
+    G = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
+    obs = np.concatenate([check_array(c, f"corners[{i}]", (len(board.corners), 2)) for i, c in enumerate(corners)])
+    X0, P0 = np.asarray(T_gripper2cam_init, dtype=float), np.asarray(T_target2base_init, dtype=float)
+    x0 = np.concatenate([_rv(X0[:3, :3]), X0[:3, 3], _rv(P0[:3, :3]), P0[:3, 3]])
+    pts = board.corners
+
+    def residuals(p: Array) -> Array:
+        return np.concatenate([project(camera, W, pts) for W in _rotation_model(p, G)]).ravel() - obs.ravel()
+
+    res = least_squares(residuals, x0, method="lm", xtol=1e-12, ftol=1e-12)
+    X = transform_from(R=matrix_from_rotvec(res.x[:3]), t=res.x[3:6])
+    P = transform_from(R=matrix_from_rotvec(res.x[6:9]), t=res.x[9:12])
+    return X, P, res
+
+
+# ---------------------------------------------------------------- uncertainty
+@dataclass(frozen=True)
+class XCovariance:
+    """First-order covariance of X = ``T_gripper2cam``: rows/cols (δθ in rad, left-multiplied; δt in mm).
+
+    ``rotation_std_deg`` = √tr Σ_θ (the RMS rotation error, degrees); ``translation_std_mm`` = √tr Σ_t.
+    """
+
+    cov: Array
+
+    @property
+    def rotation_std_deg(self) -> float:
+        return float(np.degrees(np.sqrt(np.trace(self.cov[:3, :3]))))
+
+    @property
+    def translation_std_mm(self) -> float:
+        return float(np.sqrt(np.trace(self.cov[3:, 3:])))
+
+
+def _x_error(X: Array, X_ref: Array) -> Array:
+    """(δθ, δt) with X = [exp(δθ)·R_ref, t_ref + δt]."""
+    return np.concatenate([_rv(rotation_from_matrix(X[:3, :3]) @ X_ref[:3, :3].T), X[:3, 3] - X_ref[:3, 3]])
+
+
+def propagated_covariance(estimate: Callable[[list[Array]], Array], corners: list[ArrayLike], sigma_px: float, *, step: float = 1e-4) -> XCovariance:
+    """First-order covariance of any estimator's X under i.i.d. pixel noise of std `sigma_px` per coordinate.
+
+    ``Σ = σ² G Gᵀ`` with ``G = ∂(δθ, δt)/∂corners`` by central differences through `estimate`
+    (a function of the list of corner arrays returning ``T_gripper2cam``).
+    """
+    base = [np.array(c, dtype=float) for c in corners]
+    X0 = estimate(base)
+    cols = []
+    for v in range(len(base)):
+        for k in range(base[v].size):
+            plus = [c.copy() for c in base]
+            minus = [c.copy() for c in base]
+            plus[v].flat[k] += step
+            minus[v].flat[k] -= step
+            cols.append((_x_error(estimate(plus), X0) - _x_error(estimate(minus), X0)) / (2 * step))
+    Gm = np.array(cols).T
+    return XCovariance(cov=sigma_px**2 * Gm @ Gm.T)
+
+
+def crb_translation_design(*, board: Checkerboard, camera: PinholeCamera, Ts_gripper2base: ArrayLike, T_gripper2cam: ArrayLike,
+                           T_target2base: ArrayLike, sigma_px: float) -> XCovariance:
+    """Cramér–Rao bound of X for a pure-translation design with an exact touch (pixel noise only).
+
+    The reprojection model of :func:`ba_translation` at the truth; T = t_A − R·eP with eP exact.
+    """
+    G = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
+    X = np.asarray(T_gripper2cam, dtype=float)
+    W0 = X @ invert_transform(G[0]) @ np.asarray(T_target2base, dtype=float)
+    p_gripper = (invert_transform(G[0]) @ np.asarray(T_target2base, dtype=float))[:3, 3]
+    shifts = gripper_shifts(G)
+    x_true = np.concatenate([_rv(W0[:3, :3]), W0[:3, 3], _rv(X[:3, :3])])
+
+    def model(p: Array) -> Array:
+        return np.concatenate([project(camera, W, board.corners) for W in _translation_model(p, shifts)]).ravel()
+
+    J = _num_jac(model, x_true)
+    cov_p = sigma_px**2 * np.linalg.inv(J.T @ J)
+
+    def x_of(p: Array) -> Array:
+        R = matrix_from_rotvec(p[6:9])
+        return _x_error(transform_from(R=R, t=p[3:6] - R @ p_gripper, check=False), X)
+
+    H = _num_jac(x_of, x_true)
+    return XCovariance(cov=H @ cov_p @ H.T)
+
+
+def crb_rotation_design(*, board: Checkerboard, camera: PinholeCamera, Ts_gripper2base: ArrayLike, T_gripper2cam: ArrayLike,
+                        T_target2base: ArrayLike, sigma_px: float) -> XCovariance:
+    """Cramér–Rao bound of X for a rotation-rich design (the model of :func:`ba_reprojection`)."""
+    G = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
+    X, P = np.asarray(T_gripper2cam, dtype=float), np.asarray(T_target2base, dtype=float)
+    x_true = np.concatenate([_rv(X[:3, :3]), X[:3, 3], _rv(P[:3, :3]), P[:3, 3]])
+
+    def model(p: Array) -> Array:
+        return np.concatenate([project(camera, W, board.corners) for W in _rotation_model(p, G)]).ravel()
+
+    J = _num_jac(model, x_true)
+    cov_p = sigma_px**2 * np.linalg.pinv(J.T @ J)
+
+    def x_of(p: Array) -> Array:
+        return _x_error(transform_from(R=matrix_from_rotvec(p[:3]), t=p[3:6], check=False), X)
+
+    H = _num_jac(x_of, x_true)
+    return XCovariance(cov=H @ cov_p @ H.T)
+
+
+def _num_jac(f: Callable[[Array], Array], x: Array, h: float = 1e-6) -> Array:
+    cols = []
+    for k in range(len(x)):
+        e = np.zeros_like(x)
+        e[k] = h
+        cols.append((f(x + e) - f(x - e)) / (2 * h))
+    return np.array(cols).T
