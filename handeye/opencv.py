@@ -162,6 +162,31 @@ HAND_EYE_METHODS = ("tsai", "park", "horaud", "andreff", "daniilidis")
 ROBOT_WORLD_METHODS = ("shah", "li")
 
 
+def _quiet(cv2):
+    """Context: silence OpenCV's log (Tsai's "[ERROR] … not enough informative motions"); our report says it instead."""
+    import contextlib
+
+    @contextlib.contextmanager
+    def ctx():
+        logging = getattr(getattr(cv2, "utils", None), "logging", None)
+        if logging is None:
+            yield
+            return
+        level = logging.getLogLevel()
+        logging.setLogLevel(logging.LOG_LEVEL_SILENT)
+        try:
+            yield
+        finally:
+            logging.setLogLevel(level)
+
+    return ctx()
+
+
+def _opencv_message(exc: Exception) -> str:
+    text = str(exc).strip().splitlines()[-1]
+    return text.split("error: ", 1)[-1]
+
+
 def hand_eye_raw(Rs_gripper2base: Array, ts_gripper2base: Array, Rs_target2cam: Array, ts_target2cam: Array, method: str) -> tuple[Array, Array]:
     """``cv2.calibrateHandEye`` exactly as OpenCV defines it: returns ``(R_cam2gripper, t_cam2gripper)``.
 
@@ -173,9 +198,10 @@ def hand_eye_raw(Rs_gripper2base: Array, ts_gripper2base: Array, Rs_target2cam: 
             "andreff": cv2.CALIB_HAND_EYE_ANDREFF, "daniilidis": cv2.CALIB_HAND_EYE_DANIILIDIS}[method]
     col = lambda ts: [np.asarray(t, dtype=float).reshape(3, 1) for t in ts]  # noqa: E731
     try:
-        R, t = cv2.calibrateHandEye(list(Rs_gripper2base), col(ts_gripper2base), list(Rs_target2cam), col(ts_target2cam), method=flag)
+        with _quiet(cv2):
+            R, t = cv2.calibrateHandEye(list(Rs_gripper2base), col(ts_gripper2base), list(Rs_target2cam), col(ts_target2cam), method=flag)
     except cv2.error as exc:
-        raise ValueError(f"OpenCV's calibrateHandEye ({method}) failed: {str(exc).strip().splitlines()[-1]}") from None
+        raise ValueError(f"OpenCV's calibrateHandEye ({method}) failed: {_opencv_message(exc)}") from None
     return np.asarray(R, dtype=float), np.asarray(t, dtype=float).ravel()
 
 
@@ -186,10 +212,11 @@ def robot_world_raw(Rs_world2cam: Array, ts_world2cam: Array, Rs_base2gripper: A
     flag = {"shah": cv2.CALIB_ROBOT_WORLD_HAND_EYE_SHAH, "li": cv2.CALIB_ROBOT_WORLD_HAND_EYE_LI}[method]
     col = lambda ts: [np.asarray(t, dtype=float).reshape(3, 1) for t in ts]  # noqa: E731 (OpenCV wants 3 × 1 vectors here)
     try:
-        Rbw, tbw, Rgc, tgc = cv2.calibrateRobotWorldHandEye(list(Rs_world2cam), col(ts_world2cam), list(Rs_base2gripper),
-                                                             col(ts_base2gripper), method=flag)
+        with _quiet(cv2):
+            Rbw, tbw, Rgc, tgc = cv2.calibrateRobotWorldHandEye(list(Rs_world2cam), col(ts_world2cam), list(Rs_base2gripper),
+                                                                 col(ts_base2gripper), method=flag)
     except cv2.error as exc:
-        raise ValueError(f"OpenCV's calibrateRobotWorldHandEye ({method}) failed: {str(exc).strip().splitlines()[-1]}") from None
+        raise ValueError(f"OpenCV's calibrateRobotWorldHandEye ({method}) failed: {_opencv_message(exc)}") from None
     return (np.asarray(Rbw, dtype=float), np.asarray(tbw, dtype=float).ravel(),
             np.asarray(Rgc, dtype=float), np.asarray(tgc, dtype=float).ravel())
 

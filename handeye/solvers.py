@@ -31,8 +31,8 @@ from .validation import Array, DegenerateMotionError, check_transforms
 
 SETUPS = ("eye_in_hand", "eye_to_hand")
 
-#: Largest ratio of typical camera-side to robot-side translation (or its inverse) accepted
-#: before the inputs are taken for mixed units (mm against m is a factor 1000).
+#: Largest ratio of the typical board distance from the camera to the typical gripper distance from
+#: the base (or its inverse) accepted before the inputs are taken for mixed units (mm against m is 1000).
 MAX_UNIT_RATIO = 30.0
 
 
@@ -100,14 +100,15 @@ def check_pose_pairs(Ts_gripper2base: ArrayLike, Ts_target2cam: ArrayLike) -> tu
         raise ValueError(f"`Ts_gripper2base` and `Ts_target2cam`: expected one camera pose per robot pose, got {len(G)} and {len(W)}")
     if len(G) < 3:
         raise ValueError(f"`Ts_gripper2base`: expected at least 3 poses (2 motions), got {len(G)}")
-    tb = np.array([np.linalg.norm((invert_transform(G[j]) @ G[0])[:3, 3]) for j in range(1, len(G))])
-    ta = np.array([np.linalg.norm((W[j] @ invert_transform(W[0]))[:3, 3]) for j in range(1, len(W))])
-    if np.median(tb) > 1e-9 and np.median(ta) > 1e-9:
-        ratio = float(np.median(ta) / np.median(tb))
+    # Units: both lists place things in the workspace, so their translations share its scale (~0.1–2 m);
+    # relative motions would not do (a large rotation moves the camera far more than the flange).
+    tb, ta = float(np.median(np.linalg.norm(G[:, :3, 3], axis=1))), float(np.median(np.linalg.norm(W[:, :3, 3], axis=1)))
+    if tb > 1e-9 and ta > 1e-9:
+        ratio = ta / tb
         if ratio > MAX_UNIT_RATIO or ratio < 1 / MAX_UNIT_RATIO:
             raise ValueError(
-                f"`Ts_gripper2base` and `Ts_target2cam`: expected translations in the same unit, got typical motions of "
-                f"{np.median(tb):.4g} (robot) and {np.median(ta):.4g} (camera), a ratio of {ratio:.3g}: mm mixed with metres?")
+                f"`Ts_gripper2base` and `Ts_target2cam`: expected translations in the same unit, got typical distances of "
+                f"{tb:.4g} (robot poses) and {ta:.4g} (board from camera), a ratio of {ratio:.3g}: mm mixed with metres?")
     return G, W
 
 

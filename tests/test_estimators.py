@@ -1,0 +1,99 @@
+import numpy as np
+import pytest
+
+import handeye as he
+from handeye import compare, estimators, opencv, simulate
+from handeye.camera import project_points
+from handeye.cli import main
+from handeye.synthetic import random_rotation
+
+
+@pytest.fixture(scope="module")
+def scene():
+    return simulate.paper_scene(distortion=True)
+
+
+def _data(design, rng, sigma):
+    corners = [project_points(design.camera, W, design.board.corners) + sigma * rng.standard_normal((48, 2)) for W in design.Ts_target2cam]
+    Ws = np.stack([opencv.extrinsics_from_corners(c, design.board, design.camera) for c in corners])
+    return corners, Ws
+
+
+def test_procrustes_recovers_the_rotation_and_weights_long_moves(rng):
+    R = random_rotation(rng)
+    g = rng.normal(0, 50, (4, 3))
+    np.testing.assert_allclose(estimators.rotation_procrustes(ds_gripper=g, ds_cam=g @ R.T), R, atol=1e-12)
+    with pytest.raises(he.DegenerateMotionError, match="at least two directions"):
+        estimators.rotation_procrustes(ds_gripper=[[0, 1.0, 0], [0, 2.0, 0]], ds_cam=[[1.0, 0, 0], [2.0, 0, 0]])
+
+
+@pytest.mark.parametrize("n_images", [3, 5])
+@pytest.mark.parametrize("estimator", estimators.TRANSLATION_ESTIMATORS)
+def test_translation_estimators_are_exact_on_exact_data(scene, estimator, n_images, rng):
+    d = compare.translation_design(scene, n_images)
+    corners, Ws = _data(d, rng, 0.0)
+    X = compare.run_method(estimator, d, corners, Ws, d.T_target2base[:3, 3])
+    np.testing.assert_allclose(X, d.T_gripper2cam, atol=1e-6)
+
+
+def test_ba_reprojection_is_exact_on_exact_data(scene, rng):
+    d = compare.rotation_design(scene, 4)
+    corners, Ws = _data(d, rng, 0.0)
+    np.testing.assert_allclose(compare.run_method("ba_reprojection", d, corners, Ws, d.T_target2base[:3, 3]), d.T_gripper2cam, atol=1e-6)
+
+
+def test_translation_design_refuses_rotations(scene, rng):
+    d = compare.rotation_design(scene, 3)
+    corners, Ws = _data(d, rng, 0.0)
+    with pytest.raises(he.DegenerateMotionError, match="expected pure translations"):
+        estimators.calibrate_translation_design(Ts_target2cam=Ws, Ts_gripper2base=d.Ts_gripper2base, p_base=d.T_target2base[:3, 3],
+                                                estimator="procrustes")
+
+
+def test_propagated_covariance_matches_monte_carlo_for_the_papers_estimator(scene):
+    d = compare.translation_design(scene, 3)
+    sigma = 0.05
+    p_base = d.T_target2base[:3, 3]
+
+    def estimate(corners):
+        Ws = np.stack([opencv.extrinsics_from_corners(c, d.board, d.camera) for c in corners])
+        return estimators.calibrate_translation_design(Ts_target2cam=Ws, Ts_gripper2base=d.Ts_gripper2base, p_base=p_base, estimator="paper_polar")
+
+    exact = [project_points(d.camera, W, d.board.corners) for W in d.Ts_target2cam]
+    pred = estimators.propagated_covariance(estimate, exact, sigma)
+    rng = np.random.default_rng(11)
+    errs = [estimators._x_error(estimate([c + sigma * rng.standard_normal(c.shape) for c in exact]), d.T_gripper2cam) for _ in range(300)]
+    rms_rot = np.degrees(np.sqrt(np.mean(np.sum(np.array(errs)[:, :3] ** 2, axis=1))))
+    assert rms_rot == pytest.approx(pred.rotation_std_deg, rel=0.15)  # 300 trials: ~6 % sampling error
+
+
+def test_bundle_adjustment_attains_the_cramer_rao_bound(scene):
+    res = compare.compare(trials=60, pixel_noise=0.1, seed=3, workers=1, progress=False)
+    row = {(r["name"], r["design"]): r for r in res["methods"]}
+    for name, design in (("ba_translation", "translations"), ("ba_reprojection", "rotations")):
+        r = row[(name, design)]
+        assert 0.75 < r["rotation_rms_deg"] / r["rotation_crb_deg"] < 1.35, name
+    # and the paper's estimator does not: it ignores all but one point per image
+    paper = row[("paper", "translations")]
+    assert paper["rotation_rms_deg"] > 2 * paper["rotation_crb_deg"]
+
+
+def test_compare_json_schema(tmp_path, capsys):
+    path = tmp_path / "cmp.json"
+    assert main(["compare", "--trials", "4", "--workers", "1", "--quiet", "--json", str(path)]) == 0
+    import json
+
+    data = json.loads(path.read_text())
+    names = {m["name"] for m in data["methods"]} | {d["name"] for d in data["degenerate"]}
+    assert names == set(compare.METHODS)
+    for m in data["methods"]:
+        assert {"name", "design", "n_images", "rotation_rms_deg", "translation_rms_mm", "rotation_crb_deg", "translation_crb_mm",
+                "failures", "seconds"} <= set(m)
+    for d in data["degenerate"]:
+        assert d["reason"] and d["design"] in compare.DESIGNS
+    assert "cannot run" in capsys.readouterr().out
+
+
+def test_compare_bad_arguments():
+    with pytest.raises(ValueError, match="`trials`: expected at least 1"):
+        compare.compare(trials=0, pixel_noise=0.1, seed=0)

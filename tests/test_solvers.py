@@ -1,0 +1,132 @@
+"""OpenCV's solvers behind the checked API: conventions, degeneracy, version-dependent behaviour."""
+
+import numpy as np
+import pytest
+
+import handeye as he
+from handeye import observability, opencv, solvers
+from handeye.synthetic import random_transform
+
+
+def _rotation_poses(rng, n=5, lo=25.0, hi=60.0):
+    G0 = random_transform(rng, scale_mm=400)
+    out = [G0]
+    for _ in range(n - 1):
+        G = G0.copy()
+        axis = rng.standard_normal(3)
+        G[:3, :3] = G0[:3, :3] @ he.matrix_from_rotvec(np.radians(rng.uniform(lo, hi)) * axis / np.linalg.norm(axis))
+        G[:3, 3] += rng.normal(0, 60, 3)
+        out.append(G)
+    return np.stack(out)
+
+
+def _translation_poses(rng, steps):
+    G = [random_transform(rng, scale_mm=400)]
+    for d in steps:
+        g = G[-1].copy()
+        g[:3, 3] += d
+        G.append(g)
+    return np.stack(G)
+
+
+def test_opencv_version_is_the_pinned_one():
+    assert opencv.opencv_version().startswith("5.")
+
+
+@pytest.mark.parametrize("method", observability.SOLVERS)
+def test_eye_in_hand_round_trip(method, rng):
+    X = random_transform(rng)  # T_gripper2cam, the paper's X
+    board = random_transform(rng, scale_mm=500)  # T_target2base
+    Gs = _rotation_poses(rng)
+    Ws = np.stack([X @ he.invert_transform(G) @ board for G in Gs])
+    sol = solvers.calibrate_opencv(Ts_gripper2base=Gs, Ts_target2cam=Ws, method=method)
+    np.testing.assert_allclose(sol.T_gripper2cam, X, atol=1e-6)
+    np.testing.assert_allclose(sol.T_cam2gripper, he.invert_transform(X), atol=1e-6)  # OpenCV's direction
+    with pytest.raises(ValueError, match="eye-in-hand: it has no eye-to-hand"):
+        sol.T_cam2base
+
+
+@pytest.mark.parametrize("method", observability.SOLVERS)
+def test_eye_to_hand_round_trip(method, rng):
+    C = random_transform(rng, scale_mm=800)  # T_base2cam: the camera is fixed
+    Q = random_transform(rng, scale_mm=100)  # T_target2gripper: the board rides on the gripper
+    Gs = _rotation_poses(rng)
+    Ws = np.stack([C @ G @ Q for G in Gs])
+    sol = solvers.calibrate_opencv(Ts_gripper2base=Gs, Ts_target2cam=Ws, method=method, setup="eye_to_hand")
+    np.testing.assert_allclose(sol.T_base2cam, C, atol=1e-6)
+    np.testing.assert_allclose(sol.T_cam2base, he.invert_transform(C), atol=1e-6)
+
+
+def test_swapping_the_two_lists_is_not_silently_accepted(rng):
+    X, board = random_transform(rng), random_transform(rng, scale_mm=500)
+    Gs = _rotation_poses(rng)
+    Ws = np.stack([X @ he.invert_transform(G) @ board for G in Gs])
+    sol = solvers.calibrate_opencv(Ts_gripper2base=Ws, Ts_target2cam=Gs, method="park")  # the classic bug
+    assert np.abs(sol.T_gripper2cam - X).max() > 1.0  # a different, wrong answer: keyword names are the guard
+
+
+def test_pure_translations_are_refused_by_every_solver_and_andreff_gives_r(rng):
+    X, board = random_transform(rng), random_transform(rng, scale_mm=500)
+    Gs = _translation_poses(rng, [[0, 37, 0], [55, 0, 0], [0, 0, 30]])
+    Ws = np.stack([X @ he.invert_transform(G) @ board for G in Gs])
+    for m in observability.SOLVERS:
+        with pytest.raises(he.DegenerateMotionError, match="pure translations"):
+            solvers.calibrate_opencv(Ts_gripper2base=Gs, Ts_target2cam=Ws, method=m)
+    sol = solvers.calibrate_opencv(Ts_gripper2base=Gs, Ts_target2cam=Ws, method="andreff", rotation_only=True)
+    np.testing.assert_allclose(sol.T_gripper2cam[:3, :3], X[:3, :3], atol=1e-9)
+    assert np.all(np.isnan(sol.T_gripper2cam[:3, 3]))
+
+
+def test_what_raw_opencv_does_on_the_papers_motion_set(rng):
+    """Two orthogonal translations (3 poses): OpenCV returns identity, NaN or wrong rotations without raising."""
+    X, board = random_transform(rng), random_transform(rng, scale_mm=500)
+    Gs = _translation_poses(rng, [[0, 37, 0], [55, 0, 0]])
+    Ws = np.stack([X @ he.invert_transform(G) @ board for G in Gs])
+    tsai = solvers.calibrate_opencv(Ts_gripper2base=Gs, Ts_target2cam=Ws, method="tsai", check=False)
+    np.testing.assert_allclose(tsai.T_cam2gripper[:3, :3], np.eye(3), atol=0)  # the silent identity
+    with pytest.raises(he.DegenerateMotionError):
+        solvers.calibrate_opencv(Ts_gripper2base=Gs, Ts_target2cam=Ws, method="tsai")
+
+
+@pytest.mark.parametrize("angle,works", [(12.0, False), (16.0, False), (18.5, True), (60.0, True), (115.0, True), (118.0, False)])
+def test_tsai_rotation_window_of_the_pinned_opencv(angle, works, rng):
+    """OpenCV ≥ 4.10 keeps pose pairs with 0.3 ≤ 2 sin(θ/2) ≤ 1.7 (θ in 17.25°–116.42°) and needs 2 of them."""
+    X, board = random_transform(rng), random_transform(rng, scale_mm=500)
+    G0 = random_transform(rng, scale_mm=400)
+    Gs = [G0.copy(), G0.copy(), G0.copy()]
+    Gs[1][:3, :3] = G0[:3, :3] @ he.matrix_from_rotvec(np.radians(angle) * np.array([1.0, 0, 0]))
+    Gs[2][:3, :3] = G0[:3, :3] @ he.matrix_from_rotvec(np.radians(angle) * np.array([0, 1.0, 0]))
+    Gs[1][:3, 3] += [10, 20, 5]
+    Gs[2][:3, 3] += [-10, 5, 20]
+    Gs = np.stack(Gs)
+    Ws = np.stack([X @ he.invert_transform(G) @ board for G in Gs])
+    raw = solvers.calibrate_opencv(Ts_gripper2base=Gs, Ts_target2cam=Ws, method="tsai", check=False)
+    assert (np.abs(raw.T_gripper2cam - X).max() < 1e-6) == works
+    assert raw.report.support["tsai"][0] == works  # the report predicts OpenCV's behaviour
+    if not works:
+        with pytest.raises(he.DegenerateMotionError, match="Tsai keeps only pose pairs rotated by 17.3–116.4°"):
+            solvers.calibrate_opencv(Ts_gripper2base=Gs, Ts_target2cam=Ws, method="tsai")
+
+
+def test_bad_inputs_are_clear_errors(rng):
+    X, board = random_transform(rng), random_transform(rng, scale_mm=500)
+    Gs = _rotation_poses(rng)
+    Ws = np.stack([X @ he.invert_transform(G) @ board for G in Gs])
+    with pytest.raises(ValueError, match="expected one camera pose per robot pose, got 5 and 4"):
+        solvers.calibrate_opencv(Ts_gripper2base=Gs, Ts_target2cam=Ws[:4], method="park")
+    with pytest.raises(ValueError, match=r"rotation vectors\?"):
+        solvers.calibrate_opencv(Ts_gripper2base=np.zeros((5, 3)), Ts_target2cam=Ws, method="park")
+    metres = Ws.copy()
+    metres[:, :3, 3] /= 1000.0
+    with pytest.raises(ValueError, match="mm mixed with metres"):
+        solvers.calibrate_opencv(Ts_gripper2base=Gs, Ts_target2cam=metres, method="park")
+    nan = Ws.copy()
+    nan[2, 0, 3] = np.nan
+    with pytest.raises(ValueError, match=r"`Ts_target2cam`: expected finite values"):
+        solvers.calibrate_opencv(Ts_gripper2base=Gs, Ts_target2cam=nan, method="park")
+    with pytest.raises(ValueError, match="`method`: expected one of"):
+        solvers.calibrate_opencv(Ts_gripper2base=Gs, Ts_target2cam=Ws, method="svd")
+    with pytest.raises(ValueError, match="`setup`: expected one of"):
+        solvers.calibrate_opencv(Ts_gripper2base=Gs, Ts_target2cam=Ws, method="park", setup="hand_in_eye")
+    with pytest.raises(ValueError, match="expected at least 3 poses"):
+        solvers.calibrate_opencv(Ts_gripper2base=Gs[:2], Ts_target2cam=Ws[:2], method="park")
