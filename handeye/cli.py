@@ -76,10 +76,23 @@ def _compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def _study(args: argparse.Namespace) -> int:
+    import json
+
+    from .study import run_study, format_study
+
+    result = run_study("full" if args.full else "quick", seed=args.seed, workers=args.workers, progress=not args.quiet, trials=args.trials)
+    print(format_study(result))
+    if args.json:
+        Path(args.json).write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
+        print(f"JSON written to {args.json}")
+    return 0
+
+
 def _figures(args: argparse.Namespace) -> int:
     from .figures import write_figures
 
-    for p in write_figures(args.outdir):
+    for p in write_figures(args.outdir, study="full" if args.full else "quick"):
         print(p)
     return 0
 
@@ -121,8 +134,20 @@ def build_parser() -> argparse.ArgumentParser:
     cmp.add_argument("--json", metavar="PATH", help="also write the result as JSON to PATH")
     cmp.set_defaults(func=_compare)
 
+    st = sub.add_parser("study", help="accuracy study: Monte Carlo sweeps of every error source, the paper's claims tested")
+    mode = st.add_mutually_exclusive_group()
+    mode.add_argument("--quick", action="store_true", help="few levels and 30 trials per point (default; ~1 min on 2 cores)")
+    mode.add_argument("--full", action="store_true", help="all levels and 400 trials per point (~30 min on 2 cores)")
+    st.add_argument("--trials", type=int, default=None, help="override the trials per point")
+    st.add_argument("--seed", type=int, default=0)
+    st.add_argument("--workers", type=int, default=2, help="processes (default 2)")
+    st.add_argument("--quiet", action="store_true", help="no progress bar")
+    st.add_argument("--json", metavar="PATH", help="also write the result as JSON to PATH")
+    st.set_defaults(func=_study)
+
     fig = sub.add_parser("figures", help="regenerate every figure into figures/ (PNG and SVG)")
     fig.add_argument("--outdir", default="figures", help="output folder (default: figures)")
+    fig.add_argument("--full", action="store_true", help="Figures 5–6 from the full study (publication; ~30 min) instead of the quick one")
     fig.set_defaults(func=_figures)
     return parser
 

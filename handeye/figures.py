@@ -208,6 +208,49 @@ def figure_images(images: list[np.ndarray], titles: list[str]):
     return fig
 
 
+STUDY_COLOURS = {"paper": "tab:red", "centroid": "tab:orange", "ba_translation": "tab:brown",
+                 "tsai": "tab:cyan", "park": "tab:blue", "ba_reprojection": "tab:green"}
+FACTOR_LABELS = {
+    "pixel_noise": "corner noise (px per coordinate)", "move_scale": "move length (× the paper's 37/55 mm)",
+    "board_distance_mm": "board distance (mm)", "touch_noise_mm": "touch error (mm per axis)",
+    "repeatability_mm": "arm repeatability σ (mm per axis)", "jitter_deg": "orientation jitter σ (deg per axis)",
+    "focal_error": "focal-length error (relative)", "principal_point_error_px": "principal-point error (px)",
+    "k1_error": "k1 error", "n_images": "images per design",
+}
+
+
+def figure_study(result: dict, *, quantity: str = "rotation_deg"):
+    """Error against each factor of the study, per method, with bootstrap 95 % bands (RMS)."""
+    factors = list(dict.fromkeys(r["factor"] for r in result["sweeps"]))
+    ncols = 4
+    nrows = int(np.ceil(len(factors) / ncols))
+    fig = _figure(figsize=(4.2 * ncols, 3.3 * nrows), layout="constrained")
+    unit = "deg" if quantity == "rotation_deg" else "mm"
+    what = {"rotation_deg": "rotation error", "translation_mm": "translation error", "task_mm": "task error"}[quantity]
+    for k, factor in enumerate(factors):
+        ax = fig.add_subplot(nrows, ncols, k + 1)
+        for method, colour in STUDY_COLOURS.items():
+            rows = [r for r in result["sweeps"] if r["factor"] == factor and r["method"] == method and r[quantity]["rms"] is not None]
+            if not rows:
+                continue
+            x = np.array([r["value"] for r in rows], dtype=float)
+            y = np.array([r[quantity]["rms"] for r in rows])
+            lo = np.array([r[quantity]["rms_ci"][0] for r in rows])
+            hi = np.array([r[quantity]["rms_ci"][1] for r in rows])
+            ax.plot(x, y, "-o", color=colour, markersize=3, label=method)
+            ax.fill_between(x, lo, hi, color=colour, alpha=0.2, linewidth=0)
+        ax.axvline(result["nominal"][factor], color="0.6", linestyle=":", linewidth=1)
+        ax.set_yscale("log")
+        ax.set_xlabel(FACTOR_LABELS.get(factor, factor), fontsize=9)
+        ax.set_ylabel(f"RMS {what} ({unit})", fontsize=9)
+        ax.tick_params(labelsize=8)
+        if k == 0:
+            ax.legend(fontsize=7)
+    fig.suptitle(f"{what.capitalize()} of X against each factor (others nominal, dotted line); {result['trials']} trials per point, "
+                 f"bands: bootstrap 95 % CI — {result['preset']} study")
+    return fig
+
+
 FIGURES = {
     "fig1_frames": lambda scene, rng: figure_frames(scene),
     "fig2_arm": lambda scene, rng: figure_arm(scene),
@@ -229,8 +272,12 @@ def save_figure(fig, path_stem: Path) -> list[Path]:
     return paths
 
 
-def write_figures(outdir: str | Path = "figures", *, seed: int = FIGURE_SEED) -> list[Path]:
-    """Write every figure of the package into `outdir` (PNG and SVG); returns the paths written."""
+def write_figures(outdir: str | Path = "figures", *, seed: int = FIGURE_SEED, study: str | None = "quick") -> list[Path]:
+    """Write every figure of the package into `outdir` (PNG and SVG); returns the paths written.
+
+    `study`: the accuracy study behind Figures 5–6, ``"quick"`` (the committed figures, checked in
+    CI, ~1 min) or ``"full"`` (for publication, ~30 min on 2 cores); None skips them.
+    """
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     scene = paper_scene(distortion=True)
@@ -238,4 +285,10 @@ def write_figures(outdir: str | Path = "figures", *, seed: int = FIGURE_SEED) ->
     for k, (name, build) in enumerate(FIGURES.items()):
         rng = np.random.default_rng([seed, k])
         paths += save_figure(build(scene, rng), outdir / name)
+    if study:
+        from .study import run_study
+
+        result = run_study(study, seed=seed, workers=2, progress=False)
+        for quantity, name in (("rotation_deg", "fig5_study_rotation"), ("translation_mm", "fig6_study_translation")):
+            paths += save_figure(figure_study(result, quantity=quantity), outdir / name)
     return paths
