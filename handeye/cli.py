@@ -7,6 +7,15 @@ import sys
 from pathlib import Path
 
 
+def _write_json(path: str | None, data: object) -> None:
+    """Write `data` as indented JSON to `path` (if given) and say so."""
+    if path:
+        import json
+
+        Path(path).write_text(json.dumps(data, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
+        print(f"JSON written to {path}")
+
+
 def _reproduce(args: argparse.Namespace) -> int:
     from .paper import load_paper
     from .reproduce import build_report, format_report
@@ -20,8 +29,6 @@ def _reproduce(args: argparse.Namespace) -> int:
 
 
 def _simulate(args: argparse.Namespace) -> int:
-    import json
-
     import numpy as np
 
     from .opencv import write_image
@@ -52,15 +59,11 @@ def _simulate(args: argparse.Namespace) -> int:
         for k, img in enumerate(res.images):
             write_image(out / f"position_{'ABC'[k]}.png", img)
         print(f"{len(res.images)} images written to {out}" if res.images else "no images to save (corners were projected, not rendered)")
-    if args.json:
-        Path(args.json).write_text(json.dumps(res.to_dict(), indent=1) + "\n", encoding="utf-8")
-        print(f"JSON written to {args.json}")
+    _write_json(args.json, res.to_dict())
     return 0
 
 
 def _compare(args: argparse.Namespace) -> int:
-    import json
-
     from .compare import compare, format_table
 
     result = compare(trials=args.trials, pixel_noise=args.pixel_noise, seed=args.seed, n_images=args.images,
@@ -70,22 +73,16 @@ def _compare(args: argparse.Namespace) -> int:
           f"per design, touch noise {s['touch_noise_mm']} mm, seed {s['seed']}, OpenCV {s['opencv']}")
     print("X is the paper's X (gripper → camera); errors against the truth; CRB: Cramér–Rao bound of the design under pixel noise")
     print(format_table(result))
-    if args.json:
-        Path(args.json).write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
-        print(f"JSON written to {args.json}")
+    _write_json(args.json, result)
     return 0
 
 
 def _study(args: argparse.Namespace) -> int:
-    import json
-
     from .study import run_study, format_study
 
     result = run_study("full" if args.full else "quick", seed=args.seed, workers=args.workers, progress=not args.quiet, trials=args.trials)
     print(format_study(result))
-    if args.json:
-        Path(args.json).write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
-        print(f"JSON written to {args.json}")
+    _write_json(args.json, result)
     return 0
 
 

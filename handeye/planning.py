@@ -92,3 +92,22 @@ def design_with_optical_axis_move(design: Design, move_mm: float = 40.0) -> Desi
     T_cam2base = G @ invert_transform(design.T_gripper2cam)
     G[:3, 3] += move_mm * T_cam2base[:3, 2]
     return replace(design, Ts_gripper2base=np.concatenate([design.Ts_gripper2base, G[None]]))
+
+
+def monte_carlo(*, design: Design, estimator: str, pixel_noise: float, touch_noise_mm: float = 0.0, repeatability_mm: float = 0.0,
+                jitter_deg: float = 0.0, n_touches: int = 1, trials: int, rng: np.random.Generator) -> tuple[float, float]:
+    """RMS rotation (deg) and translation (mm) error of X over `trials` random draws of the same noise model.
+
+    The check of :func:`predict_accuracy`: the same chain, with the noise drawn instead of linearised.
+    """
+    n = len(design.Ts_gripper2base)
+    rot, trans = [], []
+    for _ in range(trials):
+        noise = {"corners": pixel_noise * rng.standard_normal((n, len(design.board.corners), 2)),
+                 "touch": touch_noise_mm / np.sqrt(n_touches) * rng.standard_normal(3),
+                 "position": repeatability_mm * rng.standard_normal((n, 3)),
+                 "rotation": np.radians(jitter_deg) * rng.standard_normal((n, 3))}
+        e = _x_error(_chain(design, estimator, noise), design.T_gripper2cam)
+        rot.append(np.linalg.norm(e[:3]))
+        trans.append(np.linalg.norm(e[3:]))
+    return float(np.degrees(np.sqrt(np.mean(np.square(rot))))), float(np.sqrt(np.mean(np.square(trans))))
