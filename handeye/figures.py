@@ -259,6 +259,10 @@ FIGURES = {
 }
 
 
+#: Figures drawn from the accuracy study (name → plotted quantity).
+STUDY_FIGURES = {"fig5_study_rotation": "rotation_deg", "fig6_study_translation": "translation_mm"}
+
+
 def save_figure(fig, path_stem: Path) -> list[Path]:
     """Save `fig` as PNG and SVG with reproducible bytes; returns the two paths."""
     import matplotlib
@@ -289,6 +293,6 @@ def write_figures(outdir: str | Path = "figures", *, seed: int = FIGURE_SEED, st
         from .study import run_study
 
         result = run_study(study, seed=seed, workers=2, progress=False)
-        for quantity, name in (("rotation_deg", "fig5_study_rotation"), ("translation_mm", "fig6_study_translation")):
+        for name, quantity in STUDY_FIGURES.items():
             paths += save_figure(figure_study(result, quantity=quantity), outdir / name)
     return paths

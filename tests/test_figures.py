@@ -4,7 +4,9 @@ from pathlib import Path
 
 import pytest
 
-from handeye.figures import FIGURES, write_figures
+from handeye.figures import FIGURES, STUDY_FIGURES, write_figures
+
+NAMES = [*FIGURES, *STUDY_FIGURES]
 
 COMMITTED = Path(__file__).resolve().parents[1] / "figures"
 
@@ -16,10 +18,10 @@ def fresh(tmp_path_factory):
 
 
 def test_every_figure_is_written_as_png_and_svg(fresh):
-    assert set(fresh) == {f"{n}.{e}" for n in FIGURES for e in ("png", "svg")}
+    assert set(fresh) == {f"{n}.{e}" for n in NAMES for e in ("png", "svg")}
 
 
-@pytest.mark.parametrize("name", [f"{n}.{e}" for n in FIGURES for e in ("png", "svg")])
+@pytest.mark.parametrize("name", [f"{n}.{e}" for n in NAMES for e in ("png", "svg")])
 def test_committed_figure_is_not_stale(fresh, name):
     committed = COMMITTED / name
     assert committed.exists(), f"{committed} is missing: run `python -m handeye figures`"
