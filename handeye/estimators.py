@@ -286,7 +286,7 @@ def crb_translation_design(*, board: Checkerboard, camera: PinholeCamera, Ts_gri
         return np.concatenate([project(camera, W, board.corners) for W in _translation_model(p, shifts)]).ravel()
 
     J = _num_jac(model, x_true)
-    cov_p = sigma_px**2 * np.linalg.inv(J.T @ J)
+    cov_p = sigma_px**2 * _inverse_information(J)
 
     def x_of(p: Array) -> Array:
         R = matrix_from_rotvec(p[6:9])
@@ -307,13 +307,23 @@ def crb_rotation_design(*, board: Checkerboard, camera: PinholeCamera, Ts_grippe
         return np.concatenate([project(camera, W, board.corners) for W in _rotation_model(p, G)]).ravel()
 
     J = _num_jac(model, x_true)
-    cov_p = sigma_px**2 * np.linalg.pinv(J.T @ J)
+    cov_p = sigma_px**2 * _inverse_information(J)
 
     def x_of(p: Array) -> Array:
         return _x_error(transform_from(R=matrix_from_rotvec(p[:3]), t=p[3:6], check=False), X)
 
     H = _num_jac(x_of, x_true)
     return XCovariance(cov=H @ cov_p @ H.T)
+
+
+def _inverse_information(J: Array) -> Array:
+    """(JᵀJ)⁻¹, refusing a design whose information matrix is singular (some parameter unobservable)."""
+    scale = np.sqrt(np.maximum(np.sum(J**2, axis=0), 1e-300))
+    s = np.linalg.svd(J / scale, compute_uv=False)
+    if s[-1] < 1e-6 * s[0]:  # numerical Jacobians resolve ~1e-7; healthy designs sit above 1e-3
+        raise DegenerateMotionError(
+            f"the design does not determine every parameter (condition number {s[0] / max(s[-1], 1e-300):.3g}); no finite bound exists")
+    return np.linalg.inv(J.T @ J)
 
 
 def _num_jac(f: Callable[[Array], Array], x: Array, h: float = 1e-6) -> Array:

@@ -71,7 +71,7 @@ class ObservabilityReport:
             "not determined at all" if len(self.free_translation_directions) == 3 else
             f"free along {np.round(self.free_translation_directions, 3).tolist()}")
         advice = {
-            "static": "the arm did not move",
+            "static": "the arm did not move (translations below 0.5 mm: the package expects millimetres)",
             "parallel_translations": "add a translation in another direction",
             "coplanar_translations": "pure translations determine R but not t; touch a known point (the paper) or add two rotations about non-parallel axes",
             "pure_translations": "pure translations determine R but not t; touch a known point (the paper) or add two rotations about non-parallel axes",
@@ -90,7 +90,12 @@ def _hat(eta: Array) -> Array:
     return out
 
 
-def _null_space(M: Array, rtol: float = 1e-8) -> Array:
+#: Relative singular-value threshold of the determinacy test: a direction constrained only by
+#: rotations smaller than ROTATION_TOL (|R − I| ≈ θ) counts as undetermined, as in the classification.
+NULL_RTOL = 2 * np.sin(ROTATION_TOL / 2)
+
+
+def _null_space(M: Array, rtol: float = NULL_RTOL) -> Array:
     _, s, Vt = np.linalg.svd(M)
     rank = int(np.sum(s > rtol * max(1.0, s[0] if s.size else 1.0)))
     return Vt[rank:].T
@@ -112,11 +117,18 @@ def observability_report(*, Ts_gripper2base: ArrayLike) -> ObservabilityReport:
     angles = np.array([rotation_angle(B[:3, :3]) for B in motions])
     rows = []
     for B in motions:
+        if rotation_angle(B[:3, :3]) < ROTATION_TOL:  # below the tolerance a motion is a translation, in both tests
+            B = B.copy()
+            B[:3, :3] = np.eye(3)
         cols = [(B @ _hat(e) - _hat(e) @ B)[:3].ravel() for e in np.eye(6)]
         rows.append(np.column_stack(cols))
-    # scale translations to ~1 so that mm and rad weigh alike in the rank decision
-    scale = max(1.0, max(np.linalg.norm(B[:3, 3]) for B in motions))
-    null = _null_space(np.vstack(rows) / scale)
+    # Make J dimensionless: translation residuals (mm) and v (mm) over the typical motion length L.
+    # Then J_trans,ω shrinks by L, J_trans,v and the rotation rows are unchanged, every entry is O(θ).
+    L = max(1.0, max(np.linalg.norm(B[:3, 3]) for B in motions))
+    J = np.vstack(rows)
+    trans_rows = np.array([k for k in range(J.shape[0]) if k % 4 == 3])
+    J[np.ix_(trans_rows, np.arange(3))] /= L
+    null = _null_space(J)
     # free directions: the ω and v parts of the undetectable errors
     free_w = _orth(null[:3].T) if null.size else np.zeros((0, 3))
     free_v = _orth(null[3:].T) if null.size else np.zeros((0, 3))
@@ -167,7 +179,8 @@ def _axis_of_half_turn(R: Array) -> Array:
 def _support(report: ObservabilityReport, angles: Array) -> dict[str, tuple[bool, str]]:
     """Which solvers can run on the design, and why not."""
     out: dict[str, tuple[bool, str]] = {}
-    full = report.rotation_determined and report.translation_determined
+    # AX = XB solvers need rotations about two non-parallel axes, whatever a numerical rank says
+    full = report.rotation_determined and report.translation_determined and report.classification in ("healthy", "small_rotations")
     for s in SOLVERS:
         if s == "andreff" and report.classification == "pure_translations":
             out[s] = (False, "pure translations: Andreff's linear system recovers R (its translation rows reduce to R·b = a) "

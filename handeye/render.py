@@ -1,8 +1,11 @@
 """Grayscale images of the checkerboard seen by the paper's camera.
 
-Each pixel is the exact average of the board's reflectance over the pixel's footprint on the
-board (a box filter, computed in closed form per board axis), so edges are anti-aliased without
-supersampling.  Distortion is applied by tracing each pixel's undistorted ray.  Optional
+Each pixel is the average of the board's reflectance over the pixel's footprint on the board,
+computed in closed form per board axis (a separable box filter over the footprint's axis-aligned
+bounding box in board coordinates).  That is exact for a board aligned with the pixel grid and an
+approximation otherwise: for the paper's board, turned ~158° in the image, edge pixels differ from a
+48 × 48 supersampled reference by ~13 gray levels RMS (of 180), and the detected corners by a few
+hundredths of a pixel — an anti-aliasing that a detector has to work with, not an exact one.  Distortion is applied by tracing each pixel's undistorted ray.  Optional
 Gaussian blur (defocus) and sensor noise follow; the result is quantised to 8 bits, as a real
 camera's output is, so a detector has to work on it.
 """
@@ -20,12 +23,17 @@ from .validation import Array, check_transform
 BLACK, WHITE, BACKGROUND = 35.0, 215.0, 110.0
 
 
-def _box_square_wave(x: Array, w: Array, s: float) -> Array:
-    """Average over [x − w, x + w] of the ±1 square wave with squares of side `s` (+1 on [0, s))."""
+def _box_square_wave(x: Array, w: Array, s: float, lo: float, hi: float) -> Array:
+    """Average over [x − w, x + w] of the ±1 square wave (squares of side `s`, +1 on [0, s)) times the indicator of [lo, hi].
+
+    Integrating only over the part of the footprint inside the squares makes the board's outer edge
+    exact along this axis.
+    """
     def integral(t: Array) -> Array:  # ∫₀ᵗ f, a triangle wave of period 2s
         return s * (1.0 - np.abs(np.mod(t / s, 2.0) - 1.0))
     w = np.maximum(w, 1e-9)
-    return (integral(x + w) - integral(x - w)) / (2.0 * w)
+    a, b = np.clip(x - w, lo, hi), np.clip(x + w, lo, hi)
+    return (integral(b) - integral(a)) / (2.0 * w)
 
 
 def _box_inside(x: Array, w: Array, lo: float, hi: float) -> Array:
@@ -132,11 +140,11 @@ def _render_region(camera: PinholeCamera, board: Checkerboard, T_target2cam: Arr
     wy = 0.5 * (np.abs(np.gradient(y, axis=1)) + np.abs(np.gradient(y, axis=0)))
     x0, x1, y0, y1 = board.checker_extent
     m = board.margin_mm
-    checker = _box_square_wave(x, wx, board.square_mm) * _box_square_wave(y, wy, board.square_mm)  # +1: black
+    # reflectance inside the squares: (W + B)/2 + (B − W)/2 · f(x)·f(y), f = ±1 (+1: black); white margin outside
+    checker = _box_square_wave(x, wx, board.square_mm, x0, x1) * _box_square_wave(y, wy, board.square_mm, y0, y1)
     in_checker = _box_inside(x, wx, x0, x1) * _box_inside(y, wy, y0, y1)
     in_board = _box_inside(x, wx, x0 - m, x1 + m) * _box_inside(y, wy, y0 - m, y1 + m)
-    squares = BLACK * (1 + checker) / 2 + WHITE * (1 - checker) / 2
-    img = BACKGROUND + in_board * (WHITE - BACKGROUND) + in_checker * (squares - WHITE)
+    img = BACKGROUND + in_board * (WHITE - BACKGROUND) + 0.5 * (BLACK - WHITE) * (in_checker + checker)
     return np.where(hit, img, BACKGROUND)
 
 

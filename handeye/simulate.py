@@ -230,7 +230,9 @@ def _measure(scene: Scene, config: SimulationConfig, W_true: Array, rng: np.rand
     else:
         image = render_board(scene.camera, scene.board, W_true, blur_px=config.blur_px, noise_sigma=config.sensor_noise, rng=rng)
         detected = opencv.detect_corners(image, scene.board, name=name)
-        # the reference is the prior a user has: the projection of the commanded pose
+        # the reference: the true projection here (in practice, the projection of the commanded pose,
+        # which differs from it by the arm's sub-millimetre errors — far less than the ~30 px that
+        # separate two corner orders)
         measured, order = opencv.orient_corners(detected, scene.board, true)
     if config.pixel_noise > 0:
         measured = measured + config.pixel_noise * rng.standard_normal(measured.shape)

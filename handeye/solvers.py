@@ -31,8 +31,8 @@ from .validation import Array, DegenerateMotionError, check_transforms
 
 SETUPS = ("eye_in_hand", "eye_to_hand")
 
-#: Largest ratio of the typical board distance from the camera to the typical gripper distance from
-#: the base (or its inverse) accepted before the inputs are taken for mixed units (mm against m is 1000).
+#: Largest camera/robot ratio of typical translations (positions and motions both) accepted before the
+#: inputs are taken for mixed units (mm against m is a factor 1000).
 MAX_UNIT_RATIO = 30.0
 
 
@@ -100,15 +100,21 @@ def check_pose_pairs(Ts_gripper2base: ArrayLike, Ts_target2cam: ArrayLike) -> tu
         raise ValueError(f"`Ts_gripper2base` and `Ts_target2cam`: expected one camera pose per robot pose, got {len(G)} and {len(W)}")
     if len(G) < 3:
         raise ValueError(f"`Ts_gripper2base`: expected at least 3 poses (2 motions), got {len(G)}")
-    # Units: both lists place things in the workspace, so their translations share its scale (~0.1–2 m);
-    # relative motions would not do (a large rotation moves the camera far more than the flange).
-    tb, ta = float(np.median(np.linalg.norm(G[:, :3, 3], axis=1))), float(np.median(np.linalg.norm(W[:, :3, 3], axis=1)))
-    if tb > 1e-9 and ta > 1e-9:
-        ratio = ta / tb
-        if ratio > MAX_UNIT_RATIO or ratio < 1 / MAX_UNIT_RATIO:
-            raise ValueError(
-                f"`Ts_gripper2base` and `Ts_target2cam`: expected translations in the same unit, got typical distances of "
-                f"{tb:.4g} (robot poses) and {ta:.4g} (board from camera), a ratio of {ratio:.3g}: mm mixed with metres?")
+    # Units: flag mixed units only when both the absolute positions and the motions disagree in scale
+    # by more than MAX_UNIT_RATIO (either alone can differ legitimately: a base frame near the tool, or a
+    # large rotation that swings the camera far while the flange barely moves).
+    def ratio(a: float, b: float) -> float:
+        return a / b if a > 1e-9 and b > 1e-9 else 1.0
+
+    abs_ratio = ratio(float(np.median(np.linalg.norm(W[:, :3, 3], axis=1))), float(np.median(np.linalg.norm(G[:, :3, 3], axis=1))))
+    tb = float(np.median([np.linalg.norm((invert_transform(G[j]) @ G[0])[:3, 3]) for j in range(1, len(G))]))
+    ta = float(np.median([np.linalg.norm((W[j] @ invert_transform(W[0]))[:3, 3]) for j in range(1, len(W))]))
+    motion_ratio = ratio(ta, tb)
+    off = lambda r: r > MAX_UNIT_RATIO or r < 1 / MAX_UNIT_RATIO  # noqa: E731
+    if off(abs_ratio) and off(motion_ratio) and (abs_ratio > 1) == (motion_ratio > 1):
+        raise ValueError(
+            f"`Ts_gripper2base` and `Ts_target2cam`: expected translations in the same unit, got camera/robot scale ratios of "
+            f"{abs_ratio:.3g} (positions) and {motion_ratio:.3g} (motions): mm mixed with metres?")
     return G, W
 
 
@@ -166,7 +172,11 @@ def _refuse_if_undetermined(report: ObservabilityReport, method: str, rotation_o
         return
     if rotation_only and report.rotation_determined and method == "andreff" and report.classification == "pure_translations":
         return  # Andreff's linear system recovers R from ≥ 3 non-coplanar translations
-    if rotation_only and report.rotation_determined:
+    if rotation_only and method == "andreff" and report.classification == "coplanar_translations":
+        raise DegenerateMotionError(
+            "andreff: its linear system needs translations in three non-coplanar directions to fix R (R·t_B = t_A gives "
+            f"three equations per motion for nine unknowns); this design has two: {report.summary}")
+    if rotation_only:
         raise DegenerateMotionError(f"{method}: cannot recover the rotation from this design: {reason}")
     raise DegenerateMotionError(f"{method}: the poses cannot determine X: {reason}")
 

@@ -97,3 +97,10 @@ def test_compare_json_schema(tmp_path, capsys):
 def test_compare_bad_arguments():
     with pytest.raises(ValueError, match="`trials`: expected at least 1"):
         compare.compare(trials=0, pixel_noise=0.1, seed=0)
+
+
+def test_crb_refuses_a_design_that_cannot_determine_x(scene):
+    d = compare.translation_design(scene, 3)  # pure translations: T unobservable without the touch
+    with pytest.raises(he.DegenerateMotionError, match="does not determine every parameter"):
+        estimators.crb_rotation_design(board=d.board, camera=d.camera, Ts_gripper2base=d.Ts_gripper2base,
+                                       T_gripper2cam=d.T_gripper2cam, T_target2base=d.T_target2base, sigma_px=0.1)

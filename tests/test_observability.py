@@ -72,3 +72,9 @@ def test_small_and_healthy_rotations(G0, rng):
 def test_needs_two_poses(G0):
     with pytest.raises(ValueError, match="expected at least 2 poses"):
         observability.observability_report(Ts_gripper2base=G0[None])
+
+
+def test_metres_are_reported_as_a_unit_problem(G0):
+    steps = np.array([[0, 0.037, 0], [0.055, 0, 0]])  # metres
+    r = observability.observability_report(Ts_gripper2base=_translate(G0, steps))
+    assert r.classification == "static" and "expects millimetres" in r.summary

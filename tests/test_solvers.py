@@ -130,3 +130,28 @@ def test_bad_inputs_are_clear_errors(rng):
         solvers.calibrate_opencv(Ts_gripper2base=Gs, Ts_target2cam=Ws, method="park", setup="hand_in_eye")
     with pytest.raises(ValueError, match="expected at least 3 poses"):
         solvers.calibrate_opencv(Ts_gripper2base=Gs[:2], Ts_target2cam=Ws[:2], method="park")
+
+
+def test_tiny_rotations_do_not_make_the_papers_design_solvable(rng):
+    """Regression: 0.005° of orientation jitter once turned the pure-translation design 'determined'."""
+    from handeye.robot import jitter_pose
+
+    X, board = random_transform(rng), random_transform(rng, scale_mm=500)
+    Gs = np.stack([jitter_pose(G, rng=rng, position_sigma_mm=0.03, angle_sigma_rad=np.radians(0.005))
+                   for G in _translation_poses(rng, [[0, 37, 0], [55, 0, 0]])])
+    Ws = np.stack([X @ he.invert_transform(G) @ board for G in Gs])
+    report = observability.observability_report(Ts_gripper2base=Gs)
+    assert report.classification == "coplanar_translations"
+    assert report.rotation_determined and not report.translation_determined
+    for m in observability.SOLVERS:
+        with pytest.raises(he.DegenerateMotionError):
+            solvers.calibrate_opencv(Ts_gripper2base=Gs, Ts_target2cam=Ws, method=m)
+
+
+def test_a_base_frame_near_the_tool_is_not_called_mixed_units(rng):
+    X, board = random_transform(rng), random_transform(rng, scale_mm=500)
+    Gs = _rotation_poses(rng)
+    Gs[:, :3, 3] = rng.normal(0, 5, (len(Gs), 3))  # a user frame a few mm from the flange, wrist rotations
+    Ws = np.stack([X @ he.invert_transform(G) @ board for G in Gs])
+    sol = solvers.calibrate_opencv(Ts_gripper2base=Gs, Ts_target2cam=Ws, method="park")
+    np.testing.assert_allclose(sol.T_gripper2cam, X, atol=1e-6)
