@@ -28,7 +28,7 @@ from scipy.optimize import least_squares
 
 from .camera import Checkerboard, PinholeCamera, distort_normalized
 from .method import point_in_gripper_from_touch, rotation_from_translations, translation_from_touch
-from .transforms import geodesic_angle, invert_transform, matrix_from_rotvec, rotation_from_matrix, transform_from
+from .transforms import geodesic_angle, invert_transform, matrix_from_rotvec, rotation_from_matrix, rotvec_from_matrix, transform_from
 from .validation import Array, DegenerateMotionError, check_array, check_transforms
 
 TRANSLATION_ESTIMATORS = ("paper", "paper_polar", "procrustes", "centroid", "ba_translation")
@@ -92,19 +92,6 @@ def project(camera: PinholeCamera, T_target2cam: Array, points: Array) -> Array:
     return distort_normalized(camera, xy) * [camera.fx, camera.fy] + [camera.cx, camera.cy]
 
 
-def _rv(R: Array) -> Array:
-    """Rotation vector of a rotation matrix (log map), robust near 0."""
-    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    s = np.linalg.norm(w)
-    ang = np.arctan2(0.5 * s, 0.5 * (np.trace(R) - 1.0))
-    if s < 1e-12:
-        return 0.5 * w
-    if np.pi - ang < 1e-6:  # near a half turn: axis from the symmetric part
-        vals, vecs = np.linalg.eigh((R + np.eye(3)) / 2)
-        return np.pi * vecs[:, np.argmax(vals)]
-    return w * (ang / s)
-
-
 def _translation_model(params: Array, shifts: Array) -> list[Array]:
     R_tc, t_A, R_gc = matrix_from_rotvec(params[:3]), params[3:6], matrix_from_rotvec(params[6:9])
     return [transform_from(R=R_tc, t=t_A + R_gc @ s, check=False) for s in np.vstack([np.zeros(3), shifts])]
@@ -129,7 +116,7 @@ def ba_translation(*, corners: list[ArrayLike], board: Checkerboard, camera: Pin
     obs = np.concatenate([check_array(c, f"corners[{i}]", (len(board.corners), 2)) for i, c in enumerate(corners)])
     shifts = gripper_shifts(G)
     W0 = np.asarray(T_target2cam_init, dtype=float)
-    x0 = np.concatenate([_rv(W0[:3, :3]), W0[:3, 3], _rv(np.asarray(R_gripper2cam_init, dtype=float))])
+    x0 = np.concatenate([rotvec_from_matrix(W0[:3, :3]), W0[:3, 3], rotvec_from_matrix(np.asarray(R_gripper2cam_init, dtype=float))])
     pts = board.corners
 
     def residuals(p: Array) -> Array:
@@ -213,7 +200,7 @@ def ba_reprojection(*, corners: list[ArrayLike], board: Checkerboard, camera: Pi
     G = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
     obs = np.concatenate([check_array(c, f"corners[{i}]", (len(board.corners), 2)) for i, c in enumerate(corners)])
     X0, P0 = np.asarray(T_gripper2cam_init, dtype=float), np.asarray(T_target2base_init, dtype=float)
-    x0 = np.concatenate([_rv(X0[:3, :3]), X0[:3, 3], _rv(P0[:3, :3]), P0[:3, 3]])
+    x0 = np.concatenate([rotvec_from_matrix(X0[:3, :3]), X0[:3, 3], rotvec_from_matrix(P0[:3, :3]), P0[:3, 3]])
     pts = board.corners
 
     def residuals(p: Array) -> Array:
@@ -246,7 +233,7 @@ class XCovariance:
 
 def _x_error(X: Array, X_ref: Array) -> Array:
     """(δθ, δt) with X = [exp(δθ)·R_ref, t_ref + δt]."""
-    return np.concatenate([_rv(rotation_from_matrix(X[:3, :3]) @ X_ref[:3, :3].T), X[:3, 3] - X_ref[:3, 3]])
+    return np.concatenate([rotvec_from_matrix(rotation_from_matrix(X[:3, :3]) @ X_ref[:3, :3].T), X[:3, 3] - X_ref[:3, 3]])
 
 
 def propagated_covariance(estimate: Callable[[list[Array]], Array], corners: list[ArrayLike], sigma_px: float, *, step: float = 1e-4) -> XCovariance:
@@ -280,7 +267,7 @@ def crb_translation_design(*, board: Checkerboard, camera: PinholeCamera, Ts_gri
     W0 = X @ invert_transform(G[0]) @ np.asarray(T_target2base, dtype=float)
     p_gripper = (invert_transform(G[0]) @ np.asarray(T_target2base, dtype=float))[:3, 3]
     shifts = gripper_shifts(G)
-    x_true = np.concatenate([_rv(W0[:3, :3]), W0[:3, 3], _rv(X[:3, :3])])
+    x_true = np.concatenate([rotvec_from_matrix(W0[:3, :3]), W0[:3, 3], rotvec_from_matrix(X[:3, :3])])
 
     def model(p: Array) -> Array:
         return np.concatenate([project(camera, W, board.corners) for W in _translation_model(p, shifts)]).ravel()
@@ -301,7 +288,7 @@ def crb_rotation_design(*, board: Checkerboard, camera: PinholeCamera, Ts_grippe
     """Cramér–Rao bound of X for a rotation-rich design (the model of :func:`ba_reprojection`)."""
     G = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
     X, P = np.asarray(T_gripper2cam, dtype=float), np.asarray(T_target2base, dtype=float)
-    x_true = np.concatenate([_rv(X[:3, :3]), X[:3, 3], _rv(P[:3, :3]), P[:3, 3]])
+    x_true = np.concatenate([rotvec_from_matrix(X[:3, :3]), X[:3, 3], rotvec_from_matrix(P[:3, :3]), P[:3, 3]])
 
     def model(p: Array) -> Array:
         return np.concatenate([project(camera, W, board.corners) for W in _rotation_model(p, G)]).ravel()

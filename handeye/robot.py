@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .transforms import invert_transform, matrix_from_rotvec
+from .transforms import invert_transform, matrix_from_rotvec, rotvec_from_matrix
 from .validation import Array, check_array, check_transform, check_vector
 
 
@@ -129,11 +129,7 @@ def forward_kinematics(arm: SerialArm, q: ArrayLike) -> Array:
 
 def _pose_error(T: Array, T_goal: Array) -> Array:
     """(position error mm, orientation error rad × 1000 mm): 1 mrad weighs like 1 mm."""
-    dR = T_goal[:3, :3] @ T[:3, :3].T
-    w = np.array([dR[2, 1] - dR[1, 2], dR[0, 2] - dR[2, 0], dR[1, 0] - dR[0, 1]])
-    s = np.linalg.norm(w)
-    angle = np.arctan2(0.5 * s, 0.5 * (np.trace(dR) - 1.0))  # accurate near 0, unlike arccos
-    rotvec = w * (angle / s) if s > 1e-300 else 0.5 * w
+    rotvec = rotvec_from_matrix(T_goal[:3, :3] @ T[:3, :3].T)
     return np.concatenate([T_goal[:3, 3] - T[:3, 3], 1000.0 * rotvec])
 
 

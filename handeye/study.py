@@ -269,7 +269,7 @@ def table1_emulation(scene: Scene, setting: StudySetting, *, trials: int, seed: 
     design = translation_design(scene, 3)
     cam_est = perturbed_camera(design.camera, setting)
     rot_max, trans_max, true_rot, true_trans = [], [], [], []
-    checks = [np.array([18.0, -21.0, 2.0]), np.array([-5.0, -55.0, 0.0])]  # Table 1's arm moves, read back in notebook 04
+    checks = table1_gripper_moves()
     for _ in range(trials):
         actual = np.stack([jitter_pose(G, rng=rng, position_sigma_mm=setting.repeatability_mm, angle_sigma_rad=np.radians(setting.jitter_deg))
                            for G in design.Ts_gripper2base])
@@ -303,6 +303,26 @@ def table1_emulation(scene: Scene, setting: StudySetting, *, trials: int, seed: 
     return {"setting": "realistic", "check_max_rotation_entry": q(rot_max), "check_max_translation_mm": q(trans_max),
             "true_rotation_error_deg": q(true_rot), "true_translation_error_mm": q(true_trans),
             "paper_printed": _printed_maxima()}
+
+
+def table1_gripper_moves() -> list[Array]:
+    """The arm's translations behind Table 1, read back from the printed AX, XB and X (as in notebook 04).
+
+    ``B = X⁻¹·(XB)`` with the audit's single-entry corrections applied; its translation, gripper frame.
+    """
+    from .audit import corrected_values
+    from .metrics import motions_from_products
+    from .paper import load_paper
+    from .reproduce import build_report
+
+    paper = load_paper()
+    corrected = corrected_values(paper, build_report(paper).errata)
+    moves = []
+    for k in ("1", "2"):
+        AX, XB = (corrected.get(s + k, paper.value(s + k)) for s in ("AX", "XB"))
+        _, B = motions_from_products(AX=AX, XB=XB, T_gripper2cam=paper.value("X"))
+        moves.append(B[:3, 3].copy())
+    return moves
 
 
 def _printed_maxima() -> dict[str, float]:

@@ -94,6 +94,23 @@ def matrix_from_rotvec(rotvec: ArrayLike) -> Array:
     return np.eye(3) + np.sin(theta) / theta * K + (1.0 - np.cos(theta)) / theta**2 * (K @ K)
 
 
+def rotvec_from_matrix(R: ArrayLike) -> Array:
+    """Rotation vector (axis × angle, radians) of a rotation matrix: the log map, accurate near 0 and π.
+
+    The matrix is not validated (inner loops of the estimators); pass a rotation.
+    """
+    R = np.asarray(R, dtype=float)
+    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    s = np.linalg.norm(w)
+    angle = np.arctan2(0.5 * s, 0.5 * (np.trace(R) - 1.0))
+    if s < 1e-12:
+        return 0.5 * w
+    if np.pi - angle < 1e-6:  # near a half turn: the axis from the symmetric part
+        vals, vecs = np.linalg.eigh((R + np.eye(3)) / 2)
+        return np.pi * vecs[:, np.argmax(vals)]
+    return w * (angle / s)
+
+
 def skew(w: ArrayLike) -> Array:
     """Cross-product matrix ``[w]×`` with ``skew(w) @ v == cross(w, v)``."""
     x, y, z = check_vector(w, "w")
