@@ -134,7 +134,7 @@ def build_parser() -> argparse.ArgumentParser:
     st = sub.add_parser("study", help="accuracy study: Monte Carlo sweeps of every error source, the paper's claims tested")
     mode = st.add_mutually_exclusive_group()
     mode.add_argument("--quick", action="store_true", help="few levels and 30 trials per point (default; ~1 min on 2 cores)")
-    mode.add_argument("--full", action="store_true", help="all levels and 400 trials per point (~30 min on 2 cores)")
+    mode.add_argument("--full", action="store_true", help="all levels and 400 trials per point (≈ 16 min on 2 cores, projected)")
     st.add_argument("--trials", type=int, default=None, help="override the trials per point")
     st.add_argument("--seed", type=int, default=0)
     st.add_argument("--workers", type=int, default=2, help="processes (default 2)")
@@ -144,7 +144,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     fig = sub.add_parser("figures", help="regenerate every figure into figures/ (PNG and SVG)")
     fig.add_argument("--outdir", default="figures", help="output folder (default: figures)")
-    fig.add_argument("--full", action="store_true", help="Figures 5–6 from the full study (publication; ~30 min) instead of the quick one")
+    fig.add_argument("--full", action="store_true", help="Figures 5–6 from the full study (publication; ≈ 16 min on 2 cores) instead of the quick one")
     fig.set_defaults(func=_figures)
     return parser
 

@@ -280,7 +280,7 @@ def write_figures(outdir: str | Path = "figures", *, seed: int = FIGURE_SEED, st
     """Write every figure of the package into `outdir` (PNG and SVG); returns the paths written.
 
     `study`: the accuracy study behind Figures 5–6, ``"quick"`` (the committed figures, checked in
-    CI, ~1 min) or ``"full"`` (for publication, ~30 min on 2 cores); None skips them.
+    CI, ~1 min) or ``"full"`` (for publication, ≈ 16 min on 2 cores as projected by benchmarks/bench_study.py); None skips them.
     """
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
