@@ -24,12 +24,12 @@ import numpy as np
 
 from . import opencv
 from .camera import Checkerboard, PinholeCamera, project_points
-from .estimators import (TRANSLATION_ESTIMATORS, ba_reprojection, calibrate_translation_design, crb_rotation_design,
+from .estimators import (TRANSLATION_ESTIMATORS, _x_error, ba_reprojection, calibrate_translation_design, crb_rotation_design,
                          crb_translation_design)
 from .observability import SOLVERS, observability_report
 from .simulate import Scene, paper_scene
 from .solvers import calibrate_opencv
-from .transforms import geodesic_angle, invert_transform, matrix_from_rotvec, rotation_from_matrix, transform_from
+from .transforms import invert_transform, matrix_from_rotvec, transform_from
 from .validation import Array
 
 METHODS = ("paper", "paper_polar", "procrustes", "centroid", "ba_translation", "ba_reprojection") + SOLVERS
@@ -119,10 +119,11 @@ def run_method(name: str, design: Design, corners: list[Array], Ws: Array, p_bas
 
 
 def _errors(X: Array, truth: Array) -> tuple[float, float]:
+    """(rotation error in degrees, translation error in mm), NaN for a non-finite estimate."""
     if not np.all(np.isfinite(X)):
         return float("nan"), float("nan")
-    return (float(np.degrees(geodesic_angle(rotation_from_matrix(X[:3, :3]), truth[:3, :3]))),
-            float(np.linalg.norm(X[:3, 3] - truth[:3, 3])))
+    e = _x_error(X, truth)
+    return float(np.degrees(np.linalg.norm(e[:3]))), float(np.linalg.norm(e[3:]))
 
 
 def _trial(args: tuple) -> dict[str, tuple[float, float, float]]:

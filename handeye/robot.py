@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .transforms import invert_transform, matrix_from_rotvec, rotvec_from_matrix
+from .transforms import matrix_from_rotvec, rotvec_from_matrix
 from .validation import Array, check_array, check_transform, check_vector
 
 
@@ -249,8 +249,3 @@ def jitter_pose(T: ArrayLike, *, rng: np.random.Generator, position_sigma_mm: fl
     T[:3, 3] += position_sigma_mm * rng.standard_normal(3)
     T[:3, :3] = T[:3, :3] @ matrix_from_rotvec(angle_sigma_rad * rng.standard_normal(3))
     return T
-
-
-def base2gripper(T_gripper2base: ArrayLike) -> Array:
-    """The controller's pose inverted: ``T_base2gripper`` (the paper's eR, eT)."""
-    return invert_transform(T_gripper2base)

@@ -26,7 +26,7 @@ from numpy.typing import ArrayLike
 
 from . import opencv
 from .observability import SOLVERS, ObservabilityReport, observability_report
-from .transforms import invert_transform, transform_from
+from .transforms import invert_transform
 from .validation import Array, DegenerateMotionError, check_transforms
 
 SETUPS = ("eye_in_hand", "eye_to_hand")
@@ -199,20 +199,4 @@ def _assemble(R: Array, t: Array) -> Array:
     return T
 
 
-def solution_errors(solution: HandEyeSolution, T_cam2fixed_true: ArrayLike) -> tuple[float, float]:
-    """(rotation error in radians, translation error in mm) against the truth; NaN where undefined."""
-    from .transforms import geodesic_angle, rotation_from_matrix
-
-    T = solution.T_cam2fixed
-    truth = np.asarray(T_cam2fixed_true, dtype=float)
-    if not np.all(np.isfinite(T[:3, :3])):
-        return float("nan"), float("nan")
-    try:
-        rot = geodesic_angle(rotation_from_matrix(T[:3, :3]), truth[:3, :3])
-    except ValueError:
-        return float("nan"), float("nan")
-    trans = float(np.linalg.norm(T[:3, 3] - truth[:3, 3])) if np.all(np.isfinite(T[:3, 3])) else float("nan")
-    return rot, trans
-
-
-__all__ = ["calibrate_opencv", "HandEyeSolution", "check_pose_pairs", "solution_errors", "SETUPS", "transform_from"]
+__all__ = ["calibrate_opencv", "HandEyeSolution", "check_pose_pairs", "SETUPS"]
