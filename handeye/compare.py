@@ -24,7 +24,7 @@ import numpy as np
 
 from . import opencv
 from .camera import Checkerboard, PinholeCamera, project_points
-from .estimators import (TRANSLATION_ESTIMATORS, _x_error, ba_reprojection, calibrate_translation_design, crb_rotation_design,
+from .estimators import (TRANSLATION_ESTIMATORS, x_error, ba_reprojection, calibrate_translation_design, crb_rotation_design,
                          crb_translation_design)
 from .observability import SOLVERS, observability_report
 from .simulate import Scene, paper_scene
@@ -122,7 +122,7 @@ def _errors(X: Array, truth: Array) -> tuple[float, float]:
     """(rotation error in degrees, translation error in mm), NaN for a non-finite estimate."""
     if not np.all(np.isfinite(X)):
         return float("nan"), float("nan")
-    e = _x_error(X, truth)
+    e = x_error(X, truth)
     return float(np.degrees(np.linalg.norm(e[:3]))), float(np.linalg.norm(e[3:]))
 
 

@@ -231,8 +231,13 @@ class XCovariance:
         return float(np.sqrt(np.trace(self.cov[3:, 3:])))
 
 
-def _x_error(X: Array, X_ref: Array) -> Array:
-    """(δθ, δt) with X = [exp(δθ)·R_ref, t_ref + δt]."""
+def x_error(X: Array, X_ref: Array) -> Array:
+    """Error of an estimate X (``T_gripper2cam``) against `X_ref`, shape (6,): (δθ in rad, δt in mm).
+
+    ``X = [exp([δθ]×)·R_ref, t_ref + δt]``: δθ is expressed in the camera frame (so δθ_z is the error
+    about the optical axis); |δθ| is the geodesic angle.  X's rotation block is first projected to
+    the nearest rotation, so the paper's un-orthonormalised R can be scored.
+    """
     return np.concatenate([rotvec_from_matrix(rotation_from_matrix(X[:3, :3]) @ X_ref[:3, :3].T), X[:3, 3] - X_ref[:3, 3]])
 
 
@@ -251,7 +256,7 @@ def propagated_covariance(estimate: Callable[[list[Array]], Array], corners: lis
             minus = [c.copy() for c in base]
             plus[v].flat[k] += step
             minus[v].flat[k] -= step
-            cols.append((_x_error(estimate(plus), X0) - _x_error(estimate(minus), X0)) / (2 * step))
+            cols.append((x_error(estimate(plus), X0) - x_error(estimate(minus), X0)) / (2 * step))
     Gm = np.array(cols).T
     return XCovariance(cov=sigma_px**2 * Gm @ Gm.T)
 
@@ -277,7 +282,7 @@ def crb_translation_design(*, board: Checkerboard, camera: PinholeCamera, Ts_gri
 
     def x_of(p: Array) -> Array:
         R = matrix_from_rotvec(p[6:9])
-        return _x_error(transform_from(R=R, t=p[3:6] - R @ p_gripper, check=False), X)
+        return x_error(transform_from(R=R, t=p[3:6] - R @ p_gripper, check=False), X)
 
     H = _num_jac(x_of, x_true)
     return XCovariance(cov=H @ cov_p @ H.T)
@@ -297,7 +302,7 @@ def crb_rotation_design(*, board: Checkerboard, camera: PinholeCamera, Ts_grippe
     cov_p = sigma_px**2 * _inverse_information(J)
 
     def x_of(p: Array) -> Array:
-        return _x_error(transform_from(R=matrix_from_rotvec(p[:3]), t=p[3:6], check=False), X)
+        return x_error(transform_from(R=matrix_from_rotvec(p[:3]), t=p[3:6], check=False), X)
 
     H = _num_jac(x_of, x_true)
     return XCovariance(cov=H @ cov_p @ H.T)

@@ -29,7 +29,7 @@ import numpy as np
 from . import opencv
 from .camera import BoardOutOfViewError, PinholeCamera, project_points
 from .compare import Design, rotation_design, run_method, translation_design
-from .estimators import _x_error, crb_rotation_design, crb_translation_design
+from .estimators import x_error, crb_rotation_design, crb_translation_design
 from .metrics import ax_xb_residual
 from .robot import jitter_pose
 from .simulate import Scene, paper_scene
@@ -148,7 +148,7 @@ def _trial(args: tuple) -> dict[str, Any]:
                 continue
             try:
                 X = run_method(m, est_design, corners, Ws, p_base)
-                e = _x_error(X, design.T_gripper2cam)
+                e = x_error(X, design.T_gripper2cam)
                 Xi, Xt = np.linalg.inv(X), invert_transform(design.T_gripper2cam)
                 task = np.linalg.norm(task_points @ (Xi - Xt)[:3, :3].T + (Xi - Xt)[:3, 3], axis=1).mean()
                 out[m] = (float(np.linalg.norm(e[:3])), float(abs(e[2])), float(np.linalg.norm(e[:2])), float(np.linalg.norm(e[3:])),
@@ -278,7 +278,7 @@ def table1_emulation(scene: Scene, setting: StudySetting, *, trials: int, seed: 
         Ws = np.stack([opencv.extrinsics_from_corners(c, design.board, cam_est) for c in corners])
         p_base = design.T_target2base[:3, 3] + setting.touch_noise_mm * rng.standard_normal(3)
         X = run_method("paper", replace(design, camera=cam_est), corners, Ws, p_base)
-        e = _x_error(X, design.T_gripper2cam)
+        e = x_error(X, design.T_gripper2cam)
         true_rot.append(np.degrees(np.linalg.norm(e[:3])))
         true_trans.append(np.linalg.norm(e[3:]))
         r_max, t_max = 0.0, 0.0

@@ -62,7 +62,7 @@ def test_propagated_covariance_matches_monte_carlo_for_the_papers_estimator(scen
     exact = [project_points(d.camera, W, d.board.corners) for W in d.Ts_target2cam]
     pred = estimators.propagated_covariance(estimate, exact, sigma)
     rng = np.random.default_rng(11)
-    errs = [estimators._x_error(estimate([c + sigma * rng.standard_normal(c.shape) for c in exact]), d.T_gripper2cam) for _ in range(300)]
+    errs = [estimators.x_error(estimate([c + sigma * rng.standard_normal(c.shape) for c in exact]), d.T_gripper2cam) for _ in range(300)]
     rms_rot = np.degrees(np.sqrt(np.mean(np.sum(np.array(errs)[:, :3] ** 2, axis=1))))
     assert rms_rot == pytest.approx(pred.rotation_std_deg, rel=0.15)  # 300 trials: ~6 % sampling error
 
