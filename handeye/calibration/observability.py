@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..core.transforms import invert_transform, rotation_angle, skew
+from ..core.transforms import skew
 from ..core.validation import Array, check_transforms
 from .names import SOLVERS, TRANSLATION_METHODS
 
@@ -188,6 +188,22 @@ def orbit_conditioning(motions: ArrayLike) -> tuple[float, Array]:
     return float(np.linalg.norm(M @ y + t) / reference), y
 
 
+def _invert_stack(Ts: Array) -> Array:
+    """Inverses of checked rigid transforms (n, 4, 4): ``Rᵀ``, ``−Rᵀ·t``."""
+    out = np.zeros_like(Ts)
+    Rt = np.transpose(Ts[:, :3, :3], (0, 2, 1))
+    out[:, :3, :3] = Rt
+    out[:, :3, 3] = -np.einsum("nij,nj->ni", Rt, Ts[:, :3, 3])
+    out[:, 3, 3] = 1.0
+    return out
+
+
+def _angles(Rs: Array) -> Array:
+    """Rotation angles (rad, in [0, π]) of rotations (k, 3, 3): atan2 of |axis · sin θ| and cos θ, accurate at both ends."""
+    s = 0.5 * np.sqrt((Rs[:, 2, 1] - Rs[:, 1, 2]) ** 2 + (Rs[:, 0, 2] - Rs[:, 2, 0]) ** 2 + (Rs[:, 1, 0] - Rs[:, 0, 1]) ** 2)
+    return np.arctan2(s, 0.5 * (np.trace(Rs, axis1=1, axis2=2) - 1.0))
+
+
 def observability_report(*, Ts_gripper2base: ArrayLike) -> ObservabilityReport:
     """Classify a set of gripper poses and say which parts of X they determine (see the module docstring).
 
@@ -200,29 +216,29 @@ def observability_report(*, Ts_gripper2base: ArrayLike) -> ObservabilityReport:
     n = len(Gs)
     if n < 2:
         raise ValueError(f"`Ts_gripper2base`: expected at least 2 poses, got {n}")
-    motions = [invert_transform(Gs[j]) @ Gs[i] for i in range(n) for j in range(i + 1, n)]
-    angles = np.array([rotation_angle(B[:3, :3]) for B in motions])
-    rows = []
+    # every pair i < j, in the order (0, 1), (0, 2), …, (1, 2), …: M_gripper = T_gripper2base_j⁻¹ · T_gripper2base_i
+    i, j = np.triu_indices(n, 1)
+    motions = _invert_stack(Gs)[j] @ Gs[i]
+    angles = _angles(motions[:, :3, :3])
     # The errors no motion reveals commute with every motion; motions that commute with the motions from pose 0
     # commute with their products, i.e. with every pair motion.  So the n − 1 motions from pose 0 give the same
     # null space as all n(n − 1)/2 pairs, at O(n) instead of O(n²) cost (the pair angles below still use all pairs).
-    for B in motions[: n - 1]:
-        if rotation_angle(B[:3, :3]) < ROTATION_TOL:  # below the tolerance a motion is a translation, in both tests
-            B = B.copy()
-            B[:3, :3] = np.eye(3)
-        cols = [(B @ _hat(e) - _hat(e) @ B)[:3].ravel() for e in np.eye(6)]
-        rows.append(np.column_stack(cols))
+    star = motions[: n - 1].copy()
+    star[angles[: n - 1] < ROTATION_TOL, :3, :3] = np.eye(3)  # below the tolerance a motion is a translation, in both tests
+    H = np.stack([_hat(e) for e in np.eye(6)])  # (6, 4, 4)
+    commutators = np.einsum("kab,ebc->keac", star, H) - np.einsum("eab,kbc->keac", H, star)  # (n − 1, 6, 4, 4)
+    # per motion the 12 entries of the top 3 × 4 block (row-major) are rows, the 6 error directions columns
+    J = commutators[:, :, :3, :].reshape(n - 1, 6, 12).transpose(0, 2, 1).reshape(-1, 6)
     # Make J dimensionless: translation residuals (mm) and v (mm) over the typical motion length L.
     # Then J_trans,ω shrinks by L, J_trans,v and the rotation rows are unchanged, every entry is O(θ).
-    L = max(1.0, max(np.linalg.norm(B[:3, 3]) for B in motions))
-    J = np.vstack(rows)
-    trans_rows = np.array([k for k in range(J.shape[0]) if k % 4 == 3])
+    trans_dirs = motions[:, :3, 3]
+    L = max(1.0, float(np.linalg.norm(trans_dirs, axis=1).max()))
+    trans_rows = np.arange(3, J.shape[0], 4)
     J[np.ix_(trans_rows, np.arange(3))] /= L
     null = _null_space(J)
     # free directions: the ω and v parts of the undetectable errors
     free_w = _orth(null[:3].T) if null.size else np.zeros((0, 3))
     free_v = _orth(null[3:].T) if null.size else np.zeros((0, 3))
-    trans_dirs = np.array([B[:3, 3] for B in motions])
     moving = np.linalg.norm(trans_dirs, axis=1) > TRANSLATION_TOL_MM
     if np.all(angles < ROTATION_TOL):
         if not moving.any():
@@ -231,12 +247,10 @@ def observability_report(*, Ts_gripper2base: ArrayLike) -> ObservabilityReport:
             rank = np.linalg.matrix_rank(trans_dirs[moving] / np.linalg.norm(trans_dirs[moving], axis=1, keepdims=True), tol=np.sin(np.radians(1.0)))
             cls = {1: "parallel_translations", 2: "coplanar_translations"}.get(rank, "pure_translations")
     else:
-        rot_axes = []
-        for B, ang in zip(motions, angles):
-            if ang >= ROTATION_TOL:
-                R = B[:3, :3]
-                w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-                rot_axes.append(w / np.linalg.norm(w) if np.linalg.norm(w) > 1e-12 else _axis_of_half_turn(R))
+        R = motions[angles >= ROTATION_TOL, :3, :3]
+        w = np.stack([R[:, 2, 1] - R[:, 1, 2], R[:, 0, 2] - R[:, 2, 0], R[:, 1, 0] - R[:, 0, 1]], axis=1)
+        norms = np.linalg.norm(w, axis=1)
+        rot_axes = [w_k / nrm if nrm > 1e-12 else _axis_of_half_turn(R_k) for w_k, nrm, R_k in zip(w, norms, R)]
         axes_rank = np.linalg.matrix_rank(np.array(rot_axes), tol=np.sin(np.radians(2.0)))
         if axes_rank < 2:
             cls = "parallel_rotation_axes"
@@ -245,7 +259,7 @@ def observability_report(*, Ts_gripper2base: ArrayLike) -> ObservabilityReport:
         else:
             cls = "healthy"
     rot_ok, trans_ok = len(free_w) == 0, len(free_v) == 0
-    kappa, centre = orbit_conditioning(np.stack(motions))
+    kappa, centre = orbit_conditioning(motions)
     concentric = bool(angles.max() >= ROTATION_TOL and kappa < CONCENTRIC_TOL)
     report = ObservabilityReport(classification=cls, rotation_determined=rot_ok, translation_determined=trans_ok,
                                  free_rotation_axes=free_w, free_translation_directions=free_v,

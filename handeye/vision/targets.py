@@ -18,6 +18,7 @@ with X = our y, Y = our x and Z = −our z (its +Z comes out of the page).
 
 from __future__ import annotations
 
+import functools
 import math
 import numbers
 from dataclasses import dataclass, field, replace
@@ -194,10 +195,20 @@ class Symmetry:
 
 
 def _point_symmetries(target: Target) -> list[Symmetry]:
-    """Every element of D4 (about the centroid) that maps the point set onto itself."""
+    """Every element of D4 (about the centroid) that maps the point set onto itself (computed once per target)."""
+    return list(_point_symmetries_cached(target))
+
+
+@functools.lru_cache(maxsize=32)
+def _point_symmetries_cached(target: Target) -> tuple[Symmetry, ...]:
+    # a k-d tree finds each mapped point's nearest target point in O(n log n): a 24 × 17 board has 408 points,
+    # and the dense n × n distance matrices cost ~0.1 s per call, three calls per image
+    from scipy.spatial import cKDTree
+
     P = target.object_points
     c = P.mean(axis=0)
     scale = target.pitch_mm
+    tree = cKDTree(P[:, :2])
     out = []
     for name, A in _D4.items():
         R = np.eye(3)
@@ -207,11 +218,13 @@ def _point_symmetries(target: Target) -> list[Symmetry]:
         T[:3, :3] = R
         T[:3, 3] = c - R @ c
         mapped = P @ R.T + T[:3, 3]
-        d = np.linalg.norm(mapped[:, None, :2] - P[None, :, :2], axis=2)
-        perm = d.argmin(axis=1)
-        if np.all(d[np.arange(len(P)), perm] < 1e-6 * scale) and len(set(perm.tolist())) == len(P):
-            out.append(Symmetry(name, T, perm.astype(np.int64)))
-    return out
+        d, perm = tree.query(mapped[:, :2])
+        if np.all(d < 1e-6 * scale) and len(np.unique(perm)) == len(P):
+            T.setflags(write=False)  # shared by every caller: read-only
+            perm = perm.astype(np.int64)
+            perm.setflags(write=False)
+            out.append(Symmetry(name, T, perm))
+    return tuple(out)
 
 
 def _square_parity(target: Target, xy: Array) -> NDArray[np.int64]:
