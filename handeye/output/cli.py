@@ -1,4 +1,4 @@
-"""Command line: ``python -m handeye reproduce | simulate | figures``."""
+"""Command line: ``python -m handeye reproduce | simulate | figures | book``."""
 
 from __future__ import annotations
 
@@ -194,6 +194,17 @@ def _figures(args: argparse.Namespace) -> int:
     return 0
 
 
+def _book(args: argparse.Namespace) -> int:
+    from .book import build_book, default_source_dir
+
+    try:
+        pages = build_book(args.dir, source=args.source if args.source is not None else default_source_dir())
+    except ModuleNotFoundError as exc:
+        raise ValueError(str(exc)) from exc
+    print(f"book: {len(pages)} pages written to {args.dir}; open {Path(args.dir) / 'index.html'} in a browser (no network needed)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m handeye", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -273,6 +284,13 @@ def build_parser() -> argparse.ArgumentParser:
     fig.add_argument("--outdir", default="figures", help="output folder (default: figures)")
     fig.add_argument("--full", action="store_true", help="Figures 5–6 from the full study (publication; ≈ 16 min on 2 cores) instead of the quick one")
     fig.set_defaults(func=_figures)
+
+    book = sub.add_parser("book", help="build the offline HTML book of the executed notebooks (stored outputs, not re-run)")
+    book.add_argument("dir", metavar="DIR", nargs="?", default="build/book",
+                      help="the book's folder (default build/book); a book built earlier there is replaced, any other content refused")
+    book.add_argument("--source", metavar="DIR", default=None,
+                      help="the project's folder with README.md, notebooks/, figures/ (default: the checkout the package runs from)")
+    book.set_defaults(func=_book)
     return parser
 
 
