@@ -423,7 +423,7 @@ def check_book_dir(outdir: str | Path) -> Path:
     if p.is_dir() and any(p.iterdir()) and not (p / MARKER).is_file():
         n = sum(1 for _ in p.iterdir())
         raise ValueError(f"`DIR`: expected an empty folder or a book built earlier (holding {MARKER}), got {str(outdir)!r}, "
-                         f"which holds {n} other entr{'y' if n == 1 else 'ies'}; it is left as it is")
+                         f"which holds {n} entr{'y' if n == 1 else 'ies'}; it is left as it is")
     return p
 
 
