@@ -1,5 +1,9 @@
 """``python -m handeye reproduce``: every printed number next to its recomputation, then the errata.
 
+The report ends with the readings of a, a′ (:mod:`handeye.paper.readings`): the recomputation uses the
+paper's own reading (a fixed point's shift in the gripper frame), and the report says which other
+readings the paper's data also allow, so that the ambiguity of R, T and X travels with them.
+
 Tolerances come from the printed precision: a recomputed entry agrees with a printed one if
 they differ by at most the printed entry's rounding half-unit plus the first-order effect of
 rounding every input to its printed precision (:func:`first_order_bound`).
@@ -13,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from . import audit
+from . import audit, readings as readings_of_a
 from .method import ROTATION_METHODS, basis_from_directions
 from .data import SYMBOLS, Paper, load_paper
 from .procedure import INPUTS, input_values, paper_procedure
@@ -54,15 +58,34 @@ class QuantityReport:
 
 @dataclass
 class Report:
+    """The reproduction: one row per printed quantity, the errata, the audit's corrections, and the readings of a.
+
+    Attributes
+    ----------
+    readings : list of ReadingResult
+        Every reading of a, a′ with R, T, X and its constraint checks
+        (:func:`handeye.paper.readings.evaluate_readings`); the rows above use the paper's own.
+    """
+
     quantities: list[QuantityReport]
     errata: list[audit.Finding]
     corrections: dict[str, Array]
+    readings: list[readings_of_a.ReadingResult] = field(default_factory=list)
 
     def quantity(self, name: str) -> QuantityReport:
         return next(q for q in self.quantities if q.name == name)
 
+    def readings_dict(self) -> dict[str, Any]:
+        """The readings of a as JSON: each reading, the survivors with and without Table 1, the verdict."""
+        return {"results": [r.to_dict() for r in self.readings],
+                "survive_geometry": readings_of_a.surviving_readings(self.readings, with_table1=False),
+                "survive": readings_of_a.surviving_readings(self.readings),
+                "used_by_recomputation": readings_of_a.READINGS[0].name,
+                "verdict": readings_of_a.reading_verdict(self.readings) if self.readings else ""}
+
     def to_dict(self) -> dict[str, Any]:
-        return {"quantities": [q.to_dict() for q in self.quantities], "errata": [f.to_dict() for f in self.errata]}
+        return {"quantities": [q.to_dict() for q in self.quantities], "errata": [f.to_dict() for f in self.errata],
+                "readings": self.readings_dict()}
 
     def to_json(self) -> str:
         return json.dumps(self.to_dict(), indent=1, ensure_ascii=False)
@@ -185,7 +208,7 @@ def build_report(paper: Paper | None = None) -> Report:
             rows.append(_residual_row(paper, sym))
         else:
             rows.append(_product_row(paper, sym))
-    return Report(rows, audit.run_audit(paper), corrections)
+    return Report(rows, audit.run_audit(paper), corrections, readings_of_a.evaluate_readings(paper))
 
 
 def _matrix_lines(M: Array | None, width: int = 10) -> list[str]:
@@ -222,4 +245,10 @@ def format_report(report: Report) -> str:
         idx = "" if f.index is None else f"{f.index}"
         out.append(f"{n:2d}. {f.where}{idx} [{f.kind}] {f.verdict}")
         out.append(f"    evidence: {f.evidence}")
+    if report.readings:
+        out += ["", f"Reading of a, a′ ({len(report.readings)} readings; the rows above use {readings_of_a.READINGS[0].name})"]
+        for r in report.readings:
+            verdicts = ", ".join(f"{c.name} {'pass' if c.passed else 'FAIL'}" for c in r.checks)
+            out.append(f"  {r.reading.name:24s} R[2,2] {r.R_gripper2cam[2, 2] + 0.0:6.3f}  |T| {np.linalg.norm(r.t_gripper2cam):7.1f} mm  {verdicts}")
+        out.append("  " + readings_of_a.reading_verdict(report.readings))
     return "\n".join(out)

@@ -54,7 +54,8 @@ def test_json_report_schema(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "Errata (" in out and "REPRODUCED" in out
     data = json.loads(path.read_text())
-    assert set(data) == {"quantities", "errata"}
+    assert set(data) == {"quantities", "errata", "readings"}
+    assert set(data["readings"]) == {"results", "survive_geometry", "survive", "used_by_recomputation", "verdict"}
     for q in data["quantities"]:
         assert q["name"] in he.SYMBOLS and q["verdict"] in VERDICTS and isinstance(q["source"], str)
         assert isinstance(q["printed"], list) and isinstance(q["variants"], dict)
