@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import asdict, dataclass, fields, replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -97,18 +98,65 @@ def display_value(factor: str, value: float) -> float:
 
 
 def scene_at_distance(scene: Scene, distance_mm: float) -> Scene:
-    """The paper's scene with the board moved along the camera's line of sight to `distance_mm` (depth at A)."""
-    T_target2cam_A = true_extrinsics(scene, scene.T_gripper2base_A)
-    T = T_target2cam_A.copy()
-    T[:3, 3] *= distance_mm / T_target2cam_A[2, 3]
+    """The paper's scene with the board moved along the line of sight of its centre until its origin is `distance_mm` deep at A.
+
+    The board keeps its orientation, and its centre keeps its place in the image of view A (so a
+    nearer board grows about the image point where it was, instead of sliding out of the image as
+    it would if its corner, the origin, were kept on its own line of sight).  The depth is the
+    origin's, as the paper's W1 gives it (:data:`PAPER_BOARD_DISTANCE_MM`).
+    """
+    if not np.isfinite(distance_mm) or distance_mm <= 0:
+        raise ValueError(f"`distance_mm`: expected a positive depth in mm, got {distance_mm!r}")
+    T = true_extrinsics(scene, scene.T_gripper2base_A).copy()  # board → camera at A
+    centre = T[:3, :3] @ scene.board.centroid + T[:3, 3]
+    sight = centre / np.linalg.norm(centre)
+    T[:3, 3] += (distance_mm - T[2, 3]) / sight[2] * sight
     return replace(scene, T_target2base=scene.T_gripper2base_A @ invert_transform(scene.T_gripper2cam) @ T)
 
 
+#: The signs tried, in order, for the moves along a and a' when the commanded views lose the board.
+MOVE_SIGNS = ((1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0))
+
+
+def translation_design_in_view(scene: Scene, n_images: int, move_mm: tuple[float, float]) -> Design:
+    """The paper's translation design, its moves reversed where that keeps every view's board in the image.
+
+    The moves keep their lengths and axes (a = base y, a' = base x, :func:`translation_design`);
+    the first of :data:`MOVE_SIGNS` whose views all see every corner is used, so a sweep point
+    that would lose the board is measured with the same move lengths rather than skipped
+    (:func:`moves_from_design` reads back the signed moves used; the study records them per point).
+
+    Raises
+    ------
+    BoardOutOfViewError
+        No choice of signs keeps the board in view (the message gives the paper's signs' reason).
+    """
+    first_error = None
+    for sa, sb in MOVE_SIGNS:
+        d = translation_design(scene, n_images, move_mm=(sa * move_mm[0], sb * move_mm[1]))
+        try:
+            d.check_in_view()
+        except BoardOutOfViewError as exc:
+            first_error = first_error or exc
+            continue
+        return d
+    raise BoardOutOfViewError(f"no sign of the moves ({move_mm[0]:g} mm along a, {move_mm[1]:g} mm along a') keeps the board in view; "
+                              f"with the paper's signs: {first_error}")
+
+
+def moves_from_design(design: Design) -> list[float]:
+    """The signed first moves along a (base y) and a' (base x) of a translation design, mm (a' None with 2 views)."""
+    G = design.Ts_gripper2base[:, :3, 3]
+    return [float(G[1, 1] - G[0, 1]), float(G[2, 0] - G[1, 0]) if len(G) > 2 else None]
+
+
 def designs_for(scene: Scene, cell: StudyCell) -> dict[str, Design]:
-    """Both designs for a cell; raises BoardOutOfViewError if a commanded view loses the board."""
+    """Both designs for a cell, the translation moves reversed if needed to keep the board in view (:func:`translation_design_in_view`).
+
+    Raises BoardOutOfViewError if no sign of the moves keeps the board in every view.
+    """
     sc = scene_at_distance(scene, cell.board_distance_mm)
-    t = translation_design(sc, cell.n_images, move_mm=(37.0 * cell.move_scale, 55.0 * cell.move_scale))
-    t.check_in_view()
+    t = translation_design_in_view(sc, cell.n_images, move_mm=(37.0 * cell.move_scale, 55.0 * cell.move_scale))
     return {"translations": t, "rotations": rotation_design(sc, cell.n_images)}
 
 
@@ -174,6 +222,7 @@ def run_cell(cell: StudyCell, *, trials: int, seed: int, scene: Scene, pool=None
             "failures": int(np.sum(~finite)), "failure_rate": float(np.mean(~finite)),
             "rotation_crb_deg": crb_deg, "translation_crb_mm": crb_mm,
             "efficiency": (rot["rms"] / crb_deg) if (crb_deg and rot["rms"] is not None) else None,
+            "moves_mm": moves_from_design(designs[d]) if d == "translations" else None,
         })
     return rows
 
@@ -182,8 +231,22 @@ def _cell_dict(cell: StudyCell) -> dict[str, Any]:
     return {**asdict(cell.noise), "move_scale": cell.move_scale, "board_distance_mm": cell.board_distance_mm, "n_images": cell.n_images}
 
 
+def cells_of(preset: str) -> list[StudyCell]:
+    """The distinct cells a preset runs, in order: the sweeps' (shared nominal levels once), then the realistic cell."""
+    if preset not in PRESETS:
+        raise ValueError(f"`preset`: expected one of {tuple(PRESETS)}, got {preset!r}")
+    sweeps = PRESETS[preset][0]
+    cells = dict.fromkeys(NOMINAL_CELL.with_factor(f, v) for f, levels in sweeps.items() for v in levels)
+    return [*cells, REALISTIC_CELL]
+
+
 def run_study(preset: str = "quick", *, seed: int = 0, workers: int = 2, progress: bool = True, trials: int | None = None) -> dict[str, Any]:
-    """The whole study: one-factor sweeps around the nominal cell, the realistic cell, and the Table 1 emulation."""
+    """The whole study: one-factor sweeps around the nominal cell, the realistic cell, and the Table 1 emulation.
+
+    A cell that several sweeps share (each factor's nominal level is the nominal cell) is run once:
+    with common random numbers it would give the same numbers every time.  The result carries its
+    provenance (:func:`provenance`); :func:`save_results` writes it, :func:`load_results` reads it.
+    """
     if preset not in PRESETS:
         raise ValueError(f"`preset`: expected one of {tuple(PRESETS)}, got {preset!r}")
     if trials is not None and (isinstance(trials, bool) or not isinstance(trials, (int, np.integer)) or trials < 2):
@@ -193,24 +256,149 @@ def run_study(preset: str = "quick", *, seed: int = 0, workers: int = 2, progres
     scene = paper_scene(distortion=True)
     pts = held_out_points(scene)
     cells = [(f, v) for f, levels in sweeps.items() for v in levels]
-    out: dict[str, Any] = {"preset": preset, "trials": n_trials, "seed": seed, "nominal": _cell_dict(NOMINAL_CELL),
-                           "realistic_setting": _cell_dict(REALISTIC_CELL), "sweeps": [], "skipped": []}
+    out: dict[str, Any] = {"preset": preset, "trials": n_trials, "seed": seed, "methods": dict(STUDY_METHODS),
+                           "nominal": _cell_dict(NOMINAL_CELL), "realistic_setting": _cell_dict(REALISTIC_CELL),
+                           "sweeps": [], "skipped": []}
     t0 = time.perf_counter()
     from tqdm import tqdm
 
+    done: dict[StudyCell, list[dict[str, Any]]] = {}
     with worker_pool(workers) as pool:
         for factor, value in tqdm(cells, desc="study", unit="cell", disable=not progress, leave=False):
             cell = NOMINAL_CELL.with_factor(factor, value)
             try:
-                rows = run_cell(cell, trials=n_trials, seed=seed, scene=scene, pool=pool, task_points=pts)
+                if cell not in done:
+                    done[cell] = run_cell(cell, trials=n_trials, seed=seed, scene=scene, pool=pool, task_points=pts)
             except BoardOutOfViewError as exc:
                 out["skipped"].append({"factor": factor, "value": value, "display_value": display_value(factor, value), "reason": str(exc)})
                 continue
-            for r in rows:
+            for r in done[cell]:
                 out["sweeps"].append({"factor": factor, "value": value, "display_value": display_value(factor, value), **r})
         out["realistic"] = run_cell(REALISTIC_CELL, trials=n_trials, seed=seed, scene=scene, pool=pool, task_points=pts)
     out["table1"] = table1_emulation(scene, REALISTIC, trials=n_trials, seed=seed)
     out["seconds"] = time.perf_counter() - t0
+    out["cells_run"] = len(done) + 1
+    out["provenance"] = provenance()
+    return out
+
+
+def provenance() -> dict[str, Any]:
+    """Where a result comes from: package version, git commit (and the package files changed since), library versions."""
+    import platform
+    import subprocess
+
+    import scipy
+
+    from .. import __version__
+    from ..vision.opencv import opencv_version
+
+    root = Path(__file__).resolve().parents[2]
+
+    def git(*args: str) -> str | None:
+        try:
+            return subprocess.run(["git", *args], cwd=root, capture_output=True, text=True, timeout=10, check=True).stdout
+        except (OSError, subprocess.SubprocessError):
+            return None
+
+    commit = git("rev-parse", "HEAD")
+    changed = git("status", "--porcelain", "--", "handeye")  # lines "XY path"
+    return {"package_version": __version__, "git_commit": None if commit is None else commit.strip(),
+            "uncommitted_package_files": None if changed is None else [line[3:] for line in changed.splitlines() if line.strip()],
+            "python": platform.python_version(), "numpy": np.__version__, "scipy": scipy.__version__, "opencv": opencv_version()}
+
+
+#: The format tag of a study results file (:func:`save_results`).
+RESULTS_FORMAT = "handeye-study-results/1"
+#: The committed results of the full preset (``python -m handeye study --full --save-results results/study_full.json``).
+COMMITTED_RESULTS = Path(__file__).resolve().parents[2] / "results" / "study_full.json"
+_RESULT_KEYS = ("preset", "trials", "seed", "nominal", "sweeps", "skipped", "realistic", "table1", "provenance")
+
+
+def results_text(result: dict[str, Any]) -> str:
+    """A study result as the text of a results file: JSON with the format tag, keys in a fixed order."""
+    import json
+
+    missing = [k for k in _RESULT_KEYS if k not in result]
+    if missing:
+        raise ValueError(f"`result`: expected a study result (run_study), got one without {', '.join(missing)}")
+    return json.dumps({"format": RESULTS_FORMAT, **result}, indent=1, ensure_ascii=False) + "\n"
+
+
+def save_results(result: dict[str, Any], path: str | Path) -> Path:
+    """Write a study result (:func:`run_study`) to `path` as a results file (:func:`results_text`); returns the path."""
+    p = Path(path)
+    if not p.parent.is_dir():
+        raise ValueError(f"`path`: expected a file in an existing folder, got {str(p)!r}")
+    p.write_text(results_text(result), encoding="utf-8")
+    return p
+
+
+def load_results(path: str | Path | None = None) -> dict[str, Any]:
+    """A study result read from a results file (default: the committed full study, :data:`COMMITTED_RESULTS`).
+
+    Raises
+    ------
+    FileNotFoundError
+        No file at `path` (with the command that writes one).
+    ValueError
+        The file is not a study results file of this format.
+    """
+    import json
+
+    p = Path(path) if path is not None else COMMITTED_RESULTS
+    if not p.is_file():
+        raise FileNotFoundError(f"`path`: no study results at {str(p)!r}; write them with "
+                                f"`python -m handeye study --full --save-results {p.name}`")
+    try:
+        data = json.loads(p.read_text(encoding="utf-8"))
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"`path`: expected a study results file (JSON), got {str(p)!r}, which is not JSON: {exc}") from None
+    if not isinstance(data, dict) or data.get("format") != RESULTS_FORMAT:
+        got = data.get("format") if isinstance(data, dict) else type(data).__name__
+        raise ValueError(f"`path`: expected a study results file of format {RESULTS_FORMAT!r}, got {got!r} in {str(p)!r}")
+    missing = [k for k in _RESULT_KEYS if k not in data]
+    if missing:
+        raise ValueError(f"`path`: the study results in {str(p)!r} lack {', '.join(missing)}")
+    return {k: v for k, v in data.items() if k != "format"}
+
+
+#: The RMS quantities of a method's row compared by :func:`agreement`.
+AGREEMENT_QUANTITIES = ("rotation_deg", "translation_mm", "task_mm")
+
+
+def agreement(result: dict[str, Any], reference: dict[str, Any]) -> list[dict[str, Any]]:
+    """Every point of `result` against the same point of `reference` (two study results; e.g. quick and full).
+
+    A point is one statistic with its bootstrap 95 % interval: the RMS of each of
+    :data:`AGREEMENT_QUANTITIES` per sweep level and method and in the realistic cell, and the
+    medians of the Table 1 emulation.  For each: the difference and ``ratio`` = |difference| /
+    root-sum-square of the two intervals' half-widths — at most 1 when the two agree within their
+    combined 95 % interval (for independent estimates, ≈ 5 % of points exceed 1 by chance).
+    Points missing from `reference` (a level it does not have) are skipped; a point with no
+    interval (every trial failed) in either is compared only if both are None.
+    """
+    def key(r: dict[str, Any]) -> tuple:
+        return (r["factor"], float(r["value"]), r["method"])
+
+    ref_rows = {key(r): r for r in reference["sweeps"]}
+    pairs = [(f"{r['factor']}={r['display_value']:g} {r['method']}", r, ref_rows[key(r)]) for r in result["sweeps"] if key(r) in ref_rows]
+    ref_real = {r["method"]: r for r in reference["realistic"]}
+    pairs += [(f"realistic {r['method']}", r, ref_real[r["method"]]) for r in result["realistic"] if r["method"] in ref_real]
+    points = [(where, q, "rms", a[q], b[q]) for where, a, b in pairs for q in AGREEMENT_QUANTITIES]
+    points += [("table1", q, "median", result["table1"][q], reference["table1"][q]) for q in result["table1"]
+               if isinstance(result["table1"][q], dict) and "median" in result["table1"][q] and q in reference["table1"]]
+    out = []
+    for where, quantity, stat, a, b in points:
+        x, y, ca, cb = a[stat], b[stat], a[stat + "_ci"], b[stat + "_ci"]
+        if x is None or y is None or ca is None or cb is None:
+            ratio = 0.0 if (x is None) == (y is None) else float("inf")
+            out.append({"where": where, "quantity": quantity, "statistic": stat, "value": x, "reference": y, "difference": None,
+                        "allowed": None, "ratio": ratio})
+            continue
+        allowed = float(np.hypot((ca[1] - ca[0]) / 2, (cb[1] - cb[0]) / 2))
+        d = x - y
+        out.append({"where": where, "quantity": quantity, "statistic": stat, "value": x, "reference": y, "difference": d,
+                    "allowed": allowed, "ratio": abs(d) / allowed if allowed > 0 else (0.0 if d == 0 else float("inf"))})
     return out
 
 
