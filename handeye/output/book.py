@@ -297,6 +297,16 @@ _TEMPLATE = (
     "{% block extra_css %}" + _BOOK_CSS + "{% endblock extra_css %}\n"
     "{%- block html_head_js_mathjax -%}" + _MATHJAX_CONFIG + "{%- endblock html_head_js_mathjax -%}\n"
     "{%- block html_head_js_mermaidjs -%}{%- endblock html_head_js_mermaidjs -%}\n"
+    # an output image's alternative text is its text form (the package's figures name themselves there)
+    "{% block data_png scoped %}"
+    '<div class="jp-RenderedImage jp-OutputArea-output {{ extra_class }}">'
+    "<img src=\"data:image/png;base64,{{ output.data['image/png'] | escape_html }}\" "
+    "alt=\"{{ (output.data.get('text/plain') or 'figure') | string | escape_html }}\""
+    "{%- set width=output | get_metadata('width', 'image/png') -%}"
+    "{%- if width is not none %} width=\"{{ width | escape_html }}\"{%- endif %}"
+    "{%- set height=output | get_metadata('height', 'image/png') -%}"
+    "{%- if height is not none %} height=\"{{ height | escape_html }}\"{%- endif %}>"
+    "</div>{% endblock data_png %}\n"
     "{%- block body_header -%}{{ super() }}\n"
     '<div class="book-site">{{ resources.book.site }}</div>\n'
     "{{ resources.book.nav }}\n{%- endblock body_header -%}\n"
@@ -387,11 +397,9 @@ def figures_markdown(figures_readme: str, pngs: list[str]) -> str:
     parts = [figures_readme.rstrip(), "", "## The figures", ""]
     for name in pngs:
         stem = name.removesuffix(".png")
-        caption = html.escape(captions.get(stem, ""))
-        parts.append(f'<figure class="book-figure" id="{stem}"><img src="figures/{name}" alt="{stem}">'
-                     f"<figcaption><code>{stem}</code> — {caption}</figcaption></figure>" if caption else
-                     f'<figure class="book-figure" id="{stem}"><img src="figures/{name}" alt="{stem}">'
-                     f"<figcaption><code>{stem}</code></figcaption></figure>")
+        caption = f"<code>{stem}</code>" + (f" — {html.escape(captions[stem])}" if stem in captions else "")
+        parts.append(f'<figure class="book-figure" id="{stem}"><a href="figures/{name}"><img src="figures/{name}" alt="{stem}"></a>'
+                     f"<figcaption>{caption}</figcaption></figure>")
         parts.append("")
     return "\n".join(parts)
 

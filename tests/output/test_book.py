@@ -1,0 +1,190 @@
+"""The offline book (``python -m handeye book``): reading the notebooks, links, no network resource, determinism.
+
+The browser's view of the same pages is tested in ``test_browser.py``.
+"""
+
+import re
+from pathlib import Path
+
+import nbformat
+import pytest
+
+from handeye.output import book
+from handeye.output.cli import main
+
+REPO = Path(__file__).resolve().parents[2]
+
+# Hosts a notebook page may pull scripts from by default (nbconvert's require.js, MathJax, widgets, mermaid).
+CDN_HOSTS = ("cdnjs", "cdn.jsdelivr", "jsdelivr.net", "unpkg.com", "mathjax.org", "googleapis", "cloudflare")
+
+
+def _files(folder: Path) -> dict[str, bytes]:
+    return {p.relative_to(folder).as_posix(): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    out = tmp_path_factory.mktemp("book") / "book"
+    pages = book.build_book(out, source=REPO)
+    return out, pages
+
+
+# ----------------------------------------------------------------------------------------- reading
+def test_first_sentence_does_not_end_at_an_abbreviation_or_inside_maths():
+    text = "The method (eq. 4–11) uses $a.b$ and `x. Y` here. Then more.\nSame paragraph."
+    assert book.first_sentence_from_markdown(text) == "The method (eq. 4–11) uses $a.b$ and `x. Y` here."
+
+
+def test_first_sentence_skips_headings_and_lists_and_stops_at_the_paragraph():
+    assert book.first_sentence_from_markdown("## A heading\n\n- a list\n\nOne line\nwithout a stop\n\nNext. Para.") == \
+        "One line without a stop"
+    assert book.first_sentence_from_markdown("# only a heading\n") == ""
+
+
+def test_title_and_summary_from_the_first_heading():
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_code_cell("x = 1"),
+                nbformat.v4.new_markdown_cell("# 07 — The *method* `X`\n\nIt works. Really.")]
+    assert book.title_and_summary_from_notebook(nb, "fallback") == ("07 — The method X", "It works.")
+    assert book.title_and_summary_from_notebook(nbformat.v4.new_notebook(), "fallback") == ("fallback", "")
+
+
+def test_every_notebook_is_a_chapter_in_file_name_order():
+    chapters, solutions = book.chapters_from_notebooks(REPO / "notebooks")
+    names = sorted(p.name for p in (REPO / "notebooks").glob("*.ipynb"))
+    assert [p.source.name for p in chapters] == names
+    assert [p.href for p in chapters] == [n.removesuffix(".ipynb") + ".html" for n in names]
+    assert all(p.title and p.summary for p in chapters), [p.href for p in chapters if not (p.title and p.summary)]
+    assert [p.source.name for p in solutions] == sorted(p.name for p in (REPO / "notebooks" / "solutions").glob("*.ipynb"))
+
+
+# ----------------------------------------------------------------------------------------- links
+def test_relative_href_climbs_out_of_subfolders():
+    assert book.relative_href("index.html", page="index.html") == "index.html"
+    assert book.relative_href("mathjax/MathJax.js", page="solutions/a.html") == "../mathjax/MathJax.js"
+
+
+def test_links_point_into_the_book_or_are_unlinked():
+    page_html = ('<a href="notebooks/02_x.ipynb">ch</a> <a href="datasets/LICENSE">src</a> <a href="https://x.org">ext</a> '
+                 '<a class="anchor-link" href="#sec">¶</a> <a href="../figures/f.png">fig</a> <a href="../../up.html">up</a>')
+    out = book.links_resolved(page_html, page="solutions/s.html", book_files={"figures/f.png", "02_x.html"},
+                              notebook_pages={"02_x.ipynb": "02_x.html"})
+    assert '<a href="../02_x.html">ch</a>' in out
+    assert "<a>src</a>" in out and "<a>up</a>" in out  # not in the book: unlinked, text kept
+    assert '<a href="https://x.org">ext</a>' in out and 'href="#sec"' in out
+    assert '<a href="../figures/f.png">fig</a>' in out
+
+
+def test_external_resources_are_found_and_links_are_not():
+    page_html = ('<script src="https://cdnjs.cloudflare.com/require.js"></script><link rel="stylesheet" href="//fonts.x/css">'
+                 '<style>@import url("http://a/b.css"); .x {background: url(https://a/i.png)}</style>'
+                 '<img src="data:image/png;base64,AAAA"><script src="mathjax/MathJax.js?config=X"></script>'
+                 '<a href="https://example.org/paper">the paper</a>')
+    assert book.external_resources_from_html(page_html) == [
+        "https://cdnjs.cloudflare.com/require.js", "//fonts.x/css", "http://a/b.css", "https://a/i.png"]
+
+
+def test_nav_has_previous_contents_next_and_extras():
+    a, b = book.Page("a.html", "A <1>"), book.Page("solutions/b.html", "B")
+    nav = book.nav_html(page="solutions/c.html", prev=a, next=b, extra=[("Worked solutions", "solutions/d.html")])
+    assert re.findall(r'href="([^"]+)"', nav) == ["../a.html", "../index.html", "../solutions/b.html", "../solutions/d.html"]
+    assert "A &lt;1&gt;" in nav and 'rel="prev"' in nav and 'rel="next"' in nav
+
+
+# ----------------------------------------------------------------------------------------- folders
+def test_a_folder_holding_other_files_is_refused_and_left_alone(tmp_path):
+    (tmp_path / "notes.txt").write_text("mine")
+    with pytest.raises(ValueError, match=r"`DIR`: expected an empty folder or a book built earlier .* holds 1 entry"):
+        book.build_book(tmp_path, source=REPO)
+    assert [p.name for p in tmp_path.iterdir()] == ["notes.txt"]
+    with pytest.raises(ValueError, match="which is a file"):
+        book.check_book_dir(tmp_path / "notes.txt")
+
+
+def test_a_source_without_notebooks_is_refused(tmp_path):
+    with pytest.raises(ValueError, match=r"`--source`: expected the project's folder, holding notebooks/\*\.ipynb"):
+        book.build_book(tmp_path / "out", source=tmp_path)
+    assert not (tmp_path / "out").exists()
+
+
+def test_cli_bad_folder_is_status_2(tmp_path, capsys):
+    (tmp_path / "x").write_text("")
+    assert main(["book", str(tmp_path / "x")]) == 2
+    assert "book: error: `DIR`: expected a folder for the book" in capsys.readouterr().err
+
+
+# ----------------------------------------------------------------------------------------- the built book
+@pytest.mark.slow
+def test_the_book_has_every_page_in_reading_order(built):
+    out, pages = built
+    chapters, solutions = book.chapters_from_notebooks(REPO / "notebooks")
+    expected = ["index.html", "readme.html", *[p.href for p in chapters], "figures.html", *[p.href for p in solutions]]
+    assert [p.relative_to(out).as_posix() for p in pages] == expected
+    index = (out / "index.html").read_text(encoding="utf-8")
+    positions = [index.index(f'href="{p.href}"') for p in chapters]
+    assert positions == sorted(positions)  # the contents list the chapters in reading order
+    assert (out / book.MATHJAX_DIR / "MathJax.js").is_file() and (out / book.MARKER).is_file()
+
+
+@pytest.mark.slow
+def test_no_page_loads_anything_from_the_network(built):
+    out, pages = built
+    for page in pages:
+        text = page.read_text(encoding="utf-8")
+        assert book.external_resources_from_html(text) == [], page.name
+        hosts = [h for h in CDN_HOSTS if h in text]
+        assert hosts == [], f"{page.name} names {hosts}"
+        scripts = re.findall(r'<script[^>]*\ssrc="([^"]+)"', text)
+        mathjax = book.relative_href(f"{book.MATHJAX_DIR}/MathJax.js", page=page.relative_to(out).as_posix())
+        assert [s.split("?")[0] for s in scripts] == [mathjax], page.name  # the only script file: the local MathJax
+        assert (page.parent / mathjax).resolve().is_file()
+
+
+@pytest.mark.slow
+def test_every_relative_link_and_image_resolves_inside_the_book(built):
+    out, pages = built
+    for page in pages:
+        text = page.read_text(encoding="utf-8")
+        for url in re.findall(r'<(?:a|img|link|script)\b[^>]*?\s(?:href|src)="([^"#?]+)', text):
+            if not re.match(r"[a-zA-Z][a-zA-Z0-9+.-]*:", url):
+                target = (page.parent / url).resolve()
+                assert target.is_file() and out.resolve() in target.parents, f"{page.name}: {url}"
+
+
+@pytest.mark.slow
+def test_figures_are_embedded_in_chapters_and_copied_for_the_figures_page(built):
+    out, _ = built
+    for nb_path in sorted((REPO / "notebooks").glob("*.ipynb")):
+        nb = nbformat.read(nb_path, as_version=4)
+        n_png = sum("image/png" in o.get("data", {}) for c in nb.cells if c.cell_type == "code" for o in c.outputs)
+        text = (out / f"{nb_path.stem}.html").read_text(encoding="utf-8")
+        assert text.count('src="data:image/png;base64,') >= n_png, nb_path.name
+    pngs = sorted(p.name for p in (REPO / "figures").glob("*.png"))
+    assert sorted(p.name for p in (out / "figures").glob("*.png")) == pngs
+    for name in pngs:
+        assert (out / "figures" / name).read_bytes() == (REPO / "figures" / name).read_bytes()
+        assert f'<a href="figures/{name}">' in (out / "figures.html").read_text(encoding="utf-8")
+
+
+@pytest.mark.slow
+def test_chapters_and_solutions_link_each_other(built):
+    out, _ = built
+    chapters, solutions = book.chapters_from_notebooks(REPO / "notebooks")
+    for sol in solutions:
+        chapter = book.chapter_href_for(sol, chapters)
+        if chapter is not None:
+            assert f'href="../{chapter}"' in (out / sol.href).read_text(encoding="utf-8")
+            assert f'href="{sol.href}"' in (out / chapter).read_text(encoding="utf-8")
+
+
+@pytest.mark.slow
+def test_building_twice_gives_the_same_bytes_and_replaces_the_old_book(built, tmp_path):
+    out, _ = built
+    again = tmp_path / "again"
+    (again).mkdir()
+    assert main(["book", str(again), "--source", str(REPO)]) == 0
+    (again / "stale.html").write_text("left from an older build")
+    book.build_book(again, source=REPO)  # a book built earlier is replaced, stale files and all
+    first, second = _files(out), _files(again)
+    assert sorted(first) == sorted(second)
+    assert [name for name in first if first[name] != second[name]] == []
