@@ -407,7 +407,9 @@ def table1_emulation(scene: Scene, noise: NoiseModel, *, trials: int, seed: int)
 
     The check: two more pure translations of the arm (as in Table 1, read back by the audit), camera
     motions A measured from fresh images, err = AX − XB with the estimated X; reported as the paper
-    does, the largest |entry| of the rotation blocks and of the translation columns.
+    does, the largest |entry| of the rotation blocks and of the translation columns.  Also, per
+    trial, the translation maximum over the rotation maximum (mm per unit entry), and the fractions
+    of trials that print a translation as small as the paper's or a rotation entry as large.
     """
     rng = np.random.default_rng([seed, 7])
     design = translation_design(scene, 3)
@@ -431,9 +433,16 @@ def table1_emulation(scene: Scene, noise: NoiseModel, *, trials: int, seed: int)
         trans_max.append(max(float(np.abs(err[:3, 3]).max()) for err in errs))
     boot = np.random.default_rng([seed, 98])
     q = lambda x: summarise_errors(x, rng=boot)  # noqa: E731 - the one error summary (median, p95, RMS, intervals)
+    printed = claimed_table1_maxima(load_paper())
+    rot_max, trans_max = np.array(rot_max), np.array(trans_max)
     return {"setting": "realistic", "check_max_rotation_entry": q(rot_max), "check_max_translation_mm": q(trans_max),
             "true_rotation_error_deg": q(true_rot), "true_translation_error_mm": q(true_trans),
-            "paper_printed": claimed_table1_maxima(load_paper())}
+            # the column's size per unit of the rotation entry, trial by trial: ≈ the board distance (mm) if the
+            # camera motion's rotation noise, acting over the board distance, makes the translation column
+            "check_translation_per_rotation_entry_mm": q(trans_max / rot_max),
+            "fraction_translation_at_most_printed": float(np.mean(trans_max <= printed["max_translation_mm"])),
+            "fraction_rotation_at_least_printed": float(np.mean(rot_max >= printed["max_rotation_entry"])),
+            "paper_printed": printed}
 
 
 def format_study(result: dict[str, Any]) -> str:

@@ -89,6 +89,11 @@ def test_table1_check_cannot_show_the_papers_rotation_entry(scene):
     # with realistic noise the rotation block of AX − XB stays an order of magnitude below the printed 0.104
     assert t["check_max_rotation_entry"]["p95"] < t["paper_printed"]["max_rotation_entry"] / 3
     assert t["paper_printed"] == {"max_rotation_entry": 0.104, "max_translation_mm": 1.873}  # read from paper_data
+    # the translation column is the camera motion's rotation noise acting over the board distance: per unit of the
+    # rotation entry it is a lever arm of the order of the board's 1.25 m (sampled 5–95 %: 0.87–1.25 m over 40 trials)
+    ratio = t["check_translation_per_rotation_entry_mm"]["median"]
+    assert 0.7 * study.PAPER_BOARD_DISTANCE_MM < ratio < 1.05 * study.PAPER_BOARD_DISTANCE_MM
+    assert t["fraction_rotation_at_least_printed"] == 0.0 and 0.0 <= t["fraction_translation_at_most_printed"] <= 1.0
 
 
 def test_study_cli(tmp_path, monkeypatch, capsys):
