@@ -36,8 +36,9 @@ and tests it against the constraints the paper's data offer (:data:`CONSTRAINTS`
   the previous one"); had the authors paired a camera-side point shift with a gripper-side tool
   motion — the very confusion the reading of a is about — its verdict on the sign would flip.
 
-What cannot tell the readings apart is left out: the board is in view, in front of the camera and
-lies horizontally in the base frame for every reading (notebook 02 shows it).
+What cannot tell the readings apart is left out of the checks: the board is in view and in front of
+the camera for every reading (its cP is measured), and it lies horizontally in the base frame for every
+reading (:attr:`ReadingResult.board_tilt_deg`, a few degrees each; notebook 02 shows it).
 """
 
 from __future__ import annotations
@@ -202,6 +203,9 @@ class ReadingResult:
         The paper's X (gripper → camera); OpenCV's ``T_cam2gripper`` is its inverse.
     camera_in_gripper : ndarray, shape (3,)
         The camera's position in the gripper frame, ``−R⁻¹·T``, mm.
+    board_normal_base : ndarray, shape (3,)
+        The board's z axis (its plane's normal) in the base frame at the touch view, through the
+        nearest rotation to R: it is the same up to sign for every reading, so it tests none.
     checks : tuple of ConstraintCheck
         One per :data:`CONSTRAINTS`, in order.
     """
@@ -215,7 +219,13 @@ class ReadingResult:
     t_gripper2cam: Array
     T_gripper2cam: Array
     camera_in_gripper: Array
+    board_normal_base: Array
     checks: tuple[ConstraintCheck, ...]
+
+    @property
+    def board_tilt_deg(self) -> float:
+        """Angle (degrees) between the board's plane and the base frame's horizontal (x-y) plane."""
+        return float(np.degrees(np.arccos(np.clip(abs(self.board_normal_base[2]) / np.linalg.norm(self.board_normal_base), 0.0, 1.0))))
 
     def check(self, name: str) -> ConstraintCheck:
         """The constraint check called `name` (one of :data:`CONSTRAINTS`)."""
@@ -241,7 +251,7 @@ class ReadingResult:
                 "u_gripper": rnd(self.u_gripper), "u2_gripper": rnd(self.u2_gripper),
                 "d_base": rnd(self.d_base), "d2_base": rnd(self.d2_base),
                 "R": rnd(self.R_gripper2cam), "T": rnd(self.t_gripper2cam), "norm_T_mm": round(float(np.linalg.norm(self.t_gripper2cam)), 6),
-                "camera_in_gripper": rnd(self.camera_in_gripper),
+                "camera_in_gripper": rnd(self.camera_in_gripper), "board_normal_base": rnd(self.board_normal_base),
                 "checks": [c.to_dict() for c in self.checks],
                 "survives_geometry": self.survives_geometry, "survives": self.survives}
 
@@ -369,12 +379,15 @@ def evaluate_readings(paper: Paper | None = None, *, method: str = "paper", touc
         R, T = out["R"], out["T"]
         X = transform_from(R=R, t=T, check=False)
         camera_in_gripper = -np.linalg.solve(R, T)
+        R_target2cam = rotation_from_matrix(values[("W1", "W2", "W3")[touch_view]][:3, :3])
+        board_normal_base = values["eR"].T @ rotation_from_matrix(R).T @ R_target2cam[:, 2]  # R_gripper2base·R_cam2gripper·z_target
         checks = (_board_side(out, values, touch_view), _mount_size(camera_in_gripper, out), _table1(X, motions, used, excluded))
         results.append(ReadingResult(
             reading=r, u_gripper=v["a"], u2_gripper=v["a2"],
             d_base=base_motion_from_u_gripper(v["a"], R_base2gripper=values["eR"]),
             d2_base=base_motion_from_u_gripper(v["a2"], R_base2gripper=values["eR"]),
-            R_gripper2cam=R, t_gripper2cam=T, T_gripper2cam=X, camera_in_gripper=camera_in_gripper, checks=checks))
+            R_gripper2cam=R, t_gripper2cam=T, T_gripper2cam=X, camera_in_gripper=camera_in_gripper,
+            board_normal_base=board_normal_base + 0.0, checks=checks))
     return results
 
 

@@ -131,3 +131,11 @@ def test_report_carries_the_readings(report):
     assert [r["name"] for r in data["results"]] == [r.name for r in readings.READINGS]
     assert all({"name", "measured", "limit", "passed", "evidence"} <= set(c) for r in data["results"] for c in r["checks"])
     assert "Reading of a, a′" in he.format_report(report)
+
+
+def test_the_board_lies_flat_in_every_reading_so_flatness_tests_none(results):
+    # the board's normal in the base frame is vertical to a few degrees whatever the reading: W's tilt of
+    # ≈ 7° from the optical axis, with the camera axis within ≈ 7° of the tool axis, bounds it by ≈ 15°
+    tilts = [r.board_tilt_deg for r in results.values()]
+    assert max(tilts) < 15.0
+    np.testing.assert_allclose(tilts, tilts[0], rtol=0, atol=1e-9)  # the same for all: it discriminates nothing
