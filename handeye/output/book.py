@@ -180,7 +180,7 @@ def relative_href(target: str, *, page: str) -> str:
 def nav_html(*, page: str, prev: Page | None, next: Page | None, extra: list[tuple[str, str]] = ()) -> str:
     """The navigation bar of `page`: previous, contents, next, then `extra` (label, href) links."""
     links = []
-    if prev is not None:
+    if prev is not None and prev.href != "index.html":  # the contents have their own link
         links.append(f'<a class="book-nav-link" rel="prev" href="{relative_href(prev.href, page=page)}">'
                      f"← {html.escape(prev.title)}</a>")
     links.append(f'<a class="book-nav-link" rel="contents" href="{relative_href("index.html", page=page)}">Contents</a>')
@@ -285,6 +285,8 @@ nav.book-nav a { color: #0550ae; text-decoration: none; }
 nav.book-nav a:hover { text-decoration: underline; }
 nav.book-nav a[rel="contents"] { font-weight: 600; }
 .book-site { font-family: var(--jp-ui-font-family); font-size: 12px; color: #57606a; padding: 0 1em; }
+main .jp-RenderedHTMLCommon pre { background: var(--jp-cell-editor-background, #f5f5f5); padding: 0.4em 0.6em;
+  margin: 0.5em 0 1em 0; border: 1px solid var(--jp-cell-editor-border-color, #e0e0e0); }
 figure.book-figure { margin: 1.5em 0; }
 figure.book-figure img { max-width: 100%; border: 1px solid #d0d7de; }
 figure.book-figure figcaption { color: #57606a; margin-top: 0.3em; }
@@ -374,7 +376,8 @@ def index_markdown(*, intro: str, chapters: list[Page], solutions: list[Page], e
     lines += [f"- [{_escape_link_text(p.title)}]({p.href})" + (f" — {p.summary}" if p.summary else "") for p in chapters]
     if solutions:
         lines += ["", "## Worked solutions of the exercises", ""]
-        lines += [f"- [{_escape_link_text(p.title)}]({p.href})" for p in solutions]
+        titles = {p.href: p.title for p in chapters}
+        lines += [f"- [{_escape_link_text(titles.get(chapter_href_for(p, chapters) or '', p.title))}]({p.href})" for p in solutions]
     lines += ["", "## Also in this book", ""]
     lines += [f"- [{_escape_link_text(p.title)}]({p.href})" + (f" — {p.summary}" if p.summary else "") for p in extras]
     return "\n".join(lines) + "\n"
@@ -559,7 +562,7 @@ def build_book(outdir: str | Path = "build/book", *, source: str | Path | None =
         extra = []
         chapter = chapter_href_for(page, chapters)
         if chapter:
-            extra.append(("The chapter", chapter))
+            extra.append((f"Chapter: {next(p.title for p in chapters if p.href == chapter)}", chapter))
         nav = nav_html(page=page.href, prev=solutions[k - 1] if k > 0 else None,
                        next=solutions[k + 1] if k + 1 < len(solutions) else None, extra=extra)
         written.append(write(page, _read_notebook(page.source), nav, page.source.parent))
