@@ -328,8 +328,29 @@ def _invert_stack(Ts: Array) -> Array:
     return out
 
 
-def _spread(Ts: Array) -> tuple[float, float]:
-    """RMS scatter of poses (n, 4, 4) about their mean position and chordal mean rotation: (mm, deg)."""
+def pose_spread(Ts: Array) -> tuple[float, float]:
+    """How much poses that should be one pose disagree: RMS distance and RMS angle to their mean pose.
+
+    The package's one definition of board-in-base (eye-to-hand: board-on-gripper) consistency, used by
+    :func:`board_consistency`, the solvers' mix-up diagnosis and ``handeye calibrate``
+    (``consistency_translation_mm``, ``consistency_rotation_deg``, and the pose readings it compares).
+    The mean pose is the mean position and the chordal L2 mean rotation (the rotation nearest to the sum
+    of the rotation matrices, scipy's ``Rotation.mean``); both are least-squares centres, so the root mean
+    square is the scatter they minimise, and the noise tolerances :data:`CONSISTENCY_TRANSLATION_MM` and
+    :data:`CONSISTENCY_ROTATION_DEG` are stated for it.
+
+    Parameters
+    ----------
+    Ts : ndarray, shape (n, 4, 4)
+        The poses, one per view (e.g. ``T_target2base_i``), mm.
+
+    Returns
+    -------
+    spread_mm : float
+        ``√(mean_i |t_i − t̄|²)``, mm.
+    spread_deg : float
+        ``√(mean_i θ_i²)`` with θ_i the angle of ``R̄ᵀ·R_i``, degrees; NaN when a rotation block is not finite.
+    """
     p = Ts[:, :3, 3]
     mm = float(np.sqrt(np.mean(np.sum((p - p.mean(axis=0)) ** 2, axis=1))))
     if not np.all(np.isfinite(Ts[:, :3, :3])):
@@ -371,7 +392,7 @@ def board_consistency(*, Ts_gripper2base: ArrayLike, T_cam2gripper: ArrayLike, T
         orientation from the chordal mean (degrees), across the n views.
     """
     G, W = _checked_lists(Ts_gripper2base, Ts_target2cam)
-    return _spread(G @ check_transform(T_cam2gripper, "T_cam2gripper", atol=1e-5) @ W)
+    return pose_spread(G @ check_transform(T_cam2gripper, "T_cam2gripper", atol=1e-5) @ W)
 
 
 def board_on_gripper_consistency(*, Ts_gripper2base: ArrayLike, T_cam2base: ArrayLike, Ts_target2cam: ArrayLike) -> tuple[float, float]:
@@ -381,7 +402,7 @@ def board_on_gripper_consistency(*, Ts_gripper2base: ArrayLike, T_cam2base: Arra
     carried by the gripper); returns ``(spread_mm, spread_deg)`` as :func:`board_consistency`.
     """
     G, W = _checked_lists(Ts_gripper2base, Ts_target2cam)
-    return _spread(_invert_stack(G) @ check_transform(T_cam2base, "T_cam2base", atol=1e-5) @ W)
+    return pose_spread(_invert_stack(G) @ check_transform(T_cam2base, "T_cam2base", atol=1e-5) @ W)
 
 
 def _fixed_poses(G: Array, T: Array, W: Array, setup: str) -> Array:
@@ -395,7 +416,7 @@ def _reading_check(G: Array, W: Array, T: Array, setup: str) -> ConsistencyCheck
     T0 = T.copy()
     T0[:3, 3] = np.where(np.isfinite(T[:3, 3]), T[:3, 3], 0.0)  # NaN · 0 would spoil the rotation blocks too
     board = _fixed_poses(G, T0, W, setup)
-    mm, deg = _spread(board)
+    mm, deg = pose_spread(board)
     mm = float("nan") if rotation_only else mm
     distance = float(np.median(np.linalg.norm(W[:, :3, 3], axis=1)))
     tol_mm = CONSISTENCY_TRANSLATION_MM + np.radians(CONSISTENCY_ROTATION_DEG) * distance
@@ -536,4 +557,5 @@ def _assemble(R: Array, t: Array) -> Array:
 
 
 __all__ = ["calibrate_opencv", "HandEyeSolution", "check_pose_pairs", "SETUPS", "board_consistency", "board_on_gripper_consistency",
-           "ConsistencyCheck", "HandEyeConsistencyWarning", "MIXUPS", "CONSISTENCY_ROTATION_DEG", "CONSISTENCY_TRANSLATION_MM"]
+           "ConsistencyCheck", "HandEyeConsistencyWarning", "MIXUPS", "CONSISTENCY_ROTATION_DEG", "CONSISTENCY_TRANSLATION_MM",
+           "pose_spread"]

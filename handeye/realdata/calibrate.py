@@ -17,7 +17,9 @@ The steps, each reported:
    generalisations when the views are pure translations with a touch, and a reprojection bundle
    adjustment with a robust loss;
 7. which result to trust, measured on the data: leave-one-view-out cross-validation of every method
-   (held-out reprojection RMS and board-pose error) and the board-in-fixed-frame consistency;
+   (held-out reprojection RMS and board-pose error) and the board-in-fixed-frame consistency (RMS distance
+   and RMS angle of each view's board pose to their mean, :func:`handeye.calibration.solvers.pose_spread`,
+   the one definition the solvers' checks use too);
    ``auto`` recommends the lowest held-out error; outlying views are flagged;
 8. the uncertainty of the answer: from the bundle adjustment's Jacobian scaled by its residuals, and
    from a bootstrap over views.
@@ -39,16 +41,16 @@ from typing import Any
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..calibration.estimators import ba_reprojection_points
 from ..calibration.names import SOLVERS, TRANSLATION_METHODS
 from ..calibration.observability import observability_report
-from ..calibration.solvers import CONSISTENCY_ROTATION_DEG, CONSISTENCY_TRANSLATION_MM, calibrate_opencv
+from ..calibration.solvers import CONSISTENCY_ROTATION_DEG, CONSISTENCY_TRANSLATION_MM, calibrate_opencv, pose_spread
 from ..core.metrics import x_error
 from ..core.transforms import invert_transform
 from ..core.validation import Array, DegenerateMotionError
 from ..vision import opencv
 from ..vision.targets import Target, resolve_symmetries, target_symmetries
 from ..world.camera import PinholeCamera
+from .bundle import ba_reprojection_stacked
 from .dataset import Dataset
 
 #: The robust bundle adjustment's name among the methods.
@@ -91,7 +93,13 @@ class View:
 
 @dataclass
 class MethodResult:
-    """One method on the data: its answer (camera → mount frame), or why it was refused, and how it did."""
+    """One method on the data: its answer (camera → mount frame), or why it was refused, and how it did.
+
+    ``holdout_*``: RMS over the left-out views of the held-out reprojection RMS (px) and of the predicted board
+    pose's distance (mm) and angle (deg) from the view's own PnP pose.  ``consistency_*``: the board's pose in its
+    holder frame from every view under this answer, its RMS distance (mm) and RMS angle (deg) to their mean
+    (:func:`handeye.calibration.solvers.pose_spread`).
+    """
 
     name: str
     T_cam2mount: Array | None = None
@@ -138,14 +146,6 @@ def predicted_target2cam(*, setup: str, T_gripper2base: Array, T_cam2mount: Arra
     return invert_transform(T_cam2mount) @ invert_transform(carrier) @ T_target2holder
 
 
-def spread(Ts: Array) -> tuple[float, float]:
-    """Mean distance (mm) and mean angle (deg) of poses (n, 4, 4) to their mean pose."""
-    M = mean_transform(Ts)
-    mm = float(np.mean(np.linalg.norm(Ts[:, :3, 3] - M[:3, 3], axis=1)))
-    deg = float(np.degrees(np.mean((Rotation.from_matrix(M[:3, :3]).inv() * Rotation.from_matrix(Ts[:, :3, :3])).magnitude())))
-    return mm, deg
-
-
 # ------------------------------------------------------------------ methods
 def _carriers(setup: str, Ts_gripper2base: Array) -> Array:
     """The motion that carries the camera relative to the board: gripper poses (eye-in-hand), or their inverses."""
@@ -169,8 +169,9 @@ def solve(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View], c
 
         if setup != "eye_in_hand" or p_touch_base_mm is None:
             raise DegenerateMotionError(f"{name}: the paper's protocol needs an eye-in-hand camera and a touched board origin ([touch])")
+        board_points, corners = target_points_for(views)
         X = estimate_x(name, Ts_gripper2base=Ts_gripper2base, Ts_target2cam=Ws, p_base_touched=p_touch_base_mm,
-                       corners=[v.image_points for v in views], board=_PointBoard(views[0].object_points), camera=camera)
+                       corners=corners, board=board_points, camera=camera)
         T = invert_transform(X, check=name != "paper")
     elif name == ROBUST_BA:
         carriers = _carriers(setup, Ts_gripper2base)
@@ -184,7 +185,7 @@ def solve(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View], c
             T0, board0 = init
         T_mount2cam_0 = invert_transform(T0)
         # the BA's model T_target2cam_i = X · carrier_i⁻¹ · board with X = T_fixed-side → cam
-        X, board, _ = ba_reprojection_points(image_points=[v.image_points for v in views], object_points=[v.object_points for v in views],
+        X, board, _ = ba_reprojection_stacked(image_points=[v.image_points for v in views], object_points=[v.object_points for v in views],
                                              camera=camera, Ts_gripper2base=carriers, T_gripper2cam_init=T_mount2cam_0,
                                              T_target2base_init=board0, loss="soft_l1", f_scale_px=ROBUST_SCALE_PX)
         return invert_transform(X), board
@@ -199,12 +200,51 @@ def solve(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View], c
     return T, board
 
 
-class _PointBoard:
-    """The target's points in the shape the translation estimators read (``corners``, ``centroid``)."""
+@dataclass(frozen=True)
+class TargetPoints:
+    """A target's points in one fixed order, in the shape the paper's translation estimators read a board.
 
-    def __init__(self, object_points: Array) -> None:
-        self.corners = np.asarray(object_points, dtype=float)
-        self.centroid = self.corners.mean(axis=0)
+    :func:`handeye.calibration.methods.estimate_x` reads two attributes of its ``board`` (a
+    :class:`~handeye.world.camera.Checkerboard` in the simulations): ``corners``, the points every view's
+    ``corners`` list in that order, and ``centroid``, their mean (the ``centroid`` estimator's point).  A real
+    data set's target may be a circle grid, and each view's points come in the order its symmetry resolution
+    left them: :func:`target_points_for` puts every view in this one order first.
+
+    Attributes
+    ----------
+    corners : ndarray, shape (m, 3)
+        Target points in the target frame, mm.
+    """
+
+    corners: Array
+
+    @property
+    def centroid(self) -> Array:
+        """Mean of the points, target frame, shape (3,), mm."""
+        return self.corners.mean(axis=0)
+
+
+def target_points_for(views: list[View]) -> tuple[TargetPoints, list[Array]]:
+    """The target's points in the first view's order, and every view's image points (m, 2) in that order.
+
+    Raises
+    ------
+    DegenerateMotionError
+        A view does not see the same points as the first (the translation estimators need every point in
+        every view).
+    """
+    ref = np.asarray(views[0].object_points, dtype=float)
+    key = {tuple(np.round(p, 6)): k for k, p in enumerate(ref)}
+    image_points = []
+    for v in views:
+        order = [key.get(tuple(np.round(p, 6)), -1) for p in np.asarray(v.object_points, dtype=float)]
+        if len(order) != len(ref) or sorted(order) != list(range(len(ref))):
+            raise DegenerateMotionError(f"view {v.image}: sees {len(order)} target points, not the {len(ref)} of view {views[0].image}: "
+                                        "the paper's protocol needs every point in every view")
+        uv = np.empty((len(ref), 2))
+        uv[order] = v.image_points
+        image_points.append(uv)
+    return TargetPoints(ref), image_points
 
 
 def evaluate(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View], camera: PinholeCamera,
@@ -220,7 +260,7 @@ def evaluate(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View]
     kw["init"] = (T, board_all) if name == ROBUST_BA else None
     out.T_cam2mount, out.T_target2holder = T, board_all
     Ws = np.stack([v.T_target2cam for v in views])
-    out.consistency_translation_mm, out.consistency_rotation_deg = spread(
+    out.consistency_translation_mm, out.consistency_rotation_deg = pose_spread(
         target_poses_in_holder(setup=setup, Ts_gripper2base=Ts_gripper2base, T_cam2mount=T, Ts_target2cam=Ws))
     px, mm, deg = [], [], []
     for j in range(len(views)):
@@ -329,7 +369,7 @@ def check_conventions(dataset: Dataset, views: list[View], camera: PinholeCamera
         except (DegenerateMotionError, ValueError, np.linalg.LinAlgError) as exc:
             out["readings"][name] = {"translation_mm": None, "rotation_deg": None, "score": None, "refused": str(exc)}
             continue
-        mm, deg = spread(target_poses_in_holder(setup=dataset.setup, Ts_gripper2base=G[idx], T_cam2mount=T,
+        mm, deg = pose_spread(target_poses_in_holder(setup=dataset.setup, Ts_gripper2base=G[idx], T_cam2mount=T,
                                            Ts_target2cam=np.stack([v.T_target2cam for v in used])))
         out["readings"][name] = {"translation_mm": mm, "rotation_deg": deg, "score": max(mm / tol_mm, deg / CONSISTENCY_ROTATION_DEG)}
     # a reading the solver refuses (units that disagree, no rotation found) does not fit: score ∞
@@ -367,7 +407,7 @@ def uncertainty_from_ba(*, setup: str, Ts_gripper2base: Array, views: list[View]
     Ws = np.stack([v.T_target2cam for v in views])
     init = calibrate_opencv(Ts_gripper2base=Ts_gripper2base, Ts_target2cam=Ws, method="park", setup=setup, diagnose=False).T_cam2mount
     board0 = mean_transform(target_poses_in_holder(setup=setup, Ts_gripper2base=Ts_gripper2base, T_cam2mount=init, Ts_target2cam=Ws))
-    X, _, res = ba_reprojection_points(image_points=[v.image_points for v in views], object_points=[v.object_points for v in views],
+    X, _, res = ba_reprojection_stacked(image_points=[v.image_points for v in views], object_points=[v.object_points for v in views],
                                        camera=camera, Ts_gripper2base=carriers, T_gripper2cam_init=invert_transform(init),
                                        T_target2base_init=board0, loss="soft_l1", f_scale_px=ROBUST_SCALE_PX)
     J, r = res.jac, res.fun
@@ -603,4 +643,5 @@ def format_result(result: CalibrationResult) -> str:
 
 
 __all__ = ["CalibrationResult", "ConventionError", "MethodResult", "View", "calibrate_dataset", "check_conventions", "evaluate",
-           "target_poses_in_holder", "format_result", "mean_transform", "pose_readings", "predicted_target2cam", "recommend", "solve", "spread"]
+           "target_poses_in_holder", "format_result", "mean_transform", "pose_readings", "predicted_target2cam", "recommend", "solve",
+           "TargetPoints", "target_points_for"]

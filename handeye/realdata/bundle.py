@@ -1,0 +1,252 @@
+"""The calibrate pipeline's reprojection bundle adjustment, with every view stacked and an analytic Jacobian.
+
+The model and the objective are those of :func:`handeye.calibration.estimators.ba_reprojection_points`
+(tests/realdata/test_bundle.py pins that both reach the same minimum): for view i with carrier pose
+``T_carrier2holder_i`` (``T_gripper2base_i`` eye-in-hand, ``T_base2gripper_i`` eye-to-hand),
+
+``T_target2cam_i = T_mount2cam · T_carrier2holder_i⁻¹ · T_target2holder``,
+
+12 unknowns (rotation vector and translation of ``T_mount2cam`` and of ``T_target2holder``), the residuals the
+pixel differences of every detected point, a robust loss.  What differs is the cost: the residuals of all
+views in one array expression instead of a loop over views, and the 2N × 12 Jacobian in closed form instead
+of 13 residual evaluations per iteration by finite differences — the calibrate cross-validation refits the
+bundle adjustment once per view, and the bootstrap 100 times.
+
+Closed form: with ``R(r)`` Rodrigues' rotation of the rotation vector r, ``∂(R(r)·v)/∂r = −[R(r)·v]× · J(r)``,
+``J(r) = I + (1 − cos θ)/θ² [r]× + (θ − sin θ)/θ³ [r]×²`` (SO(3)'s left Jacobian, θ = |r|); then the
+pinhole division and OpenCV's five-coefficient distortion (k1, k2, p1, p2, k3) by the chain rule.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy.optimize import OptimizeResult
+
+from ..core.transforms import matrix_from_rotvec, rotvec_from_matrix, transform_from
+from ..core.validation import Array, check_array, check_transform, check_transforms
+from ..world.camera import PinholeCamera
+
+LOSSES = ("linear", "soft_l1", "huber", "cauchy")
+
+
+def _skew_stack(v: Array) -> Array:
+    """``[v]×`` for vectors (n, 3): shape (n, 3, 3)."""
+    out = np.zeros(v.shape[:-1] + (3, 3))
+    out[..., 0, 1], out[..., 0, 2], out[..., 1, 2] = -v[..., 2], v[..., 1], -v[..., 0]
+    out[..., 1, 0], out[..., 2, 0], out[..., 2, 1] = v[..., 2], -v[..., 1], v[..., 0]
+    return out
+
+
+def left_jacobian(rotvec: ArrayLike) -> Array:
+    """SO(3)'s left Jacobian of a rotation vector, shape (3, 3): ``∂(R(r)·v)/∂r = −[R(r)·v]× · J(r)``.
+
+    Series expansion below θ = 1e-4 rad (the closed form's terms lose all digits there).
+    """
+    r = np.asarray(rotvec, dtype=float)
+    theta = float(np.linalg.norm(r))
+    K = _skew_stack(r)
+    if theta < 1e-4:
+        a, b = 0.5 - theta**2 / 24.0, 1.0 / 6.0 - theta**2 / 120.0
+    else:
+        a, b = (1.0 - np.cos(theta)) / theta**2, (theta - np.sin(theta)) / theta**3
+    return np.eye(3) + a * K + b * (K @ K)
+
+
+def _invert_stack(Ts: Array) -> Array:
+    out = np.zeros_like(Ts)
+    Rt = np.transpose(Ts[:, :3, :3], (0, 2, 1))
+    out[:, :3, :3] = Rt
+    out[:, :3, 3] = -np.einsum("nij,nj->ni", Rt, Ts[:, :3, 3])
+    out[:, 3, 3] = 1.0
+    return out
+
+
+class StackedViews:
+    """Every view's points in one array, with the index of each point's view and the views' fixed carrier poses.
+
+    Parameters
+    ----------
+    object_points : list of ndarray, shapes (m_i, 3)
+        Target points (target frame, mm) per view.
+    image_points : list of ndarray, shapes (m_i, 2)
+        Their detections (px).
+    Ts_carrier2holder : ndarray, shape (n, 4, 4)
+        Per view, the carrier pose (``T_gripper2base`` eye-in-hand, ``T_base2gripper`` eye-to-hand).
+    """
+
+    def __init__(self, object_points: list[Array], image_points: list[Array], Ts_carrier2holder: Array) -> None:
+        counts = [len(o) for o in object_points]
+        self.view = np.repeat(np.arange(len(counts)), counts)  # (N,)
+        Ts_holder2carrier = _invert_stack(Ts_carrier2holder)
+        self.points = np.concatenate(object_points)  # (N, 3), target frame
+        self.observed = np.concatenate(image_points).ravel()  # (2N,), u0, v0, u1, v1, …
+        self.Rs_holder2carrier = Ts_holder2carrier[:, :3, :3]  # (n, 3, 3), per view
+        self.t_holder2carrier = Ts_holder2carrier[self.view, :3, 3]  # (N, 3), per point
+
+
+def _project_with_jacobian(camera: PinholeCamera, data: StackedViews, p: Array, *, jac: bool) -> tuple[Array, Array | None]:
+    """Pixels (2N,) of every point under parameters p (12,), and with `jac` their Jacobian (2N, 12)."""
+    R_X, t_X, R_B, t_B = matrix_from_rotvec(p[:3]), p[3:6], matrix_from_rotvec(p[6:9]), p[9:12]
+    q = data.points @ R_B.T  # R_B·o, holder-frame directions of the points
+    C = (R_X @ data.Rs_holder2carrier)[data.view]  # (N, 3, 3): holder frame → camera frame, rotation
+    Cq = np.einsum("nij,nj->ni", C, q)
+    Xs = Cq + np.einsum("nij,j->ni", C, t_B) + data.t_holder2carrier @ R_X.T  # R_X · (carrier-frame point)
+    pc = Xs + t_X  # camera frame
+    z = pc[:, 2]
+    x, y = pc[:, 0] / z, pc[:, 1] / z
+    k1, k2, p1, p2, k3 = camera.dist
+    r2 = x * x + y * y
+    radial = 1 + k1 * r2 + k2 * r2**2 + k3 * r2**3
+    xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x)
+    yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y
+    uv = np.stack([camera.fx * xd + camera.cx, camera.fy * yd + camera.cy], axis=1).ravel()
+    if not jac:
+        return uv, None
+    n = len(z)
+    # ∂uv/∂pc (N, 2, 3): the distortion's Jacobian D times the pinhole division's [[1/z, 0, −x/z], [0, 1/z, −y/z]]
+    dradial = k1 + 2 * k2 * r2 + 3 * k3 * r2**2
+    cross = 2 * x * y * dradial + 2 * p1 * x + 2 * p2 * y
+    D = np.array([[radial + 2 * x * x * dradial + 2 * p1 * y + 6 * p2 * x, cross],
+                  [cross, radial + 2 * y * y * dradial + 6 * p1 * y + 2 * p2 * x]])  # (2, 2, N)
+    D *= np.array([camera.fx, camera.fy])[:, None, None]
+    A = np.empty((n, 2, 3))
+    A[:, :, 0], A[:, :, 1] = (D[:, 0] / z).T, (D[:, 1] / z).T
+    A[:, :, 2] = (-(D[:, 0] * x + D[:, 1] * y) / z).T
+    # ∂pc/∂p (N, 3, 12): ∂(R(r)·v)/∂r = −[R(r)·v]× J(r); for the board, C·(−[R_B·o]×) = −[C·R_B·o]× C (C a rotation)
+    dpc = np.empty((n, 3, 12))
+    dpc[:, :, 0:3] = -(_skew_stack(Xs).reshape(-1, 3) @ left_jacobian(p[:3])).reshape(n, 3, 3)
+    dpc[:, :, 3:6] = np.eye(3)
+    dpc[:, :, 6:9] = -((_skew_stack(Cq) @ C).reshape(-1, 3) @ left_jacobian(p[6:9])).reshape(n, 3, 3)
+    dpc[:, :, 9:12] = C
+    return uv, (A @ dpc).reshape(2 * n, 12)
+
+
+#: Robust losses of the squared scaled residual z = (r / f_scale)², as scipy's: ρ(z), ρ'(z) and the curvature weight
+#: ρ'(z) + 2z·ρ''(z) of the Gauss–Newton Hessian of ρ(r²) (Triggs et al., *Bundle adjustment — a modern synthesis*, §4.3).
+_RHO = {
+    "linear": (lambda z: z, lambda z: np.ones_like(z), lambda z: np.ones_like(z)),
+    "soft_l1": (lambda z: 2.0 * (np.sqrt(1.0 + z) - 1.0), lambda z: 1.0 / np.sqrt(1.0 + z), lambda z: (1.0 + z) ** -1.5),
+    "huber": (lambda z: np.where(z <= 1.0, z, 2.0 * np.sqrt(z) - 1.0), lambda z: np.where(z <= 1.0, 1.0, 1.0 / np.sqrt(np.maximum(z, 1.0))),
+              lambda z: np.where(z <= 1.0, 1.0, 0.0)),
+    "cauchy": (lambda z: np.log1p(z), lambda z: 1.0 / (1.0 + z), lambda z: (1.0 - z) / (1.0 + z) ** 2),
+}
+#: Floor of the curvature weight, relative to ρ': beyond the loss's bend (Huber, Cauchy) the exact weight is ≤ 0,
+#: and such a residual still gets a little of its IRLS weight so that the p × p system stays positive definite.
+CURVATURE_FLOOR = 1e-2
+
+
+def robust_levenberg_marquardt(fun_jac, x0: Array, *, loss: str, f_scale: float, xtol: float = 1e-10, ftol: float = 1e-10,
+                               max_iter: int = 200) -> OptimizeResult:
+    """Minimise ``½ f² Σ ρ((r_i / f)²)`` (scipy's robust cost) by Levenberg–Marquardt on the p × p normal equations.
+
+    Each iteration solves ``(JᵀHJ + λ·diag(JᵀHJ)) δ = −Jᵀ(ρ'·r)``: the gradient of the robust cost on the right,
+    its Gauss–Newton Hessian with the curvature weights ``H = ρ' + 2z·ρ''`` (floored at
+    :data:`CURVATURE_FLOOR`·ρ') on the left; a step that does not lower the robust cost is retried with a
+    larger λ.  The minimum is scipy's ``least_squares(loss=...)``'s; what differs is the linear algebra: a
+    p × p solve (p = 12 here) instead of the SVD of the tall 2N × p Jacobian, which under a loaded
+    multi-threaded BLAS cost ~0.4 s per iteration for 24 480 residuals.  Stops when the cost falls by less
+    than `ftol` relatively, or the step is below ``xtol·(xtol + |x|)``, as scipy's tests.
+
+    Parameters
+    ----------
+    fun_jac : callable
+        ``p ↦ (r, J)``: residuals (m,) and Jacobian (m, p).
+    x0 : ndarray, shape (p,)
+    loss : {"linear", "soft_l1", "huber", "cauchy"}
+    f_scale : float
+        Residual scale of the loss (px).
+
+    Returns
+    -------
+    scipy.optimize.OptimizeResult
+        ``x``, ``fun`` (residuals), ``jac`` (√H·J: its JᵀJ is the Gauss–Newton Hessian of the robust cost, the
+        role of scipy's ``jac`` with a loss), ``cost``, ``nfev``, ``njev``, ``status`` (1 converged, 0 iteration
+        limit), ``message``, ``success``.
+    """
+    rho, drho, curvature = _RHO[loss]
+    cost_of = lambda r: 0.5 * f_scale**2 * float(np.sum(rho((r / f_scale) ** 2)))  # noqa: E731
+
+    def weights(r: Array) -> tuple[Array, Array]:
+        z = (r / f_scale) ** 2
+        d = drho(z)
+        return d, np.maximum(curvature(z), CURVATURE_FLOOR * d)
+
+    x = np.asarray(x0, dtype=float).copy()
+    r, J = fun_jac(x)
+    cost, lam, nfev, status, message = cost_of(r), 1e-3, 1, 0, "iteration limit reached"
+    for _ in range(max_iter):
+        d, h = weights(r)
+        H, g = (J * h[:, None]).T @ J, J.T @ (d * r)
+        diag = np.diag(np.maximum(np.diag(H), 1e-12))
+        while True:
+            step = np.linalg.solve(H + lam * diag, -g)
+            r_new, J_new = fun_jac(x + step)
+            nfev += 1
+            cost_new = cost_of(r_new)
+            if cost_new <= cost or lam > 1e12:
+                break
+            lam *= 10.0
+        if cost_new > cost:  # no step lowers the cost: at the minimum to working precision
+            status, message = 1, "no step lowers the cost"
+            break
+        small_step = np.linalg.norm(step) <= xtol * (xtol + np.linalg.norm(x))
+        small_fall = cost - cost_new <= ftol * cost
+        x, r, J, cost, lam = x + step, r_new, J_new, cost_new, max(lam / 10.0, 1e-12)
+        if small_step or small_fall:
+            status, message = 1, "`xtol` termination condition is satisfied." if small_step else "`ftol` termination condition is satisfied."
+            break
+    _, h = weights(r)
+    return OptimizeResult(x=x, fun=r, jac=J * np.sqrt(h)[:, None], cost=cost, nfev=nfev, njev=nfev, status=status,
+                          message=message, success=status == 1)
+
+
+def ba_reprojection_stacked(*, image_points: list[ArrayLike], object_points: list[ArrayLike], camera: PinholeCamera,
+                            Ts_gripper2base: ArrayLike, T_gripper2cam_init: ArrayLike, T_target2base_init: ArrayLike,
+                            loss: str = "linear", f_scale_px: float = 1.0) -> tuple[Array, Array, object]:
+    """The bundle adjustment of :func:`handeye.calibration.estimators.ba_reprojection_points`, faster (module docstring).
+
+    Parameters
+    ----------
+    image_points, object_points : list of array_like, shapes (m_i, 2) and (m_i, 3)
+        Per view, the detected points (px) and the target points they image (target frame, mm).
+    camera : PinholeCamera
+    Ts_gripper2base : array_like, shape (n, 4, 4)
+        The camera's carrier per view (gripper → base for eye-in-hand; for eye-to-hand pass
+        ``T_base2gripper``: then "gripper2cam" is base → camera and "target2base" target → gripper).
+    T_gripper2cam_init, T_target2base_init : array_like, shape (4, 4)
+        Starting values.
+    loss : {"linear", "soft_l1", "huber", "cauchy"}
+        scipy's loss; anything but ``linear`` down-weights residuals beyond `f_scale_px` (a bad view).
+
+    Returns
+    -------
+    T_gripper2cam, T_target2base : ndarray, shape (4, 4)
+    result : scipy OptimizeResult
+        With ``jac`` (the analytic Jacobian, 2N × 12, px per unit of the rotation vectors and per mm) and
+        ``fun`` (residuals, px) for the covariance.
+    """
+    Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
+    if len(image_points) != len(Ts) or len(object_points) != len(Ts):
+        raise ValueError(f"`image_points`, `object_points`: expected one array per pose ({len(Ts)}), "
+                         f"got {len(image_points)} and {len(object_points)}")
+    objs = [check_array(o, f"object_points[{i}]", (None, 3)) for i, o in enumerate(object_points)]
+    imgs = [check_array(c, f"image_points[{i}]", (len(o), 2)) for i, (c, o) in enumerate(zip(image_points, objs))]
+    if loss not in LOSSES:
+        raise ValueError(f"`loss`: expected one of {', '.join(LOSSES)}, got {loss!r}")
+    X0 = check_transform(T_gripper2cam_init, "T_gripper2cam_init", atol=1e-5)
+    B0 = check_transform(T_target2base_init, "T_target2base_init", atol=1e-5)
+    x0 = np.concatenate([rotvec_from_matrix(X0[:3, :3]), X0[:3, 3], rotvec_from_matrix(B0[:3, :3]), B0[:3, 3]])
+    data = StackedViews(objs, imgs, Ts)
+
+    def fun_jac(p: Array) -> tuple[Array, Array]:
+        uv, J = _project_with_jacobian(camera, data, p, jac=True)
+        return uv - data.observed, J
+
+    res = robust_levenberg_marquardt(fun_jac, x0, loss=loss, f_scale=f_scale_px)
+    T_gripper2cam = transform_from(R=matrix_from_rotvec(res.x[:3]), t=res.x[3:6])
+    T_target2base = transform_from(R=matrix_from_rotvec(res.x[6:9]), t=res.x[9:12])
+    return T_gripper2cam, T_target2base, res
+
+
+__all__ = ["StackedViews", "ba_reprojection_stacked", "left_jacobian", "robust_levenberg_marquardt"]
