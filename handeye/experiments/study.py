@@ -362,6 +362,26 @@ def load_results(path: str | Path | None = None) -> dict[str, Any]:
     return {k: v for k, v in data.items() if k != "format"}
 
 
+def study_row(result: dict[str, Any], *, method: str, factor: str | None = None, value: float | None = None) -> dict[str, Any]:
+    """One method's row of a study result: at a sweep level (`factor` = `value`, the value in display units), or in the realistic cell.
+
+    `factor` None gives the realistic cell; ``factor="nominal"`` the nominal cell (any factor at its nominal level).
+    """
+    if factor is None:
+        rows = [r for r in result["realistic"] if r["method"] == method]
+    else:
+        if factor == "nominal":
+            factor, value = "pixel_sigma_px", result["nominal"]["pixel_sigma_px"]
+        if value is None:
+            raise ValueError(f"`value`: expected a level of {factor!r} (display units), got None")
+        rows = [r for r in result["sweeps"] if r["factor"] == factor and r["method"] == method and np.isclose(r["display_value"], value)]
+    if not rows:
+        levels = sorted({r["display_value"] for r in result["sweeps"] if r["factor"] == factor})
+        raise ValueError(f"`method`, `factor`, `value`: no row for {method!r} at {factor} = {value!r} in this result "
+                         f"(methods {', '.join(result.get('methods', STUDY_METHODS))}; levels of {factor}: {levels})")
+    return rows[0]
+
+
 #: The RMS quantities of a method's row compared by :func:`agreement`.
 AGREEMENT_QUANTITIES = ("rotation_deg", "translation_mm", "task_mm")
 

@@ -150,6 +150,16 @@ def test_agreement_ratio_is_the_difference_over_the_combined_half_widths():
         assert p["allowed"] == pytest.approx(0.5) and p["ratio"] == pytest.approx(0.6)  # |0.3| / hypot(0.3, 0.4)
 
 
+def test_study_row_finds_a_level_the_nominal_cell_or_the_realistic_cell():
+    r = _tiny_result()
+    assert study.study_row(r, method="paper", factor="pixel_sigma_px", value=0.1) is r["sweeps"][0]
+    r["nominal"] = {"pixel_sigma_px": 0.1}
+    assert study.study_row(r, method="paper", factor="nominal") is r["sweeps"][0]
+    assert study.study_row(r, method="paper") is r["realistic"][0]
+    with pytest.raises(ValueError, match=r"no row for 'paper' at pixel_sigma_px = 0.7 .*levels of pixel_sigma_px: \[0.1\]"):
+        study.study_row(r, method="paper", factor="pixel_sigma_px", value=0.7)
+
+
 def test_provenance_names_the_commit_and_the_libraries():
     p = study.provenance()
     assert {"package_version", "git_commit", "uncommitted_package_files", "numpy", "scipy", "opencv"} <= set(p)
