@@ -25,6 +25,7 @@ dependencies:
     - cycler==0.12.1
     - debugpy==1.8.22
     - defusedxml==0.7.1
+    - execnet==2.1.2
     - executing==2.3.0
     - fastjsonschema==2.22.3
     - fonttools==4.69.1
@@ -32,7 +33,6 @@ dependencies:
     - h11==0.16.0
     - httpcore==1.0.9
     - httpx==0.29.0
-    - execnet==2.1.2
     - hypothesis==6.173.2
     - idna==3.22
     - iniconfig==2.3.1
@@ -51,6 +51,7 @@ dependencies:
     - jupyter-console==6.6.3
     - jupyter-events==0.12.1
     - jupyter-lsp==2.3.1
+    - jupyter-server-mathjax==0.2.6
     - jupyter_builder==1.3.1
     - jupyter_client==8.10.0
     - jupyter_core==5.9.1
@@ -76,6 +77,7 @@ dependencies:
     - notebook_shim==0.2.4
     - numpy==2.4.6
     - opencv-contrib-python-headless==5.1.0.95
+    - outcome==1.3.0.post0
     - overrides==7.7.0
     - packaging==26.4
     - pandas==3.1.2
@@ -93,8 +95,9 @@ dependencies:
     - pycparser==3.12
     - Pygments==2.21.0
     - pyparsing==3.3.3
-    - pytest-xdist==3.9.0
+    - PySocks==1.7.1
     - pytest==9.2.0
+    - pytest-xdist==3.9.0
     - python-dateutil==4.0.0
     - python-json-logger==4.2.0
     - PyYAML==6.0.4
@@ -106,8 +109,10 @@ dependencies:
     - rfc3987-syntax==1.1.0
     - rpds-py==2026.9.1
     - scipy==1.17.1
+    - selenium==4.51.0
     - Send2Trash==2.2.0
     - six==1.17.0
+    - sniffio==1.3.1
     - sortedcontainers==2.4.0
     - soupsieve==4.1.4
     - stack-data==0.6.3
@@ -116,6 +121,8 @@ dependencies:
     - tornado==6.6.2
     - tqdm==4.70.1
     - traitlets==5.16.1
+    - trio==0.35.0
+    - trio-websocket==0.12.2
     - turbohtml==1.16.5
     - typing_extensions==4.16.0
     - tzdata==2026.6
@@ -125,4 +132,5 @@ dependencies:
     - webcolors==25.10.0
     - websocket-client==1.9.2
     - widgetsnbextension==4.0.16
+    - wsproto==1.3.2
     - -e ..[dev]
