@@ -9,16 +9,17 @@ from __future__ import annotations
 from numpy.typing import ArrayLike
 
 from ..core.transforms import invert_transform
-from ..core.validation import Array, check_transforms
+from ..core.validation import Array, DegenerateMotionError, check_transforms
 from ..world.camera import Checkerboard, PinholeCamera
 from .estimators import ba_reprojection, calibrate_translation_design
+from .full_model import FullModelPriors, ba_full, board_pose_init, is_pure_translation
 from .names import METHODS, TRANSLATION_METHODS, check_method
 from .solvers import calibrate_opencv
 
 
 def estimate_x(method: str, *, Ts_gripper2base: ArrayLike, Ts_target2cam: ArrayLike, corners: list[ArrayLike] | None = None,
                board: Checkerboard | None = None, camera: PinholeCamera | None = None,
-               p_base_touched: ArrayLike | None = None, diagnose: bool = True) -> Array:
+               p_base_touched: ArrayLike | None = None, diagnose: bool = True, priors: FullModelPriors | None = None) -> Array:
     """X = ``T_gripper2cam`` (the paper's X; OpenCV's ``T_cam2gripper`` is its inverse) by one method.
 
     Parameters
@@ -39,6 +40,11 @@ def estimate_x(method: str, *, Ts_gripper2base: ArrayLike, Ts_target2cam: ArrayL
         OpenCV's solvers: check the data's self-consistency after solving and warn about likely
         mix-ups (:func:`~handeye.calibration.solvers.calibrate_opencv`); experiments with a known
         truth turn it off.
+    priors : FullModelPriors, optional
+        ``ba_full`` only (needed): the σ of every error source
+        (:class:`~handeye.calibration.full_model.FullModelPriors`); it uses the touch when
+        `p_base_touched` is given and ``priors.touch_sigma_mm`` is not None, and needs it on pure
+        translations.  It starts from ``centroid`` on pure translations, from Park otherwise.
 
     Raises
     ------
@@ -53,6 +59,9 @@ def estimate_x(method: str, *, Ts_gripper2base: ArrayLike, Ts_target2cam: ArrayL
             raise ValueError(f"`p_base_touched`: the method {method!r} needs the touched board origin (base frame, mm), got None")
         return calibrate_translation_design(Ts_target2cam=Ts_target2cam, Ts_gripper2base=Ts_gripper2base, p_base=p_base_touched,
                                             estimator=method, corners=corners, board=board, camera=camera)
+    if method == "ba_full":
+        return _ba_full(Ts_gripper2base=Ts_gripper2base, Ts_target2cam=Ts_target2cam, corners=corners, board=board, camera=camera,
+                        p_base_touched=p_base_touched, priors=priors)
     if method == "ba_reprojection":
         if corners is None or board is None or camera is None:
             raise ValueError("`corners`, `board`, `camera`: the reprojection bundle adjustment needs all three, got None")
@@ -64,3 +73,25 @@ def estimate_x(method: str, *, Ts_gripper2base: ArrayLike, Ts_target2cam: ArrayL
                                   T_target2base_init=T_target2base_init)
         return X
     return calibrate_opencv(Ts_gripper2base=Ts_gripper2base, Ts_target2cam=Ts_target2cam, method=method, diagnose=diagnose).T_gripper2cam
+
+
+def _ba_full(*, Ts_gripper2base: ArrayLike, Ts_target2cam: ArrayLike, corners: list[ArrayLike] | None, board: Checkerboard | None,
+             camera: PinholeCamera | None, p_base_touched: ArrayLike | None, priors: FullModelPriors | None) -> Array:
+    """``ba_full`` started from ``centroid`` (pure translations, with the touch) or Park (rotation designs)."""
+    if corners is None or board is None or camera is None:
+        raise ValueError("`corners`, `board`, `camera`: the full-model bundle adjustment needs all three, got None")
+    if priors is None:
+        raise ValueError("`priors`: the method 'ba_full' needs the σ of every error source (a FullModelPriors), got None")
+    Gs = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
+    Ws = check_transforms(Ts_target2cam, "Ts_target2cam", atol=1e-5)
+    touch = p_base_touched if priors.touch_used else None
+    if is_pure_translation(Gs):
+        if touch is None:
+            raise DegenerateMotionError("`p_base_touched`: on pure translations 'ba_full' needs the touched board origin "
+                                        "(and priors.touch_sigma_mm); pure translations determine R but not t")
+        init = calibrate_translation_design(Ts_target2cam=Ws, Ts_gripper2base=Gs, p_base=touch, estimator="centroid", board=board)
+    else:
+        init = calibrate_opencv(Ts_gripper2base=Gs, Ts_target2cam=Ws, method="park", diagnose=False).T_gripper2cam
+    B0 = board_pose_init(Ts_gripper2base=Gs, Ts_target2cam=Ws, T_gripper2cam=init, p_base_touched=touch)
+    return ba_full(corners=corners, board=board, camera=camera, Ts_gripper2base=Gs, priors=priors, T_gripper2cam_init=init,
+                   T_target2base_init=B0, p_base_touched=touch).T_gripper2cam

@@ -5,13 +5,17 @@
   ``paper_polar`` the same projected to the nearest rotation; ``procrustes`` and ``centroid`` its
   least-squares generalisations; ``ba_translation`` a bundle adjustment of every corner;
 * :data:`ROTATION_DESIGN_METHODS` — rotations about non-parallel axes: OpenCV's seven
-  :data:`SOLVERS` and ``ba_reprojection``, the reprojection bundle adjustment.
+  :data:`SOLVERS` and ``ba_reprojection``, the reprojection bundle adjustment;
+* :data:`FULL_MODEL_METHODS` — either kind of design: ``ba_full``, the bundle adjustment of the
+  whole measurement chain (X, the board, every robot pose's error, the intrinsics, the touch) of
+  :mod:`handeye.calibration.full_model`.
 """
 
 SOLVERS = ("tsai", "park", "horaud", "andreff", "daniilidis", "shah", "li")
 TRANSLATION_METHODS = ("paper", "paper_polar", "procrustes", "centroid", "ba_translation")
 ROTATION_DESIGN_METHODS = SOLVERS + ("ba_reprojection",)
-METHODS = TRANSLATION_METHODS + ("ba_reprojection",) + SOLVERS
+FULL_MODEL_METHODS = ("ba_full",)
+METHODS = TRANSLATION_METHODS + ("ba_reprojection",) + FULL_MODEL_METHODS + SOLVERS
 
 
 def check_method(name: str, *, allowed: tuple[str, ...] = METHODS, argument: str = "method") -> str:

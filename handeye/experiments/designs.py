@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..calibration.full_model import FullModelPriors, default_touches
 from ..calibration.methods import estimate_x
 from ..calibration.observability import observability_report
 from ..calibration.names import METHODS
@@ -143,6 +144,8 @@ def supported_methods(design: Design) -> dict[str, tuple[bool, str]]:
     out = {m: report.support[m] for m in METHODS if m in report.support}
     healthy = report.rotation_determined and report.translation_determined
     out["ba_reprojection"] = (True, "") if healthy else (False, report.summary)
+    pure = report.classification in ("coplanar_translations", "pure_translations")
+    out["ba_full"] = (True, "") if healthy or pure else (False, report.summary)
     return out
 
 
@@ -152,7 +155,15 @@ def run_method(name: str, *, design: Design, measurements) -> Array:
     The method sees what a real calibration sees: the commanded poses, the measured corners and
     extrinsics, the intrinsics it was given and the touched origin — never the truth.  (OpenCV's
     post-solve diagnosis of mixed-up inputs is off: the experiments know their inputs are right.)
+    ``ba_full`` takes its priors from the noise model behind the measurements (``measurements.noise``)
+    and uses the touch on pure-translation designs only, as the full-model bound does
+    (:func:`~handeye.calibration.full_model.default_touches`).
     """
     m = measurements
+    priors = None
+    if name == "ba_full":
+        if m.noise is None:
+            raise ValueError("`measurements.noise`: 'ba_full' takes its priors from the noise model behind the data, got None")
+        priors = FullModelPriors.from_noise(m.noise, camera=m.camera, n_touches=default_touches(design.Ts_gripper2base))
     return estimate_x(name, Ts_gripper2base=design.Ts_gripper2base, Ts_target2cam=m.Ts_target2cam, corners=m.corners,
-                      board=design.board, camera=m.camera, p_base_touched=m.p_base_touched, diagnose=False)
+                      board=design.board, camera=m.camera, p_base_touched=m.p_base_touched, diagnose=False, priors=priors)

@@ -35,11 +35,13 @@ from collections.abc import Callable
 from dataclasses import dataclass, fields, replace
 
 import numpy as np
+from numpy.typing import ArrayLike
 
+from ..calibration.full_model import INTRINSICS, full_model_crb
 from ..calibration.uncertainty import crb_rotation_design, crb_translation_design
 from ..core.metrics import target2cam_from_poses
 from ..core.transforms import matrix_from_rotvec
-from ..core.validation import Array
+from ..core.validation import Array, DegenerateMotionError
 from ..vision import opencv
 from ..world.camera import PinholeCamera, project_points
 from .designs import Design
@@ -104,10 +106,26 @@ class NoiseModel:
         """The intrinsics the estimators are given: `camera` with this model's calibration errors."""
         if self.intrinsics_exact:
             return camera
-        d = list(camera.dist)
-        d[0] += self.k1_error
-        return replace(camera, fx=camera.fx * (1 + self.focal_error), fy=camera.fy * (1 + self.focal_error),
-                       cx=camera.cx + self.principal_point_error_px, cy=camera.cy + self.principal_point_error_px, dist=tuple(d))
+        return camera_with_errors(camera, self.intrinsics_errors(camera))
+
+    def intrinsics_errors(self, camera: PinholeCamera) -> Array:
+        """This model's (fixed) errors of (fx, fy, cx, cy, k1) for `camera`: px, px, px, px, 1."""
+        f, c = self.focal_error, self.principal_point_error_px
+        return np.array([camera.fx * f, camera.fy * f, c, c, self.k1_error])
+
+    def intrinsics_sigma(self, camera: PinholeCamera) -> Array:
+        """The σ of (fx, fy, cx, cy, k1) that the errors mean (their magnitudes, independent), for `camera`."""
+        return np.abs(self.intrinsics_errors(camera))
+
+
+def camera_with_errors(camera: PinholeCamera, errors: ArrayLike) -> PinholeCamera:
+    """`camera` with errors of (fx, fy, cx, cy, k1) added (px, px, px, px, 1)."""
+    e = np.asarray(errors, dtype=float)
+    if e.shape != (len(INTRINSICS),) or not np.all(np.isfinite(e)):
+        raise ValueError(f"`errors`: expected {len(INTRINSICS)} finite errors of {', '.join(INTRINSICS)}, got {np.asarray(errors)!r}")
+    d = list(camera.dist)
+    d[0] += e[4]
+    return replace(camera, fx=camera.fx + e[0], fy=camera.fy + e[1], cx=camera.cx + e[2], cy=camera.cy + e[3], dist=tuple(d))
 
 
 #: The nominal setting (sources in the module docstring).
@@ -132,12 +150,16 @@ class MeasurementErrors:
         Each corner's pixel error.
     touch_mm : ndarray, shape (3,)
         The touch error, base frame.
+    intrinsics : ndarray, shape (5,) or None
+        Errors of the intrinsics given to the estimators, (fx, fy, cx, cy, k1) in px, px, px, px, 1;
+        None: the noise model's fixed errors (:meth:`NoiseModel.camera_given`).
     """
 
     position_mm: Array
     rotation_rad: Array
     corners_px: Array
     touch_mm: Array
+    intrinsics: Array | None = None
 
     @classmethod
     def zeros(cls, design: Design) -> "MeasurementErrors":
@@ -145,13 +167,28 @@ class MeasurementErrors:
         return cls(np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, m, 2)), np.zeros(3))
 
 
-def random_errors(design: Design, noise: NoiseModel, *, rng: np.random.Generator) -> MeasurementErrors:
-    """Draw one trial's errors of `noise` for `design` (positions, orientations, corners, touch, in that order)."""
+#: How the intrinsics errors of a trial are set: the noise model's fixed offsets, or drawn from them as σ.
+INTRINSICS_DRAWS = ("fixed", "random")
+
+
+def random_errors(design: Design, noise: NoiseModel, *, rng: np.random.Generator, intrinsics: str = "fixed") -> MeasurementErrors:
+    """Draw one trial's errors of `noise` for `design` (positions, orientations, corners, touch, in that order).
+
+    `intrinsics`: ``"fixed"`` gives every trial the noise model's intrinsics errors (one calibration
+    used for every trial, a bias); ``"random"`` draws them per trial, independent Gaussians with
+    the σ they mean (:meth:`NoiseModel.intrinsics_sigma`) — the model of the full-model bound.
+    The random draw comes after the others, so the other errors are the same in both modes.
+    """
+    if intrinsics not in INTRINSICS_DRAWS:
+        raise ValueError(f"`intrinsics`: expected one of {', '.join(INTRINSICS_DRAWS)}, got {intrinsics!r}")
     n, m = len(design.Ts_gripper2base), len(design.board.corners)
-    return MeasurementErrors(position_mm=noise.repeatability_sigma_mm * rng.standard_normal((n, 3)),
-                             rotation_rad=noise.jitter_sigma_rad * rng.standard_normal((n, 3)),
-                             corners_px=noise.pixel_sigma_px * rng.standard_normal((n, m, 2)),
-                             touch_mm=noise.touch_sigma_mm * rng.standard_normal(3))
+    errors = MeasurementErrors(position_mm=noise.repeatability_sigma_mm * rng.standard_normal((n, 3)),
+                               rotation_rad=noise.jitter_sigma_rad * rng.standard_normal((n, 3)),
+                               corners_px=noise.pixel_sigma_px * rng.standard_normal((n, m, 2)),
+                               touch_mm=noise.touch_sigma_mm * rng.standard_normal(3))
+    if intrinsics == "random":
+        errors = replace(errors, intrinsics=noise.intrinsics_sigma(design.camera) * rng.standard_normal(len(INTRINSICS)))
+    return errors
 
 
 @dataclass(frozen=True)
@@ -174,6 +211,8 @@ class Measurements:
         The intrinsics given to the estimators.
     p_base_touched : ndarray, shape (3,)
         The touched board origin, base frame.
+    noise : NoiseModel or None
+        The noise model behind the data, when known (``ba_full`` takes its priors from it).
     """
 
     Ts_gripper2base: Array
@@ -184,6 +223,7 @@ class Measurements:
     Ts_target2cam: Array | None
     camera: PinholeCamera
     p_base_touched: Array
+    noise: NoiseModel | None = None
 
 
 #: A corner detector for rendered views: (view index, true T_target2cam) → corners, shape (m, 2).
@@ -211,9 +251,10 @@ def measurements_from_errors(design: Design, errors: MeasurementErrors, *, noise
     errors : MeasurementErrors
         From :func:`random_errors`, or set by hand.
     noise : NoiseModel, optional
-        Only its intrinsics errors are used here (the intrinsics given to the estimators).
+        Its intrinsics errors give the intrinsics given to the estimators (unless `errors` carries
+        its own); it is passed on in the measurements (the priors of ``ba_full``).
     camera : PinholeCamera, optional
-        Intrinsics given to the estimators, overriding `noise` (e.g. a Zhang calibration).
+        Intrinsics given to the estimators, overriding `noise` and `errors` (e.g. a Zhang calibration).
     detector : callable, optional
         Corners from rendered images instead of exact projections (pixel errors are added on top).
     """
@@ -222,20 +263,26 @@ def measurements_from_errors(design: Design, errors: MeasurementErrors, *, noise
     trues = [project_points(design.camera, W, design.board.corners, check_view=False) for W in Ws_true]
     seen = trues if detector is None else [detector(k, W) for k, W in enumerate(Ws_true)]
     corners = [c + e for c, e in zip(seen, errors.corners_px)]
-    cam = camera if camera is not None else (noise.camera_given(design.camera) if noise is not None else design.camera)
+    if camera is not None:
+        cam = camera
+    elif errors.intrinsics is not None:
+        cam = camera_with_errors(design.camera, errors.intrinsics)
+    else:
+        cam = noise.camera_given(design.camera) if noise is not None else design.camera
     try:
         Ws = np.stack([opencv.extrinsics_from_corners(c, design.board, cam) for c in corners])
     except ValueError:
         Ws = None
     return Measurements(Ts_gripper2base=np.array(design.Ts_gripper2base, copy=True), Ts_gripper2base_true=Ts_true,
                         Ts_target2cam_true=Ws_true, corners=corners, corners_true=trues, Ts_target2cam=Ws, camera=cam,
-                        p_base_touched=design.T_target2base[:3, 3] + errors.touch_mm)
+                        p_base_touched=design.T_target2base[:3, 3] + errors.touch_mm, noise=noise)
 
 
 def random_measurements(design: Design, noise: NoiseModel, *, rng: np.random.Generator, camera: PinholeCamera | None = None,
-                        detector: Detector | None = None) -> Measurements:
+                        detector: Detector | None = None, intrinsics: str = "fixed") -> Measurements:
     """One trial's measurements of `design` under `noise` (:func:`random_errors` then :func:`measurements_from_errors`)."""
-    return measurements_from_errors(design, random_errors(design, noise, rng=rng), noise=noise, camera=camera, detector=detector)
+    return measurements_from_errors(design, random_errors(design, noise, rng=rng, intrinsics=intrinsics), noise=noise, camera=camera,
+                                    detector=detector)
 
 
 def pixel_only_bound(design: Design, noise: NoiseModel) -> tuple[float | None, float | None]:
@@ -250,3 +297,19 @@ def pixel_only_bound(design: Design, noise: NoiseModel) -> tuple[float | None, f
         board=design.board, camera=design.camera, Ts_gripper2base=design.Ts_gripper2base, T_gripper2cam=design.T_gripper2cam,
         T_target2base=design.T_target2base, sigma_px=noise.pixel_sigma_px)
     return crb.rotation_std_deg, (crb.translation_std_mm if noise.touch_sigma_mm == 0 else None)
+
+
+def full_model_bound(design: Design, noise: NoiseModel, *, n_touches: int | None = None) -> tuple[float | None, float | None]:
+    """The design's full-model Cramér–Rao bound (RMS rotation deg, RMS translation mm) under every source of `noise`.
+
+    :func:`handeye.calibration.full_model.full_model_crb`, with the design's own touches unless
+    `n_touches` is given (1 for pure translations, 0 for rotation designs).  None where it does
+    not apply: no pixel noise (exact corners), or a design it cannot determine.
+    """
+    if noise.pixel_sigma_px <= 0:
+        return None, None
+    try:
+        crb = full_model_crb(design=design, noise=noise, n_touches=n_touches)
+    except DegenerateMotionError:
+        return None, None
+    return crb.rotation_std_deg, crb.translation_std_mm

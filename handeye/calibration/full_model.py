@@ -1,0 +1,512 @@
+"""The whole measurement chain at once: its Cramér–Rao bound for X and the estimator that reaches it.
+
+The model (the chain of :mod:`handeye.experiments.noise`, every error source a parameter): for view
+i with reported pose ``T_gripper2base_i = [R_i, t_i]`` the arm really is at
+``[R_i·exp([δω_i]×), t_i + δp_i]`` (δp in the base frame, δω on the gripper side), the camera sees
+the board at ``T_target2cam_i = X · T_gripper2base_i,true⁻¹ · T_target2base`` and every corner is
+projected with intrinsics ``κ = (fx, fy, cx, cy, k1)`` (the other distortion terms as given), plus
+i.i.d. pixel noise.  The nuisance parameters have Gaussian priors (:class:`FullModelPriors`):
+
+* δp_i ~ N(0, σ_rep² I), δω_i ~ N(0, σ_jit² I) — the arm's repeatability and orientation jitter;
+* κ ~ N(κ_given, diag σ_κ²) — the intrinsics known to their calibration covariance;
+* the touched board origin ``p_touched = t_target2base + δb``, δb ~ N(0, σ_touch²/n_touches I).
+
+A σ of zero fixes its parameter (an exact arm, exact intrinsics, an exact touch).  With every
+residual whitened (pixels by σ_px, each prior by its σ) the problem is one least-squares problem
+r(θ), θ = (X, T_target2base, δp, δω, κ):
+
+* :func:`crb_full_model` / :func:`full_model_crb`: the bound, the X block of (JᵀJ)⁻¹ at the truth
+  (the Bayesian information of the linearised Gaussian model; with a perfect arm and exact intrinsics
+  it is the pixel-only bound of :mod:`handeye.calibration.uncertainty`);
+* :func:`variance_shares`: the exact split of that covariance into one term per source,
+  ``(JᵀJ)⁻¹ J_sᵀ J_s (JᵀJ)⁻¹`` (the rows J_s of source s) — the error budget of the efficient
+  estimator with every source present, shares summing to one;
+* :func:`ba_full`: the maximum a posteriori estimate of θ — a bundle adjustment over X, the board
+  pose, a 6-DOF correction of every robot pose and (optionally) the intrinsics, with a sparse
+  Jacobian — for translation designs (with the touch) and rotation designs alike: method ``ba_full``.
+
+X is ``T_gripper2cam`` (the paper's X; OpenCV's ``T_cam2gripper`` is its inverse); its errors are
+:func:`handeye.core.metrics.x_error`'s (δθ in rad, camera frame, left-multiplied; δt in mm).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy.optimize import least_squares
+from scipy.spatial.transform import Rotation
+
+from ..core.transforms import geodesic_angle, invert_transform, transform_from
+from ..core.validation import Array, DegenerateMotionError, check_array, check_transform, check_transforms, check_vector
+from ..world.camera import Checkerboard, PinholeCamera
+from .uncertainty import XCovariance
+
+#: The noise sources of the full model, in the order of :func:`variance_shares`.
+SOURCES = ("pixel", "repeatability", "jitter", "touch", "intrinsics")
+#: The intrinsics the full model can estimate, in the order of ``FullModelPriors.intrinsics_sigma``.
+INTRINSICS = ("fx", "fy", "cx", "cy", "k1")
+#: Pixel σ the estimator uses when the noise model says 0 (corners trusted to a thousandth of a pixel).
+PIXEL_SIGMA_FLOOR_PX = 1e-3
+#: Largest orientation spread (rad) of a design that counts as pure translations (as the translation estimators).
+PURE_TRANSLATION_TOL_RAD = float(np.radians(0.5))
+
+
+@dataclass(frozen=True)
+class FullModelPriors:
+    """The σ of every error source, as the full model uses them (units in the names).
+
+    Attributes
+    ----------
+    pixel_sigma_px : float
+        Std of each corner coordinate, px.
+    repeatability_sigma_mm : float
+        Prior std per axis of each view's arm position error (base frame), mm; 0 = exact.
+    jitter_sigma_rad : float
+        Prior std per axis of each view's arm orientation error (gripper side), rad; 0 = exact.
+    touch_sigma_mm : float or None
+        Std per axis of one touch of the board origin (base frame), mm; 0 = exact; None = no touch.
+    n_touches : int
+        Touches averaged into the touched origin (its σ is ``touch_sigma_mm / √n_touches``).
+    intrinsics_sigma : tuple of 5 floats
+        Prior std of (fx, fy, cx, cy, k1) around the intrinsics given (px, px, px, px, 1); 0 = exact.
+    """
+
+    pixel_sigma_px: float
+    repeatability_sigma_mm: float = 0.0
+    jitter_sigma_rad: float = 0.0
+    touch_sigma_mm: float | None = None
+    n_touches: int = 1
+    intrinsics_sigma: tuple[float, float, float, float, float] = (0.0, 0.0, 0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        for name in ("pixel_sigma_px", "repeatability_sigma_mm", "jitter_sigma_rad") + (("touch_sigma_mm",) if self.touch_sigma_mm is not None else ()):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)) or not np.isfinite(v) or v < 0:
+                raise ValueError(f"`{name}`: expected a finite standard deviation ≥ 0, got {v!r}")
+        if isinstance(self.n_touches, bool) or not isinstance(self.n_touches, (int, np.integer)) or self.n_touches < 1:
+            raise ValueError(f"`n_touches`: expected a whole number ≥ 1, got {self.n_touches!r}")
+        s = np.asarray(self.intrinsics_sigma, dtype=float)
+        if s.shape != (5,) or not np.all(np.isfinite(s)) or np.any(s < 0):
+            raise ValueError(f"`intrinsics_sigma`: expected 5 finite standard deviations ≥ 0 for {', '.join(INTRINSICS)}, "
+                             f"got {self.intrinsics_sigma!r}")
+
+    @property
+    def touch_used(self) -> bool:
+        return self.touch_sigma_mm is not None
+
+    @classmethod
+    def from_noise(cls, noise: Any, *, camera: PinholeCamera, n_touches: int = 1) -> "FullModelPriors":
+        """The priors a :class:`~handeye.experiments.noise.NoiseModel` means for intrinsics `camera`.
+
+        The noise model gives the estimators intrinsics off by ``fx·focal_error``, ``fy·focal_error``,
+        ``principal_point_error_px`` on cx and cy and ``k1_error`` on k1; those magnitudes are read as
+        one σ of the calibration, independent per parameter.  ``n_touches = 0`` means no touch.
+        """
+        f, c, k = abs(float(noise.focal_error)), abs(float(noise.principal_point_error_px)), abs(float(noise.k1_error))
+        return cls(pixel_sigma_px=float(noise.pixel_sigma_px), repeatability_sigma_mm=float(noise.repeatability_sigma_mm),
+                   jitter_sigma_rad=float(noise.jitter_sigma_rad),
+                   touch_sigma_mm=float(noise.touch_sigma_mm) if n_touches else None, n_touches=max(int(n_touches), 1),
+                   intrinsics_sigma=(f * camera.fx, f * camera.fy, c, c, k))
+
+
+def is_pure_translation(Ts_gripper2base: ArrayLike) -> bool:
+    """Whether every pose has the orientation of the first (within :data:`PURE_TRANSLATION_TOL_RAD`)."""
+    Ts = np.asarray(Ts_gripper2base, dtype=float)
+    return all(geodesic_angle(Ts[0, :3, :3], T[:3, :3]) <= PURE_TRANSLATION_TOL_RAD for T in Ts[1:])
+
+
+def default_touches(Ts_gripper2base: ArrayLike) -> int:
+    """The touches a design brings: 1 for pure translations (the paper's protocol), 0 for rotation designs."""
+    return 1 if is_pure_translation(Ts_gripper2base) else 0
+
+
+class _Model:
+    """The whitened residuals r(θ) of the full model around a linearisation point (X0, B0, κ0).
+
+    θ (the full vector): δθ_X (3, rad: R_X = exp(δθ_X)·R_X0), δt_X (3, mm), δθ_B (3), δt_B (3) of
+    B = ``T_target2base``, z_p (3n), z_ω (3n), z_κ (5) — the nuisances whitened (δp = σ_rep·z_p, …).
+    Parameters whose σ is 0 are fixed at 0; `free` selects the others.
+    """
+
+    def __init__(self, *, board: Checkerboard, camera: PinholeCamera, Ts_gripper2base: Array, X0: Array, B0: Array,
+                 priors: FullModelPriors, p_touched: Array | None, corners: Array | None) -> None:
+        self.n, self.m = len(Ts_gripper2base), len(board.corners)
+        self.pts = np.asarray(board.corners, dtype=float)
+        self.R_G, self.t_G = Ts_gripper2base[:, :3, :3], Ts_gripper2base[:, :3, 3]
+        self.R_X0, self.t_X0, self.R_B0, self.t_B0 = X0[:3, :3], X0[:3, 3], B0[:3, :3], B0[:3, 3]
+        self.camera = camera
+        self.kappa0 = np.array([camera.fx, camera.fy, camera.cx, camera.cy, camera.dist[0]])
+        self.dist_rest = camera.dist[1:]
+        self.priors = priors
+        self.sigma_px = priors.pixel_sigma_px if priors.pixel_sigma_px > 0 else PIXEL_SIGMA_FLOOR_PX
+        self.sig_kappa = np.asarray(priors.intrinsics_sigma, dtype=float)
+        n = self.n
+        free = np.zeros(12 + 6 * n + 5, dtype=bool)
+        free[:9] = True
+        exact_touch = priors.touch_used and priors.touch_sigma_mm == 0
+        free[9:12] = not exact_touch
+        free[12:12 + 3 * n] = priors.repeatability_sigma_mm > 0
+        free[12 + 3 * n:12 + 6 * n] = priors.jitter_sigma_rad > 0
+        free[12 + 6 * n:] = self.sig_kappa > 0
+        self.free = free
+        self.touch_rows = priors.touch_used and not exact_touch
+        self.touch_sigma = priors.touch_sigma_mm / np.sqrt(priors.n_touches) if self.touch_rows else None
+        self.p_touched = p_touched
+        self.obs = corners
+        if exact_touch:  # the touch fixes the board origin: linearise there
+            self.t_B0 = np.asarray(p_touched, dtype=float)
+
+    @property
+    def n_free(self) -> int:
+        return int(self.free.sum())
+
+    def full(self, x: Array) -> Array:
+        th = np.zeros(len(self.free))
+        th[self.free] = x
+        return th
+
+    def poses(self, th: Array) -> tuple[Array, Array, Array, Array, Array]:
+        """(X, B, δp (n, 3), δω (n, 3), κ (5,)) of a full parameter vector."""
+        n = self.n
+        X = transform_from(R=Rotation.from_rotvec(th[:3]).as_matrix() @ self.R_X0, t=self.t_X0 + th[3:6], check=False)
+        B = transform_from(R=Rotation.from_rotvec(th[6:9]).as_matrix() @ self.R_B0, t=self.t_B0 + th[9:12], check=False)
+        dp = self.priors.repeatability_sigma_mm * th[12:12 + 3 * n].reshape(n, 3)
+        dw = self.priors.jitter_sigma_rad * th[12 + 3 * n:12 + 6 * n].reshape(n, 3)
+        kappa = self.kappa0 + self.sig_kappa * th[12 + 6 * n:]
+        return X, B, dp, dw, kappa
+
+    def _chain(self, th: Array) -> dict[str, Array]:
+        """The chain's intermediate quantities for every corner (shapes (n, m, ·))."""
+        X, B, dp, dw, kappa = self.poses(th)
+        R_true = self.R_G @ Rotation.from_rotvec(dw).as_matrix()  # where the arm really is
+        R_base2grip = np.transpose(R_true, (0, 2, 1))
+        q_base = self.pts @ B[:3, :3].T + B[:3, 3]  # (m, 3): the corners in the base frame
+        q_grip = np.matmul(q_base[None] - (self.t_G + dp)[:, None, :], R_true)  # (n, m, 3): R_trueᵀ·(q − t_true)
+        pc = q_grip @ X[:3, :3].T + X[:3, 3]
+        x, y = pc[..., 0] / pc[..., 2], pc[..., 1] / pc[..., 2]
+        k2, p1, p2, k3 = self.dist_rest
+        r2 = x * x + y * y
+        radial = 1 + kappa[4] * r2 + k2 * r2**2 + k3 * r2**3
+        xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x)
+        yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y
+        uv = np.stack([kappa[0] * xd + kappa[2], kappa[1] * yd + kappa[3]], axis=-1)
+        return dict(X=X, B=B, kappa=kappa, R_base2grip=R_base2grip, q_base=q_base, q_grip=q_grip, pc=pc, x=x, y=y, r2=r2,
+                    radial=radial, xd=xd, yd=yd, uv=uv)
+
+    def project(self, th: Array) -> Array:
+        """Every corner of every view, shape (n, m, 2), px."""
+        return self._chain(th)["uv"]
+
+    def jacobian(self, x_free: Array) -> Array:
+        """The analytic Jacobian of :meth:`residuals` (free columns), dense.
+
+        X and the board are perturbed on the left of their current values, δω on the right of the
+        reported orientation; at θ = 0 (the linearisation point) it is exact, elsewhere the rotation
+        columns drop the SO(3) Jacobian's O(|δθ|) term (only the convergence rate sees it).
+        """
+        th = self.full(x_free)
+        c = self._chain(th)
+        n, m = self.n, self.m
+        k1, (k2, p1, p2, k3) = c["kappa"][4], self.dist_rest
+        fx, fy = c["kappa"][0], c["kappa"][1]
+        x, y, r2, rad, z = c["x"], c["y"], c["r2"], c["radial"], c["pc"][..., 2]
+        D = k1 + 2 * k2 * r2 + 3 * k3 * r2**2
+        dd = np.empty((n, m, 2, 2))  # d(xd, yd)/d(x, y)
+        dd[..., 0, 0] = rad + 2 * x * x * D + 2 * p1 * y + 6 * p2 * x
+        dd[..., 0, 1] = dd[..., 1, 0] = 2 * x * y * D + 2 * p1 * x + 2 * p2 * y
+        dd[..., 1, 1] = rad + 2 * y * y * D + 6 * p1 * y + 2 * p2 * x
+        dd[..., 0, :] *= fx
+        dd[..., 1, :] *= fy
+        dxy = np.zeros((n, m, 2, 3))  # d(x, y)/d pc
+        dxy[..., 0, 0] = dxy[..., 1, 1] = 1 / z
+        dxy[..., 0, 2], dxy[..., 1, 2] = -x / z, -y / z
+        A = (dd @ dxy) / self.sigma_px  # (n, m, 2, 3): whitened pixels per camera-frame point
+        R_X, R_B = c["X"][:3, :3], c["B"][:3, :3]
+        A_grip = A @ R_X  # per gripper-frame point
+        A_base = A_grip @ c["R_base2grip"][:, None]  # per base-frame point: A·R_X·R_trueᵀ
+        cols = np.zeros((n, m, 2, len(self.free)))
+        cols[..., 0:3] = -A @ _skew(c["pc"] - c["X"][:3, 3])
+        cols[..., 3:6] = A
+        cols[..., 6:9] = -A_base @ _skew(c["q_base"] - c["B"][:3, 3])[None]
+        cols[..., 9:12] = A_base
+        jp, jw = self.priors.repeatability_sigma_mm, self.priors.jitter_sigma_rad
+        for i in range(n):
+            cols[i, ..., 12 + 3 * i:15 + 3 * i] = -A_base[i] * jp
+            cols[i, ..., 12 + 3 * n + 3 * i:15 + 3 * n + 3 * i] = (A_grip[i] @ _skew(c["q_grip"][i])) * jw
+        sk = self.sig_kappa / self.sigma_px
+        o = 12 + 6 * n
+        cols[..., 0, o] = c["xd"] * sk[0]
+        cols[..., 1, o + 1] = c["yd"] * sk[1]
+        cols[..., 0, o + 2] = sk[2]
+        cols[..., 1, o + 3] = sk[3]
+        cols[..., 0, o + 4] = fx * x * r2 * sk[4]
+        cols[..., 1, o + 4] = fy * y * r2 * sk[4]
+        J_pix = cols.reshape(2 * n * m, -1)[:, self.free]
+        parts = [J_pix]
+        if self.touch_rows:
+            T = np.zeros((3, len(self.free)))
+            T[:, 9:12] = np.eye(3) / self.touch_sigma
+            parts.append(T[:, self.free])
+        nz = int(self.free[12:].sum())
+        P = np.zeros((nz, self.n_free))
+        P[np.arange(nz), self.n_free - nz + np.arange(nz)] = 1.0
+        parts.append(P)
+        return np.vstack(parts)
+
+    def rows_by_source(self) -> dict[str, slice]:
+        """The residual rows of each source (empty slices for sources that are absent or exact)."""
+        n_pix = 2 * self.n * self.m
+        k = n_pix + (3 if self.touch_rows else 0)
+        out = {"pixel": slice(0, n_pix), "touch": slice(n_pix, k)}
+        n = self.n
+        for name, sl in (("repeatability", slice(12, 12 + 3 * n)), ("jitter", slice(12 + 3 * n, 12 + 6 * n)),
+                         ("intrinsics", slice(12 + 6 * n, 12 + 6 * n + 5))):
+            c = int(self.free[sl].sum())
+            out[name] = slice(k, k + c)
+            k += c
+        return out
+
+    def residuals(self, x: Array) -> Array:
+        th = self.full(x)
+        parts = [((self.project(th) - self.obs) / self.sigma_px).ravel()]
+        if self.touch_rows:
+            parts.append((self.t_B0 + th[9:12] - self.p_touched) / self.touch_sigma)
+        parts.append(th[12:][self.free[12:]])
+        return np.concatenate(parts)
+
+
+def _skew(v: Array) -> Array:
+    """[v]× for every vector of `v` (shape (..., 3) → (..., 3, 3))."""
+    S = np.zeros(v.shape + (3,))
+    S[..., 0, 1], S[..., 0, 2], S[..., 1, 2] = -v[..., 2], v[..., 1], -v[..., 0]
+    S[..., 1, 0], S[..., 2, 0], S[..., 2, 1] = v[..., 2], -v[..., 1], v[..., 0]
+    return S
+
+
+def _numerical_jacobian(f, x: Array, h: float = 1e-6) -> Array:
+    cols = []
+    for k in range(len(x)):
+        e = np.zeros_like(x)
+        e[k] = h
+        cols.append((f(x + e) - f(x - e)) / (2 * h))
+    return np.array(cols).T
+
+
+def _truth_model(*, board: Checkerboard, camera: PinholeCamera, Ts_gripper2base: ArrayLike, T_gripper2cam: ArrayLike,
+                 T_target2base: ArrayLike, priors: FullModelPriors) -> tuple[_Model, Array]:
+    """The model linearised at the truth and its whitened Jacobian there (the residuals' noise has unit variance)."""
+    if not isinstance(priors, FullModelPriors):
+        raise ValueError(f"`priors`: expected a FullModelPriors, got {type(priors).__name__}")
+    if priors.pixel_sigma_px <= 0:
+        raise ValueError(f"`priors.pixel_sigma_px`: the full-model bound needs corner noise > 0 (exact corners carry infinite "
+                         f"information), got {priors.pixel_sigma_px!r}")
+    Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
+    X = check_transform(T_gripper2cam, "T_gripper2cam", atol=1e-5)
+    B = check_transform(T_target2base, "T_target2base", atol=1e-5)
+    model = _Model(board=board, camera=camera, Ts_gripper2base=Ts, X0=X, B0=B, priors=priors, p_touched=B[:3, 3], corners=None)
+    return model, model.jacobian(np.zeros(model.n_free))
+
+
+def _check_information(J: Array) -> Array:
+    """(JᵀJ)⁻¹, refusing a design whose information matrix is singular (X or the board pose unobservable)."""
+    scale = np.sqrt(np.maximum(np.sum(J**2, axis=0), 1e-300))
+    s = np.linalg.svd(J / scale, compute_uv=False)
+    if s[-1] < 1e-6 * s[0]:
+        raise DegenerateMotionError(
+            f"the design does not determine every parameter of the full model (condition number {s[0] / max(s[-1], 1e-300):.3g}); "
+            "pure translations need the touch of the board origin")
+    return np.linalg.inv(J.T @ J)
+
+
+def crb_full_model(*, board: Checkerboard, camera: PinholeCamera, Ts_gripper2base: ArrayLike, T_gripper2cam: ArrayLike,
+                   T_target2base: ArrayLike, priors: FullModelPriors) -> XCovariance:
+    """Cramér–Rao bound of X = ``T_gripper2cam`` under every error source of `priors` at once.
+
+    Parameters
+    ----------
+    board : Checkerboard
+    camera : PinholeCamera
+        The true intrinsics (the prior on κ is centred on them).
+    Ts_gripper2base : array_like, shape (n, 4, 4)
+        The commanded poses, gripper → base, mm.
+    T_gripper2cam : array_like, shape (4, 4)
+        The true X, gripper → camera.
+    T_target2base : array_like, shape (4, 4)
+        The true board pose, board → base.
+    priors : FullModelPriors
+        Every source's σ; ``pixel_sigma_px`` must be > 0.
+
+    Returns
+    -------
+    XCovariance
+        The X block of (JᵀJ)⁻¹, J the whitened Jacobian of the full model at the truth.
+
+    Raises
+    ------
+    DegenerateMotionError
+        Some parameter is not determined (pure translations without a touch).
+    """
+    model, J = _truth_model(board=board, camera=camera, Ts_gripper2base=Ts_gripper2base, T_gripper2cam=T_gripper2cam,
+                            T_target2base=T_target2base, priors=priors)
+    return XCovariance(cov=_check_information(J)[:6, :6])
+
+
+def _design_priors(design: Any, noise: Any, n_touches: int | None) -> FullModelPriors:
+    if n_touches is None:
+        n_touches = default_touches(design.Ts_gripper2base)
+    if isinstance(n_touches, bool) or not isinstance(n_touches, (int, np.integer)) or n_touches < 0:
+        raise ValueError(f"`n_touches`: expected a whole number ≥ 0, got {n_touches!r}")
+    return FullModelPriors.from_noise(noise, camera=design.camera, n_touches=int(n_touches))
+
+
+def full_model_crb(*, design: Any, noise: Any, n_touches: int | None = None) -> XCovariance:
+    """The full-model bound of a :class:`~handeye.experiments.designs.Design` under a :class:`~handeye.experiments.noise.NoiseModel`.
+
+    `n_touches` touches of the board origin (each with the noise model's touch σ) are averaged;
+    None takes the design's own: 1 for pure translations, 0 for rotation designs
+    (:func:`default_touches`).  See :func:`crb_full_model`.
+    """
+    return crb_full_model(board=design.board, camera=design.camera, Ts_gripper2base=design.Ts_gripper2base,
+                          T_gripper2cam=design.T_gripper2cam, T_target2base=design.T_target2base,
+                          priors=_design_priors(design, noise, n_touches))
+
+
+def variance_shares(*, design: Any, noise: Any, n_touches: int | None = None) -> dict[str, tuple[float, float]]:
+    """Each source's share of the full-model variance of X: ``{source: (rotation share, translation share)}``.
+
+    The bound's covariance is split exactly into one term per source, ``A J_sᵀ J_s A`` with
+    ``A = (JᵀJ)⁻¹`` and J_s the whitened rows of source s (its corners, its prior or its touch):
+    the error budget of the efficient estimator with every source present.  A share is that term's
+    trace over the rotation (or translation) block divided by the bound's; the shares of
+    :data:`SOURCES` sum to one, and a source the noise model does not have gets 0.
+    """
+    model, J = _truth_model(board=design.board, camera=design.camera, Ts_gripper2base=design.Ts_gripper2base,
+                            T_gripper2cam=design.T_gripper2cam, T_target2base=design.T_target2base,
+                            priors=_design_priors(design, noise, n_touches))
+    A = _check_information(J)[:6]
+    total = A[:, :6]
+    out = {}
+    for name, rows in model.rows_by_source().items():
+        G = J[rows] @ A.T
+        part = G.T @ G
+        out[name] = (float(np.trace(part[:3, :3]) / np.trace(total[:3, :3])), float(np.trace(part[3:, 3:]) / np.trace(total[3:, 3:])))
+    return {s: out[s] for s in SOURCES}
+
+
+@dataclass(frozen=True)
+class FullModelFit:
+    """The result of :func:`ba_full`.
+
+    Attributes
+    ----------
+    T_gripper2cam : ndarray, shape (4, 4)
+        X, gripper → camera.
+    T_target2base : ndarray, shape (4, 4)
+        The board pose, board → base.
+    Ts_gripper2base : ndarray, shape (n, 4, 4)
+        The corrected robot poses, gripper → base (where the fit puts the arm).
+    position_corrections_mm : ndarray, shape (n, 3)
+        δp per view, base frame.
+    rotation_corrections_rad : ndarray, shape (n, 3)
+        δω per view, gripper side (rotation vectors).
+    camera : PinholeCamera
+        The intrinsics after the fit (the given ones where they were held fixed).
+    result : scipy OptimizeResult
+        ``fun`` holds the whitened residuals.
+    """
+
+    T_gripper2cam: Array
+    T_target2base: Array
+    Ts_gripper2base: Array
+    position_corrections_mm: Array
+    rotation_corrections_rad: Array
+    camera: PinholeCamera
+    result: Any
+
+
+def ba_full(*, corners: list[ArrayLike], board: Checkerboard, camera: PinholeCamera, Ts_gripper2base: ArrayLike,
+            priors: FullModelPriors, T_gripper2cam_init: ArrayLike, T_target2base_init: ArrayLike,
+            p_base_touched: ArrayLike | None = None, estimate_intrinsics: bool = True) -> FullModelFit:
+    """The full-model bundle adjustment: X, the board pose, every robot pose's error and the intrinsics.
+
+    Minimises the whitened residuals of the module's model — every corner of every view, the
+    priors on each view's position and orientation error and on the intrinsics, and the touch —
+    with scipy's Levenberg–Marquardt and the analytic Jacobian (each view's corners depend on its
+    own pose correction and on the 17 shared parameters only).  One function for translation
+    designs (with the touch) and rotation designs (with or without it).
+
+    Parameters
+    ----------
+    corners : list of array_like, shape (m, 2)
+        The measured corners of each view, px.
+    board : Checkerboard
+    camera : PinholeCamera
+        The intrinsics given (the centre of their prior).
+    Ts_gripper2base : array_like, shape (n, 4, 4)
+        The poses the controller reports, gripper → base, mm.
+    priors : FullModelPriors
+        Every source's σ; a touch is used if ``priors.touch_sigma_mm`` is not None and
+        `p_base_touched` is given.
+    T_gripper2cam_init, T_target2base_init : array_like, shape (4, 4)
+        Starting values (X, gripper → camera; the board, board → base).
+    p_base_touched : array_like, shape (3,), optional
+        The touched board origin (mean of ``priors.n_touches`` touches), base frame, mm.
+    estimate_intrinsics : bool
+        False holds the intrinsics at the given ones whatever their prior.
+
+    Raises
+    ------
+    DegenerateMotionError
+        Pure translations without a touch (the board's and the camera's positions trade off).
+    ValueError
+        Malformed input.
+    """
+    if not isinstance(priors, FullModelPriors):
+        raise ValueError(f"`priors`: expected a FullModelPriors, got {type(priors).__name__}")
+    Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
+    if not isinstance(corners, (list, tuple)) or len(corners) != len(Ts):
+        raise ValueError(f"`corners`: expected one (m, 2) array per pose ({len(Ts)}), got "
+                         f"{len(corners) if isinstance(corners, (list, tuple)) else type(corners).__name__}")
+    if len(Ts) < 2:
+        raise DegenerateMotionError(f"`Ts_gripper2base`: expected at least 2 views, got {len(Ts)}")
+    obs = np.stack([check_array(c, f"corners[{i}]", (len(board.corners), 2)) for i, c in enumerate(corners)])
+    X0 = check_transform(T_gripper2cam_init, "T_gripper2cam_init", atol=1e-5)
+    B0 = check_transform(T_target2base_init, "T_target2base_init", atol=1e-5)
+    touch = check_vector(p_base_touched, "p_base_touched") if (p_base_touched is not None and priors.touch_used) else None
+    if touch is None:
+        priors = replace(priors, touch_sigma_mm=None)
+        if is_pure_translation(Ts):
+            raise DegenerateMotionError("`p_base_touched`: pure translations determine R but not t without the touch of the board "
+                                        "origin; give the touched origin (and its σ in the priors) or add rotations")
+    if not estimate_intrinsics:
+        priors = replace(priors, intrinsics_sigma=(0.0,) * 5)
+    model = _Model(board=board, camera=camera, Ts_gripper2base=Ts, X0=X0, B0=B0, priors=priors, p_touched=touch, corners=obs)
+    # Levenberg–Marquardt with the analytic Jacobian (MINPACK, dense QR: 17 + 6n columns); scipy's sparse
+    # path (jac_sparsity, trust-region with LSMR) needed 1 600–3 000 iterations on this badly scaled problem
+    res = least_squares(model.residuals, np.zeros(model.n_free), jac=model.jacobian, method="lm", x_scale="jac",
+                        xtol=1e-10, ftol=1e-10, gtol=1e-10)
+    th = model.full(res.x)
+    X, B, dp, dw, kappa = model.poses(th)
+    Ts_fit = Ts.copy()
+    Ts_fit[:, :3, :3] = Ts[:, :3, :3] @ Rotation.from_rotvec(dw).as_matrix()
+    Ts_fit[:, :3, 3] += dp
+    dist = (float(kappa[4]),) + tuple(camera.dist[1:])
+    cam = replace(camera, fx=float(kappa[0]), fy=float(kappa[1]), cx=float(kappa[2]), cy=float(kappa[3]), dist=dist)
+    return FullModelFit(T_gripper2cam=transform_from(R=X[:3, :3], t=X[:3, 3]), T_target2base=transform_from(R=B[:3, :3], t=B[:3, 3]),
+                        Ts_gripper2base=Ts_fit, position_corrections_mm=dp, rotation_corrections_rad=dw, camera=cam, result=res)
+
+
+def board_pose_init(*, Ts_gripper2base: Array, Ts_target2cam: Array, T_gripper2cam: Array, p_base_touched: ArrayLike | None = None) -> Array:
+    """A starting board pose (board → base) from X and the views: the first view's, with the touched origin if given."""
+    B = Ts_gripper2base[0] @ invert_transform(T_gripper2cam, check=False) @ Ts_target2cam[0]
+    B = transform_from(R=Rotation.from_matrix(B[:3, :3]).as_matrix(), t=B[:3, 3])
+    if p_base_touched is not None:
+        B[:3, 3] = np.asarray(p_base_touched, dtype=float)
+    return B
+
+
+__all__ = ["FullModelFit", "FullModelPriors", "INTRINSICS", "SOURCES", "ba_full", "board_pose_init", "crb_full_model",
+           "default_touches", "full_model_crb", "is_pure_translation", "variance_shares"]
