@@ -57,28 +57,44 @@ return document.body.innerText;
 """
 
 
-def _browser() -> tuple[str | None, str | None, str | None]:
-    """(chromium, chromedriver, reason they cannot be used or None)."""
+def _browser(which=shutil.which, is_file=os.path.isfile) -> tuple[str | None, str | None, str | None]:
+    """(chromium, chromedriver, the reason they cannot be used or None)."""
     try:
         import selenium  # noqa: F401
     except ImportError:
         return None, None, "selenium is not installed (pip install -e '.[dev]')"
-    chromium = next((shutil.which(n) for n in ("chromium", "chromium-browser", "google-chrome") if shutil.which(n)), None)
-    driver = shutil.which("chromedriver") or next((p for p in ("/usr/bin/chromedriver", "/usr/lib/chromium/chromedriver")
-                                                   if Path(p).is_file()), None)
+    chromium = next((which(n) for n in ("chromium", "chromium-browser", "google-chrome") if which(n)), None)
+    driver = which("chromedriver") or next((p for p in ("/usr/bin/chromedriver", "/usr/lib/chromium/chromedriver")
+                                            if is_file(p)), None)
     if chromium is None or driver is None:
         missing = " and ".join(n for n, p in (("chromium", chromium), ("chromedriver", driver)) if p is None)
         return chromium, driver, f"no {missing} on this machine (Debian: apt-get install chromium chromium-driver)"
     return chromium, driver, None
 
 
+def _skip_or_fail(reason: str, *, require: bool) -> None:
+    """Skip with `reason`, or fail with it when a browser is required (``HANDEYE_REQUIRE_BROWSER=1``, as in CI)."""
+    if require:
+        pytest.fail(f"HANDEYE_REQUIRE_BROWSER is set, but {reason}")
+    pytest.skip(f"browser test skipped: {reason}; set HANDEYE_REQUIRE_BROWSER=1 to make this a failure")
+
+
+def test_without_a_browser_the_tests_skip_with_the_reason_or_fail_when_required():
+    _, _, reason = _browser(which=lambda name: None, is_file=lambda path: False)
+    assert reason == "no chromium and chromedriver on this machine (Debian: apt-get install chromium chromium-driver)"
+    assert _browser(which=lambda name: f"/x/{name}" if name == "chromium" else None, is_file=lambda p: False)[2].startswith(
+        "no chromedriver on")
+    with pytest.raises(pytest.skip.Exception, match="browser test skipped: no chromium"):
+        _skip_or_fail(reason, require=False)
+    with pytest.raises(pytest.fail.Exception, match="HANDEYE_REQUIRE_BROWSER is set, but no chromium"):
+        _skip_or_fail(reason, require=True)
+
+
 @pytest.fixture(scope="module")
 def driver():
     chromium, chromedriver, reason = _browser()
     if reason is not None:
-        if REQUIRE:
-            pytest.fail(f"HANDEYE_REQUIRE_BROWSER is set, but {reason}")
-        pytest.skip(f"browser test skipped: {reason}; set HANDEYE_REQUIRE_BROWSER=1 to make this a failure")
+        _skip_or_fail(reason, require=REQUIRE)
     from selenium import webdriver
     from selenium.webdriver.chrome.service import Service
 
