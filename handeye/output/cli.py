@@ -176,20 +176,39 @@ def _compare(args: argparse.Namespace) -> int:
 
 
 def _study(args: argparse.Namespace) -> int:
-    from ..experiments.study import run_study, format_study
+    from ..experiments.study import format_study, results_text, run_study
 
+    if args.save_results:
+        _check_output_path(args.save_results, "--save-results")  # before a run of minutes
     result = run_study("full" if args.full else "quick", seed=args.seed, workers=args.workers, progress=not args.quiet, trials=args.trials)
     print(format_study(result))
+    _write_json(args.json, result)
+    if args.save_results:
+        _write_text_atomic(args.save_results, results_text(result), "--save-results")
+        print(f"results written to {args.save_results} (read them with handeye.experiments.study.load_results)")
+    return 0
+
+
+def _achievable(args: argparse.Namespace) -> int:
+    from ..experiments.planning import achievable_table, format_achievable
+
+    result = achievable_table(trials=args.trials, seed=args.seed, workers=args.workers, progress=not args.quiet)
+    print(format_achievable(result))
     _write_json(args.json, result)
     return 0
 
 
 def _figures(args: argparse.Namespace) -> int:
-    from .figures import write_figures
+    from ..experiments.study import load_results
+    from .figures import STUDY_FIGURES, figure_study, save_figure, write_figures
 
     if Path(args.outdir).exists() and not Path(args.outdir).is_dir():
         raise ValueError(f"`--outdir`: expected a folder (it is created if missing), got {args.outdir!r}, which is a file")
-    for p in write_figures(args.outdir, study="full" if args.full else "quick"):
+    result = load_results(args.results)  # Figures 5–6 from the study's saved results (default: the committed full study)
+    paths = write_figures(args.outdir, study=None)
+    for name, quantity in STUDY_FIGURES.items():
+        paths += save_figure(figure_study(result, quantity=quantity), Path(args.outdir) / name)
+    for p in paths:
         print(p)
     return 0
 
@@ -271,18 +290,30 @@ def build_parser() -> argparse.ArgumentParser:
 
     st = sub.add_parser("study", help="accuracy study: Monte Carlo sweeps of every error source, the paper's claims tested")
     mode = st.add_mutually_exclusive_group()
-    mode.add_argument("--quick", action="store_true", help="few levels and 30 trials per point (default; ~1 min on 2 cores)")
-    mode.add_argument("--full", action="store_true", help="all levels and 400 trials per point (≈ 16 min on 2 cores, projected)")
+    mode.add_argument("--quick", action="store_true", help="few levels and 30 trials per point (default; ≈ 1 min on 2 cores)")
+    mode.add_argument("--full", action="store_true", help="all levels and 400 trials per point (≈ 10 min on 2 idle cores, "
+                      "benchmarks/bench_study.py)")
     st.add_argument("--trials", type=int, default=None, help="override the trials per point")
     st.add_argument("--seed", type=int, default=0)
     st.add_argument("--workers", type=int, default=2, help="processes (default 2)")
     st.add_argument("--quiet", action="store_true", help="no progress bar")
     st.add_argument("--json", metavar="PATH", help="also write the result as JSON to PATH")
+    st.add_argument("--save-results", metavar="PATH", help="also write the results file (JSON with provenance) that "
+                    "`figures` and notebook 08 read, e.g. results/study_full.json")
     st.set_defaults(func=_study)
+
+    ach = sub.add_parser("achievable", help="what accuracy each design allows (full-model bound) and how close each estimator gets")
+    ach.add_argument("--trials", type=int, default=40, help="Monte Carlo trials per design and noise cell (default 40)")
+    ach.add_argument("--seed", type=int, default=0)
+    ach.add_argument("--workers", type=int, default=2, help="processes (default 2)")
+    ach.add_argument("--quiet", action="store_true", help="no progress bar")
+    ach.add_argument("--json", metavar="PATH", help="also write the table as JSON to PATH")
+    ach.set_defaults(func=_achievable)
 
     fig = sub.add_parser("figures", help="regenerate every figure into figures/ (PNG and SVG)")
     fig.add_argument("--outdir", default="figures", help="output folder (default: figures)")
-    fig.add_argument("--full", action="store_true", help="Figures 5–6 from the full study (publication; ≈ 16 min on 2 cores) instead of the quick one")
+    fig.add_argument("--results", metavar="PATH", default=None,
+                     help="study results behind Figures 5–6 (default: the committed full study, results/study_full.json)")
     fig.set_defaults(func=_figures)
 
     book = sub.add_parser("book", help="build the offline HTML book of the executed notebooks (stored outputs, not re-run)")
