@@ -1,8 +1,9 @@
 """The paper's procedure on inputs named by its symbols (eq. 7–13 as the paper applies them).
 
 The paper's symbols map to frames once, here: ``W1, W2, W3`` are ``T_target2cam`` at the positions
-A, B, C; ``a, a2`` (a′) the gripper-side unit shifts; ``eR, eT`` the rotation and translation of
-``T_base2gripper`` at A; ``bP`` the touched board origin in the base frame; the outputs ``A, B`` are
+A, B, C; ``a, a2`` (a′) the gripper-side unit shifts (the printed vectors read literally, as eq. 4's
+shift of a fixed point in the gripper frame; :mod:`handeye.paper.readings` tests the other readings);
+``eR, eT`` the rotation and translation of ``T_base2gripper`` at A; ``bP`` the touched board origin in the base frame; the outputs ``A, B`` are
 the direction bases of eq. 10, ``R, T`` the parts of X = ``T_gripper2cam``, ``eP`` and ``cP`` the
 board origin in the gripper and camera frames.
 """
