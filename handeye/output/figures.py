@@ -5,10 +5,15 @@
 * Figure 3 — a photograph in the paper; here the simulated camera's rendered view at position A
   and the arm in the scene;
 * Figure 4 — the extrinsics: board poses W1–W3 in the camera frame, from the printed values and
-  from the simulation, side by side.
+  from the simulation, side by side;
+* Figures 5–6 — the accuracy study (:func:`figure_study`), and the plots of a real calibration
+  (``calibrate --plots``, notebook 10).
 
-:func:`write_figures` writes each as PNG and SVG with identical bytes on every run (fixed SVG
-hash salt, no dates or software stamps in the metadata).
+Every plot that shows a hand-eye method draws it with :func:`method_style` (one colour and one
+marker per method name, :data:`METHOD_COLOURS`, :data:`METHOD_MARKERS`), so a method looks the same
+in every figure.  Legends sit outside the data (below the axes, in an empty panel, or beside them);
+every axis names its unit.  :func:`write_figures` writes each as PNG and SVG with identical bytes on
+every run (fixed SVG hash salt, no dates or software stamps in the metadata).
 """
 
 from __future__ import annotations
@@ -17,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..calibration.names import METHODS
 from ..core.transforms import invert_transform, rotation_from_matrix, transform_from
 from ..core.validation import Array
 from ..experiments.simulate import SimulationConfig, simulate_protocol
@@ -28,6 +34,30 @@ from ..world.scene import Scene, paper_scene, true_extrinsics
 FIGURE_SEED = 20261213
 
 _AXIS_COLOURS = ("tab:red", "tab:green", "tab:blue")
+
+#: One colour per hand-eye method, used by every figure that shows methods: warm colours for the
+#: translation designs (the paper's kind), cool ones for OpenCV's rotation-design solvers, green
+#: for the reprojection bundle adjustment, black for the full-model bundle adjustment.
+METHOD_COLOURS = {
+    "paper": "#d62728", "paper_polar": "#ff9896", "procrustes": "#e7ba52", "centroid": "#ff7f0e",
+    "ba_translation": "#8c564b", "ba_reprojection": "#2ca02c", "ba_full": "#000000",
+    "tsai": "#17becf", "park": "#1f77b4", "horaud": "#9467bd", "andreff": "#bcbd22",
+    "daniilidis": "#7f7f7f", "shah": "#393b79", "li": "#e377c2",
+}
+#: One marker per method (a second cue where colours are close or lines overlap, e.g. tsai and park).
+METHOD_MARKERS = {
+    "paper": "o", "paper_polar": "v", "procrustes": "P", "centroid": "s", "ba_translation": "D",
+    "ba_reprojection": "^", "ba_full": "*", "tsai": "x", "park": "o", "horaud": "<", "andreff": ">",
+    "daniilidis": "d", "shah": "h", "li": "p",
+}
+_UNKNOWN_METHOD = {"color": "0.45", "marker": "."}
+
+
+def method_style(name: str) -> dict[str, str]:
+    """The colour and marker every figure uses for method `name` (grey dots for a name not in :data:`METHOD_COLOURS`)."""
+    if name not in METHOD_COLOURS:
+        return dict(_UNKNOWN_METHOD)
+    return {"color": METHOD_COLOURS[name], "marker": METHOD_MARKERS[name]}
 
 
 def _figure(**kwargs):
@@ -41,13 +71,17 @@ def _axes3d(fig, *args):
 
 
 def plot_frame(T_frame2world: Array, label: str, *, ax=None, length: float = 100.0):
-    """Draw a frame's x, y, z axes (red, green, blue) at its origin, with a label, on `ax` (a new 3D axes if None); returns `ax`."""
+    """Draw a frame's x, y, z axes (red, green, blue) at its origin, with a label, on `ax` (a new 3D axes if None); returns `ax`.
+
+    An empty `label` draws no text (the figures place their labels apart with :func:`label_points`).
+    """
     ax = ax if ax is not None else _axes3d(_figure(), 1, 1, 1)
     o = T_frame2world[:3, 3]
     for k in range(3):
         d = T_frame2world[:3, k] * length
         ax.quiver(o[0], o[1], o[2], d[0], d[1], d[2], color=_AXIS_COLOURS[k], linewidth=1.5, arrow_length_ratio=0.15)
-    ax.text(o[0], o[1], o[2], f"  {label}", fontsize=9)
+    if label:
+        ax.text(o[0], o[1], o[2], f"  {label}", fontsize=9)
     return ax
 
 
@@ -63,50 +97,121 @@ def plot_board(T_target2world: Array, board: Checkerboard, *, ax=None, color: st
     return ax
 
 
-def _equal_aspect(ax, points: Array) -> None:
+def _format_axes3d(ax, points: Array, *, nbins: int = 4, zoom: float = 1.0) -> None:
+    """Equal aspect around `points` (n, 3) in mm, at most `nbins` ticks per axis (no overlapping labels), units on the axes."""
+    from matplotlib.ticker import MaxNLocator
+
     lo, hi = points.min(axis=0), points.max(axis=0)
     centre, half = (lo + hi) / 2, max((hi - lo).max() / 2, 1.0) * 1.1
     ax.set_xlim(centre[0] - half, centre[0] + half)
     ax.set_ylim(centre[1] - half, centre[1] + half)
     ax.set_zlim(centre[2] - half, centre[2] + half)
-    ax.set_box_aspect((1, 1, 1))
-    ax.set_xlabel("x (mm)")
-    ax.set_ylabel("y (mm)")
-    ax.set_zlabel("z (mm)")
+    ax.set_box_aspect((1, 1, 1), zoom=zoom)
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.set_major_locator(MaxNLocator(nbins=nbins, steps=[1, 2, 2.5, 5, 10]))
+    ax.tick_params(labelsize=8, pad=1)
+    ax.set_xlabel("x (mm)", labelpad=2)
+    ax.set_ylabel("y (mm)", labelpad=2)
+    ax.set_zlabel("z (mm)", labelpad=2)
+
+
+
+_OFFSET_DIRECTIONS = [(np.cos(a), np.sin(a)) for a in np.radians([45, 135, -45, -135, 0, 180, 90, -90])]
+
+
+def _segments(points: Array, n: int = 12) -> Array:
+    """`n` points along each segment of the polyline `points` (m, 3): obstacles for :func:`label_points`."""
+    points = np.asarray(points, dtype=float)
+    t = np.linspace(0.0, 1.0, n)[:, None]
+    return np.concatenate([a + t * (b - a) for a, b in zip(points[:-1], points[1:])])
+
+
+def label_points(ax, points: Array, labels: list[str], *, avoid: Array | None = None, fontsize: float = 9,
+                 radius_pt: float = 14.0, color: str = "k") -> None:
+    """Label 3D points (n, 3) on a 3D axes, each label pushed to the side where it overlaps no other label or point.
+
+    Call it after the limits and the view are set: the points (and the extra points `avoid`, shape
+    (m, 3), e.g. samples along the drawn lines) are projected with the axes' current view, then each
+    label takes, greedily, the one of eight directions (at `radius_pt` points from its point, with a
+    thin leader line) whose text box keeps farthest from those points and the labels placed before it.
+    """
+    from mpl_toolkits.mplot3d import proj3d
+
+    points = np.asarray(points, dtype=float).reshape(-1, 3)
+    extra = np.zeros((0, 3)) if avoid is None else np.asarray(avoid, dtype=float).reshape(-1, 3)
+    allp = np.vstack([points, extra])
+    x2, y2, _ = proj3d.proj_transform(allp[:, 0], allp[:, 1], allp[:, 2], ax.get_proj())
+    xy = np.column_stack([x2, y2])
+    scale = 72.0 / ax.figure.dpi
+    disp = ax.transData.transform(xy) * scale  # display points
+    placed: list[tuple[Array, Array]] = []  # (centre, half size) of the text boxes, in points
+    for k, text in enumerate(labels):
+        if not text:
+            continue
+        half = np.array([0.3 * fontsize * len(text) + 2, 0.6 * fontsize + 1])
+        best, best_score = None, -np.inf
+        others = np.delete(disp, k, axis=0)
+        for dx, dy in _OFFSET_DIRECTIONS:
+            off = np.array([dx, dy]) * radius_pt
+            centre = disp[k] + off + np.sign(np.round([dx, dy], 6)) * half
+            gaps = list(np.max(np.abs(centre - others) - half, axis=1))  # > 0: the point is outside the box
+            gaps += [np.max(np.abs(centre - c) - (half + h)) for c, h in placed]
+            score = min(gaps) if gaps else 0.0
+            if score > best_score + 1e-9:
+                best, best_score = (off, centre), score
+        off, centre = best
+        placed.append((centre, half))
+        ha = "left" if off[0] > 1e-6 else "right" if off[0] < -1e-6 else "center"
+        va = "bottom" if off[1] > 1e-6 else "top" if off[1] < -1e-6 else "center"
+        ax.annotate(text, xy=xy[k], xycoords="data", xytext=off, textcoords="offset points", ha=ha, va=va,
+                    fontsize=fontsize, color=color, arrowprops=dict(arrowstyle="-", color="0.55", linewidth=0.6, shrinkA=0, shrinkB=1))
 
 
 def plot_arm(scene: Scene, q: Array, *, ax=None, frames: bool = False, length: float = 60.0):
-    """Draw the arm's links through its D-H frame origins (and the frames themselves), on `ax` (a new 3D axes if None); returns `ax`."""
+    """Draw the arm's links through its D-H frame origins (and the frames themselves, unlabelled), on `ax` (a new 3D axes if None); returns `ax`."""
     ax = ax if ax is not None else _axes3d(_figure(), 1, 1, 1)
     Ts = link_frames(scene.arm, q)
     p = Ts[:, :3, 3]
     ax.plot(p[:, 0], p[:, 1], p[:, 2], "-o", color="0.35", linewidth=3, markersize=4)
     if frames:
-        for i, T in enumerate(Ts):
-            plot_frame(T, f"{i}", ax=ax, length=length)
+        for T in Ts:
+            plot_frame(T, "", ax=ax, length=length)
     return ax
+
+
+_LINK_STYLES = ("tab:purple", "tab:orange", "tab:cyan", "tab:olive")
 
 
 def figure_frames(scene: Scene):
     """Figure 1: base, gripper, camera and board frames at position A, and the transforms between them."""
-    fig = _figure(figsize=(7.5, 6.5))
+    from matplotlib.lines import Line2D
+
+    fig = _figure(figsize=(7.5, 7.0))
     ax = _axes3d(fig, 1, 1, 1)
+    fig.subplots_adjust(left=0.02, right=0.95, top=0.95, bottom=0.17)
     T_gripper2base = scene.T_gripper2base_A
     T_cam2base = T_gripper2base @ invert_transform(scene.T_gripper2cam)
     frames = {"base": np.eye(4), "gripper": T_gripper2base, "camera": T_cam2base, "board": scene.T_target2base}
-    for name, T in frames.items():
-        plot_frame(T, name, ax=ax, length=150)
+    for T in frames.values():
+        plot_frame(T, "", ax=ax, length=150)
     plot_board(scene.T_target2base, scene.board, ax=ax)
-    links = [("base", "gripper", "T_gripper2base (controller)"), ("gripper", "camera", "X = T_gripper2cam (sought)"),
-             ("camera", "board", "W = T_target2cam (extrinsics)"), ("base", "board", "bP (touch)")]
-    for a, b, text in links:
+    links = [("base", "gripper", "T_gripper2base: gripper → base (the controller)"),
+             ("gripper", "camera", "X = T_gripper2cam: gripper → camera (sought; OpenCV returns T_cam2gripper)"),
+             ("camera", "board", "W = T_target2cam: board → camera (the extrinsics)"),
+             ("base", "board", "bP: the board origin in the base frame (the touch)")]
+    handles = []
+    for (a, b, text), colour in zip(links, _LINK_STYLES):
         pa, pb = frames[a][:3, 3], frames[b][:3, 3]
-        ax.plot(*np.stack([pa, pb]).T, color="0.5", linestyle="--", linewidth=1)
-        m = (pa + pb) / 2
-        ax.text(m[0], m[1], m[2], text, fontsize=8, color="0.25")
-    _equal_aspect(ax, np.stack([T[:3, 3] for T in frames.values()]))
+        ax.plot(*np.stack([pa, pb]).T, color=colour, linestyle="--", linewidth=1.4)
+        handles.append(Line2D([], [], color=colour, linestyle="--", linewidth=1.4, label=text))
+    _format_axes3d(ax, np.stack([T[:3, 3] for T in frames.values()]))
     ax.view_init(elev=20, azim=-60)
+    lines = [_segments(np.stack([frames[a][:3, 3], frames[b][:3, 3]])) for a, b, _ in links]
+    axes_ = [_segments(np.stack([T[:3, 3], T[:3, 3] + 150 * T[:3, k]]), 6) for T in frames.values() for k in range(3)]
+    label_points(ax, np.stack([T[:3, 3] for T in frames.values()]), list(frames), avoid=np.vstack(lines + axes_), fontsize=10)
     ax.set_title("Figure 1 — frames of the hand-eye system (simulated scene, position A)")
+    fig.legend(handles=handles, loc="lower center", fontsize=8, frameon=False, ncol=1,
+               title="dashed: the transforms between the frames' origins (axes: x red, y green, z blue)", title_fontsize=8)
     return fig
 
 
@@ -114,9 +219,14 @@ def figure_arm(scene: Scene):
     """Figure 2: the arm's kinematic model, its D-H link frames at position A."""
     fig = _figure(figsize=(7.5, 6.5))
     ax = _axes3d(fig, 1, 1, 1)
+    fig.subplots_adjust(left=0.02, right=0.95, top=0.95, bottom=0.05)
     plot_arm(scene, scene.q_A, ax=ax, frames=True, length=80)
-    _equal_aspect(ax, link_frames(scene.arm, scene.q_A)[:, :3, 3])
+    origins = link_frames(scene.arm, scene.q_A)[:, :3, 3]
+    _format_axes3d(ax, origins)
     ax.view_init(elev=20, azim=-60)
+    Ts = link_frames(scene.arm, scene.q_A)
+    tips = np.concatenate([_segments(np.stack([T[:3, 3], T[:3, 3] + 80 * T[:3, k]]), 6) for T in Ts for k in range(3)])
+    label_points(ax, origins, [f"{i}" for i in range(len(origins))], avoid=np.vstack([_segments(origins), tips]), fontsize=10, radius_pt=10)
     ax.set_title(f"Figure 2 — {scene.arm.name}, standard D-H frames 0–6 at position A")
     return fig
 
@@ -126,6 +236,7 @@ def figure_scene(scene: Scene, *, rng: np.random.Generator):
     from ..world.render import render_board
 
     fig = _figure(figsize=(12, 5))
+    fig.subplots_adjust(left=0.05, right=0.97, top=0.88, bottom=0.1, wspace=0.02)
     ax_img = fig.add_subplot(1, 2, 1)
     W = true_extrinsics(scene, scene.T_gripper2base_A)
     img = render_board(scene.camera, scene.board, W, blur_px=0.7, noise_sigma=2.0, rng=rng)
@@ -136,16 +247,19 @@ def figure_scene(scene: Scene, *, rng: np.random.Generator):
     ax = _axes3d(fig, 1, 2, 2)
     plot_arm(scene, scene.q_A, ax=ax)
     T_cam2base = scene.T_gripper2base_A @ invert_transform(scene.T_gripper2cam)
-    plot_frame(T_cam2base, "camera", ax=ax, length=120)
+    plot_frame(T_cam2base, "", ax=ax, length=150)
     plot_board(scene.T_target2base, scene.board, ax=ax)
     cam_o = T_cam2base[:3, 3]
     for c in scene.board.corners[[0, scene.board.inner[0] - 1, -scene.board.inner[0], -1]]:
         p = scene.T_target2base[:3, :3] @ c + scene.T_target2base[:3, 3]
         ax.plot(*np.stack([cam_o, p]).T, color="tab:orange", linewidth=0.8)
-    pts = np.vstack([link_frames(scene.arm, scene.q_A)[:, :3, 3], scene.T_target2base[:3, 3][None]])
-    _equal_aspect(ax, pts)
+    origins = link_frames(scene.arm, scene.q_A)[:, :3, 3]
+    pts = np.vstack([origins, scene.T_target2base[:3, 3][None]])
+    _format_axes3d(ax, pts, zoom=1.15)
     ax.view_init(elev=15, azim=-50)
-    ax.set_title("arm, camera and board (Figure 3 substitute)")
+    label_points(ax, np.stack([origins[0], cam_o, scene.T_target2base[:3, 3]]), ["base", "camera", "board"],
+                 avoid=_segments(origins), fontsize=9)
+    ax.set_title("arm, camera and board (Figure 3 substitute)\norange: the camera's lines of sight to the outer corners", fontsize=10)
     return fig
 
 
@@ -173,7 +287,8 @@ def figure_extrinsics(scene: Scene, *, rng: np.random.Generator):
 
     Each W is drawn as the outline of the board's squares and its origin (dot) as the paper's
     camera would image it.  Printed: eq. 14–16 with the audit's single-entry corrections and the
-    rotation blocks projected to the nearest rotation.
+    rotation blocks projected to the nearest rotation.  The image frame is drawn in grey; parts of
+    an outline beyond it are outside the camera's view.
     """
     from ..paper.data import load_paper
     from ..paper.audit import corrections
@@ -181,77 +296,138 @@ def figure_extrinsics(scene: Scene, *, rng: np.random.Generator):
     paper = load_paper()
     corrected = corrections(paper)
     sim = simulate_protocol(SimulationConfig(), rng=rng, scene=scene)
-    fig = _figure(figsize=(12, 4.6))
+    fig = _figure(figsize=(12, 5.0))
+    fig.subplots_adjust(left=0.06, right=0.98, top=0.86, bottom=0.2, wspace=0.15)
     colours = ("tab:blue", "tab:orange", "tab:green")
     panels = (("printed W1–W3 (eq. 14–16)", [corrected.get(k, paper.value(k)) for k in ("W1", "W2", "W3")]),
               ("simulated W1–W3 (rendered images, Zhang calibration)", list(sim.Ts_target2cam)))
+    w, h = scene.camera.width, scene.camera.height
     for col, (title, Ws) in enumerate(panels):
         ax = fig.add_subplot(1, 2, col + 1)
+        ax.plot([0, w, w, 0, 0], [0, 0, h, h, 0], color="0.6", linewidth=1, zorder=0)
         for k, W in enumerate(Ws):
             T = transform_from(R=rotation_from_matrix(W[:3, :3]), t=W[:3, 3])
             plot_board_in_image(scene.camera, T, scene.board, ax=ax, color=colours[k], label=f"W{k + 1} (position {'ABC'[k]})")
-        ax.set_xlim(0, scene.camera.width)
-        ax.set_ylim(scene.camera.height, 0)
+        ax.set_xlim(-20, w + 20)
+        ax.set_ylim(h + 20, -20)
         ax.set_aspect("equal")
         ax.set_xlabel("u (px)")
         ax.set_ylabel("v (px)")
         ax.set_title(title, fontsize=10)
-        ax.legend(loc="lower right", fontsize=8)
+    handles, labels = fig.axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=9, frameon=False)
     fig.suptitle("Figure 4 — extrinsics: the board in the camera at positions A, B, C (dot: board origin)")
     return fig
 
 
 def figure_images(images: list[np.ndarray], titles: list[str]):
-    """Rendered images side by side (8-bit grayscale, shown without interpolation)."""
-    fig = _figure(figsize=(4.2 * len(images), 3.2))
+    """Rendered images side by side (8-bit grayscale, shown without interpolation; the titles give the size in px)."""
+    h, w = images[0].shape[:2]
+    fig = _figure(figsize=(3.9 * len(images), 3.9 * h / w + 0.5), layout="constrained")
     for k, (img, title) in enumerate(zip(images, titles)):
         ax = fig.add_subplot(1, len(images), k + 1)
         ax.imshow(img, cmap="gray", vmin=0, vmax=255, interpolation="nearest")
-        ax.set_title(title, fontsize=10)
+        ax.set_title(f"{title} ({img.shape[1]} × {img.shape[0]} px)", fontsize=10)
         ax.set_xticks([])
         ax.set_yticks([])
     return fig
 
 
-STUDY_COLOURS = {"paper": "tab:red", "centroid": "tab:orange", "ba_translation": "tab:brown",
-                 "tsai": "tab:cyan", "park": "tab:blue", "ba_reprojection": "tab:green"}
-FACTOR_LABELS = {
-    "pixel_sigma_px": "corner noise (px per coordinate)", "move_scale": "move length (× the paper's 37/55 mm)",
-    "board_distance_mm": "board distance (mm)", "touch_sigma_mm": "touch error (mm per axis)",
-    "repeatability_sigma_mm": "arm repeatability σ (mm per axis)", "jitter_sigma_rad": "orientation jitter σ (deg per axis)",
-    "focal_error": "focal-length error (relative)", "principal_point_error_px": "principal-point error (px)",
-    "k1_error": "k1 error", "n_images": "images per design",
+#: The study's factors on the axes: (label with unit, scale from the study's display value).
+FACTOR_AXES = {
+    "pixel_sigma_px": ("corner noise σ (px per coordinate)", 1.0),
+    "move_scale": ("move length (× the paper's 37 / 55 mm)", 1.0),
+    "board_distance_mm": ("board distance at position A (mm)", 1.0),
+    "touch_sigma_mm": ("touch error σ (mm per axis)", 1.0),
+    "repeatability_sigma_mm": ("arm repeatability σ (mm per axis)", 1.0),
+    "jitter_sigma_rad": ("orientation jitter σ (deg per axis)", 1.0),
+    "focal_error": ("focal-length error (% of f)", 100.0),
+    "principal_point_error_px": ("principal-point error (px)", 1.0),
+    "k1_error": ("k1 error (dimensionless)", 1.0),
+    "n_images": ("images per design (count)", 1.0),
 }
+#: Axis labels of the study's factors (kept for callers: the label part of :data:`FACTOR_AXES`).
+FACTOR_LABELS = {k: v[0] for k, v in FACTOR_AXES.items()}
+#: Kept for callers: the study's methods in :data:`METHOD_COLOURS`.
+STUDY_COLOURS = {m: METHOD_COLOURS[m] for m in ("paper", "centroid", "ba_translation", "tsai", "park", "ba_reprojection")}
+
+
+def _log_ticks(ax, values: Array) -> None:
+    """Plain-number ticks on a log y axis: 1-2-5 steps within two decades, powers of ten beyond."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+    values = np.asarray(values, dtype=float)
+    values = values[np.isfinite(values) & (values > 0)]
+    decades = np.log10(values.max() / values.min()) if values.size else 1.0
+    ax.yaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0) if decades <= 2.2 else (1.0,)))
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.yaxis.set_minor_formatter(NullFormatter())
+
+
+def _short_reason(reason: str) -> str:
+    """The last clause of a skip reason, without its example (``… (e.g. …)``)."""
+    return reason.split(": ")[-1].split(" (e.g.")[0]
 
 
 def figure_study(result: dict, *, quantity: str = "rotation_deg"):
-    """Error against each factor of the study, per method, with bootstrap 95 % bands (RMS)."""
+    """Error against each factor of the study, per method, with bootstrap 95 % bands (RMS).
+
+    One panel per factor (others at their nominal value, dotted line); each method in its
+    :func:`method_style`, the legend in an empty panel (or below); sweep points the study skipped
+    are marked on the axis with the reason.
+    """
+    from matplotlib.lines import Line2D
+    from matplotlib.ticker import MaxNLocator
+
     factors = list(dict.fromkeys(r["factor"] for r in result["sweeps"]))
+    methods = list(dict.fromkeys(r["method"] for r in result["sweeps"]))
+    designs = {r["method"]: r.get("design") for r in result["sweeps"]}
     ncols = 4
-    nrows = int(np.ceil(len(factors) / ncols))
+    nrows = int(np.ceil((len(factors) + 1) / ncols))
     fig = _figure(figsize=(4.2 * ncols, 3.3 * nrows), layout="constrained")
     unit = "deg" if quantity == "rotation_deg" else "mm"
     what = {"rotation_deg": "rotation error", "translation_mm": "translation error", "task_mm": "task error"}[quantity]
     for k, factor in enumerate(factors):
         ax = fig.add_subplot(nrows, ncols, k + 1)
-        for method, colour in STUDY_COLOURS.items():
+        label, scale = FACTOR_AXES.get(factor, (factor, 1.0))
+        shown = []
+        for method in methods:
             rows = [r for r in result["sweeps"] if r["factor"] == factor and r["method"] == method and r[quantity]["rms"] is not None]
             if not rows:
                 continue
-            x = np.array([r["display_value"] for r in rows], dtype=float)
+            style = method_style(method)
+            x = np.array([r["display_value"] for r in rows], dtype=float) * scale
             y = np.array([r[quantity]["rms"] for r in rows])
             lo = np.array([r[quantity]["rms_ci"][0] for r in rows])
             hi = np.array([r[quantity]["rms_ci"][1] for r in rows])
-            ax.plot(x, y, "-o", color=colour, markersize=3, label=method)
-            ax.fill_between(x, lo, hi, color=colour, alpha=0.2, linewidth=0)
+            ax.plot(x, y, "-", color=style["color"], marker=style["marker"], markersize=4, linewidth=1.3)
+            ax.fill_between(x, lo, hi, color=style["color"], alpha=0.15, linewidth=0)
+            shown += [lo, hi]
         nominal = result["nominal"][factor]
-        ax.axvline(np.degrees(nominal) if factor.endswith("_rad") else nominal, color="0.6", linestyle=":", linewidth=1)
+        ax.axvline((np.degrees(nominal) if factor.endswith("_rad") else nominal) * scale, color="0.5", linestyle=":", linewidth=1)
+        skipped = [s for s in result.get("skipped", []) if s["factor"] == factor]
+        for s in skipped:
+            ax.axvline(s["display_value"] * scale, color="0.8", linestyle="-", linewidth=5, alpha=0.6, zorder=0)
+        if skipped:
+            values = ", ".join(f"{s['display_value'] * scale:g}" for s in skipped)
+            label += f"\n(grey: not run at {values}, {_short_reason(skipped[0]['reason'])})"
         ax.set_yscale("log")
-        ax.set_xlabel(FACTOR_LABELS.get(factor, factor), fontsize=9)
+        if shown:
+            _log_ticks(ax, np.concatenate(shown))
+        ax.xaxis.set_major_locator(MaxNLocator(nbins=5, steps=[1, 2, 2.5, 5, 10], integer=factor == "n_images"))
+        ax.set_xlabel(label, fontsize=9)
         ax.set_ylabel(f"RMS {what} ({unit})", fontsize=9)
         ax.tick_params(labelsize=8)
-        if k == 0:
-            ax.legend(fontsize=7)
+        ax.grid(True, which="major", color="0.92", linewidth=0.6)
+    handles = [Line2D([], [], color=method_style(m)["color"], marker=method_style(m)["marker"], markersize=5, linewidth=1.3,
+                      label=f"{m} ({designs[m]} design)" if designs.get(m) else m) for m in methods]
+    handles.append(Line2D([], [], color="0.5", linestyle=":", linewidth=1, label="nominal value of the factor"))
+    if len(factors) % ncols:
+        lax = fig.add_subplot(nrows, ncols, len(factors) + 1)
+        lax.axis("off")
+        lax.legend(handles=handles, loc="center", fontsize=8, frameon=False, title="method (design it runs on)", title_fontsize=8)
+    else:
+        fig.legend(handles=handles, loc="outside lower center", ncol=4, fontsize=8, frameon=False)
     fig.suptitle(f"{what.capitalize()} of X against each factor (others nominal, dotted line); {result['trials']} trials per point, "
                  f"bands: bootstrap 95 % CI — {result['preset']} study")
     return fig
@@ -309,18 +485,23 @@ def figure_calibration_residuals(result):
     """Per view: the PnP reprojection RMS and the recommended method's held-out reprojection RMS (px)."""
     used = [v for v in result.views if v.used]
     best = result.best
-    fig = _figure(figsize=(max(6.0, 0.45 * len(used) + 2), 3.6), layout="constrained")
+    fig = _figure(figsize=(max(6.0, 0.45 * len(used) + 2), 3.8), layout="constrained")
     ax = fig.add_subplot(1, 1, 1)
     x = np.arange(len(used))
-    ax.bar(x - 0.2, [v.reprojection_px for v in used], width=0.4, color="tab:blue", label="PnP fit of the view")
-    ax.bar(x + 0.2, best.holdout_per_view_px, width=0.4, color="tab:orange", label=f"held out, predicted by {best.name}")
+    pnp = np.array([v.reprojection_px for v in used], dtype=float)
+    held = np.array(best.holdout_per_view_px, dtype=float)
+    ax.bar(x - 0.2, pnp, width=0.4, color="0.6", label="PnP fit of the view itself")
+    ax.bar(x + 0.2, held, width=0.4, color=method_style(best.name)["color"], label=f"held out, predicted by {best.name}")
     for k, v in enumerate(used):
         if v.holdout_flag:
-            ax.annotate("outlier", (k + 0.2, best.holdout_per_view_px[k]), ha="center", va="bottom", fontsize=8, color="tab:red")
+            ax.annotate("outlier", (k + 0.2, held[k]), xytext=(0, 2), textcoords="offset points", ha="center", va="bottom",
+                        fontsize=8, color="tab:red")
+    top = np.nanmax(np.concatenate([pnp, held, [1e-9]]))
+    ax.set_ylim(0, top * 1.3)  # headroom: the legend and the outlier marks sit above the tallest bar
     ax.set_xticks(x, [v.image.split("/")[-1] for v in used], rotation=60, fontsize=8)
     ax.set_ylabel("reprojection RMS (px)")
-    ax.set_xlabel("view")
-    ax.legend(fontsize=8)
+    ax.set_xlabel("view (image file)")
+    ax.legend(fontsize=8, loc="upper left", ncol=2, frameon=False)
     ax.set_title(f"{result.dataset.root.name}: per-view reprojection error")
     return fig
 
@@ -334,22 +515,21 @@ def figure_calibration_consistency(result):
     Ws = np.stack([v.T_target2cam for v in used])
     fig = _figure(figsize=(10, 4.2), layout="constrained")
     axes = [fig.add_subplot(1, 2, k + 1) for k in range(2)]
-    colours = dict(zip(["ba_reprojection", "tsai", "park", "horaud", "andreff", "daniilidis", "shah", "li", "paper", "paper_polar",
-                        "procrustes"], ["tab:green", "tab:cyan", "tab:blue", "tab:purple", "tab:olive", "tab:pink", "tab:gray",
-                                        "tab:brown", "tab:red", "tab:orange", "tab:olive"]))
     for m in result.methods:
         if m.T_cam2mount is None:
             continue
         p = target_poses_in_holder(setup=result.setup, Ts_gripper2base=G, T_cam2mount=m.T_cam2mount, Ts_target2cam=Ws)[:, :3, 3]
         d = p - p.mean(axis=0)
-        style = dict(color=colours.get(m.name, "k"), s=22 if m.name == result.recommended else 10,
-                     label=f"{m.name} ({m.consistency_translation_mm:.1f} mm)", zorder=3 if m.name == result.recommended else 2)
-        axes[0].scatter(d[:, 0], d[:, 1], **style)
-        axes[1].scatter(d[:, 0], d[:, 2], **style)
+        best = m.name == result.recommended
+        style = method_style(m.name)
+        kw = dict(color=style["color"], marker=style["marker"], s=30 if best else 14, linewidths=0.8,
+                  label=f"{m.name} ({m.consistency_translation_mm:.1f} mm)" + (" — recommended" if best else ""), zorder=3 if best else 2)
+        axes[0].scatter(d[:, 0], d[:, 1], **kw)
+        axes[1].scatter(d[:, 0], d[:, 2], **kw)
     frame = "base" if result.setup == "eye_in_hand" else "gripper"
     for ax, (i, j) in zip(axes, (("x", "y"), ("x", "z"))):
         ax.set_xlabel(f"{i} − mean ({frame} frame, mm)")
-        ax.set_ylabel(f"{j} − mean (mm)")
+        ax.set_ylabel(f"{j} − mean ({frame} frame, mm)")
         ax.axhline(0, color="0.8", linewidth=0.8)
         ax.axvline(0, color="0.8", linewidth=0.8)
         ax.set_aspect("equal", adjustable="datalim")
@@ -367,21 +547,27 @@ def figure_calibration_frames(result):
     T = result.best.T_cam2mount
     Ws = np.stack([result.views[k].T_target2cam for k in used_idx])
     fig = _figure(figsize=(7.5, 6.5))
+    fig.subplots_adjust(left=0.02, right=0.95, top=0.95, bottom=0.05)
     ax = _axes3d(fig, 1, 1, 1)
-    plot_frame(np.eye(4), "base", ax=ax, length=150)
+    plot_frame(np.eye(4), "", ax=ax, length=150)
     pts = [np.zeros(3)]
     board = mean_transform(target_poses_in_holder(setup=result.setup, Ts_gripper2base=G, T_cam2mount=T, Ts_target2cam=Ws))
+    cams = []
     for k, g in enumerate(G):
         cam = g @ T if result.setup == "eye_in_hand" else T
-        plot_frame(g, "gripper" if k == 0 else "", ax=ax, length=50)
+        plot_frame(g, "", ax=ax, length=50)
         if result.setup == "eye_in_hand" or k == 0:
-            plot_frame(cam, "camera" if k == 0 else "", ax=ax, length=40)
+            plot_frame(cam, "", ax=ax, length=40)
         pts += [g[:3, 3], cam[:3, 3]]
+        cams.append(cam)
     T_board = board if result.setup == "eye_in_hand" else G[0] @ board
-    plot_frame(T_board, "board (mean)", ax=ax, length=80)
+    plot_frame(T_board, "", ax=ax, length=80)
     pts.append(T_board[:3, 3])
-    _equal_aspect(ax, np.array(pts))
+    _format_axes3d(ax, np.array(pts))
     ax.view_init(elev=20, azim=-60)
+    axes_ = [_segments(np.stack([F[:3, 3], F[:3, 3] + 50 * F[:3, k]]), 4) for F in [*G, *cams] for k in range(3)]
+    label_points(ax, np.stack([np.zeros(3), G[0][:3, 3], cams[0][:3, 3], T_board[:3, 3]]),
+                 ["base", "gripper (first view)", "camera (first view)", "board (mean)"], avoid=np.vstack(axes_), fontsize=9)
     ax.set_title(f"{result.dataset.root.name}: frames with {result.recommended}'s X (mm)")
     return fig
 

@@ -1,12 +1,17 @@
-"""Committed figures must be what `python -m handeye figures` writes now (byte for byte)."""
+"""The figures: committed files are what `python -m handeye figures` writes now (byte for byte), one colour per method
+everywhere, tick labels and point labels that do not overlap, legends that hide no data, a unit on every axis."""
 
 from pathlib import Path
+from types import SimpleNamespace
 
+import numpy as np
 import pytest
 
-from handeye.output.figures import FIGURES, STUDY_FIGURES, write_figures
-
-pytestmark = pytest.mark.slow  # regenerates every figure, the quick study included (~1 min)
+from handeye.calibration.names import METHODS
+from handeye.output import figures
+from handeye.output.figures import FIGURES, METHOD_COLOURS, METHOD_MARKERS, STUDY_FIGURES, method_style
+from handeye.paper.synthetic import random_transform
+from handeye.world.scene import paper_scene
 
 NAMES = [*FIGURES, *STUDY_FIGURES]
 
@@ -15,14 +20,20 @@ COMMITTED = Path(__file__).resolve().parents[2] / "figures"
 
 @pytest.fixture(scope="module")
 def fresh(tmp_path_factory):
+    """Every figure as `python -m handeye figures` writes it (the command itself, whatever feeds Figures 5–6)."""
+    from handeye.output.cli import main
+
     out = tmp_path_factory.mktemp("figures")
-    return {p.name: p for p in write_figures(out)}
+    assert main(["figures", "--outdir", str(out)]) == 0
+    return {p.name: p for p in out.iterdir()}
 
 
+@pytest.mark.slow  # regenerates every figure (with the CLI of the time, the quick study included: ~1.5 min)
 def test_every_figure_is_written_as_png_and_svg(fresh):
     assert set(fresh) == {f"{n}.{e}" for n in NAMES for e in ("png", "svg")}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", [f"{n}.{e}" for n in NAMES for e in ("png", "svg")])
 def test_committed_figure_is_not_stale(fresh, name):
     committed = COMMITTED / name
@@ -30,6 +41,233 @@ def test_committed_figure_is_not_stale(fresh, name):
     assert committed.read_bytes() == fresh[name].read_bytes(), f"{name} is stale: run `python -m handeye figures`"
 
 
+@pytest.mark.slow
 def test_svg_has_no_date(fresh):
     text = fresh["fig1_frames.svg"].read_text()
     assert "<dc:date>" not in text
+
+
+# ------------------------------------------------------------------ helpers: what a reader sees, measured on the drawn figure
+def _renderer(fig):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    return canvas.get_renderer()
+
+
+def _overlapping(boxes, *, pad_px: float = 0.0):
+    """Pairs of display boxes that overlap by more than `pad_px` pixels in both directions."""
+    out = []
+    for i in range(len(boxes)):
+        for j in range(i + 1, len(boxes)):
+            a, b = boxes[i], boxes[j]
+            if min(a.x1, b.x1) - max(a.x0, b.x0) > pad_px and min(a.y1, b.y1) - max(a.y0, b.y0) > pad_px:
+                out.append((i, j))
+    return out
+
+
+def _visible_tick_boxes(axis, renderer):
+    lo, hi = sorted(axis.get_view_interval())
+    span = hi - lo
+    boxes, texts = [], []
+    for tick in axis.get_major_ticks():
+        if not tick.label1.get_visible() or not tick.label1.get_text() or not lo - 1e-9 * span <= tick.get_loc() <= hi + 1e-9 * span:
+            continue
+        boxes.append(tick.label1.get_window_extent(renderer))
+        texts.append(tick.label1.get_text())
+    return boxes, texts
+
+
+def _assert_tick_labels_apart(ax, renderer, where):
+    axes = [ax.xaxis, ax.yaxis] + ([ax.zaxis] if hasattr(ax, "zaxis") else [])
+    for axis in axes:
+        boxes, texts = _visible_tick_boxes(axis, renderer)
+        assert len(boxes) >= 2, f"{where}: fewer than two tick labels on an axis ({texts})"
+        clash = _overlapping(boxes)
+        assert not clash, f"{where}: tick labels overlap: {[(texts[i], texts[j]) for i, j in clash]}"
+
+
+def _assert_units(ax, where):
+    labels = [ax.get_xlabel(), ax.get_ylabel()] + ([ax.get_zlabel()] if hasattr(ax, "get_zlabel") else [])
+    for label in labels:
+        assert "(" in label and ")" in label, f"{where}: axis label {label!r} names no unit"
+
+
+def _data_axes(fig):
+    """Axes that show data (a 3D axes reports `axison` False: it draws its own axes)."""
+    return [ax for ax in fig.axes if (ax.axison or ax.name == "3d") and (ax.lines or ax.collections or ax.patches or ax.images)]
+
+
+def _assert_legends_hide_no_data(fig, renderer, where):
+    """A legend drawn inside a data panel must not cover any plotted point (lines' vertices, bars, scatter points)."""
+    for ax in _data_axes(fig):
+        legend = ax.get_legend()
+        if legend is None:
+            continue
+        box = legend.get_window_extent(renderer)
+        pts = [ax.transData.transform(line.get_xydata()) for line in ax.lines if len(line.get_xydata())]
+        pts += [ax.transData.transform([[p.get_x() + p.get_width() / 2, p.get_height()]]) for p in ax.patches]
+        pts += [c.get_offset_transform().transform(c.get_offsets()) for c in ax.collections if len(c.get_offsets())]
+        pts = np.vstack(pts)
+        inside = (pts[:, 0] > box.x0) & (pts[:, 0] < box.x1) & (pts[:, 1] > box.y0) & (pts[:, 1] < box.y1)
+        assert not inside.any(), f"{where}: the legend covers {int(inside.sum())} plotted points"
+
+
+# ------------------------------------------------------------------ one colour per method
+def test_every_method_has_its_own_colour_and_a_marker():
+    names = list(dict.fromkeys([*METHODS, "ba_full"]))
+    assert set(names) <= set(METHOD_COLOURS) and set(names) <= set(METHOD_MARKERS)
+    colours = [METHOD_COLOURS[n] for n in names]
+    assert len(set(colours)) == len(colours), "two methods share a colour"
+    assert method_style("park") == {"color": METHOD_COLOURS["park"], "marker": METHOD_MARKERS["park"]}
+    assert method_style("not_a_method")["color"] not in colours
+
+
+def _study_result(factors=("pixel_sigma_px", "focal_error", "n_images", "jitter_sigma_rad"), methods=("paper", "park", "ba_reprojection")):
+    """A study result in the shape `run_study` returns, with made-up errors (the plot, not the study, is under test)."""
+    levels = {"pixel_sigma_px": [0.02, 0.1, 0.5, 1.0], "focal_error": [-0.01, -0.003, 0.0, 0.003, 0.01], "n_images": [3, 4, 6, 9],
+              "jitter_sigma_rad": list(np.radians([0.0, 0.005, 0.05]))}
+    nominal = {"pixel_sigma_px": 0.1, "focal_error": 0.0, "n_images": 3, "jitter_sigma_rad": float(np.radians(0.005))}
+    sweeps = []
+    for f in factors:
+        for m, scale in zip(methods, (1.0, 0.3, 0.1)):
+            for k, v in enumerate(levels[f]):
+                shown = float(np.degrees(v)) if f.endswith("_rad") else float(v)
+                stats = lambda s: {"rms": s, "rms_ci": [0.8 * s, 1.2 * s]}  # noqa: E731
+                sweeps.append({"factor": f, "value": v, "display_value": shown, "method": m,
+                               "design": "translations" if m == "paper" else "rotations",
+                               "rotation_deg": stats(scale * (1 + k)), "translation_mm": stats(20 * scale * (1 + k))})
+    return {"preset": "test", "trials": 5, "nominal": nominal, "sweeps": sweeps,
+            "skipped": [{"factor": "n_images", "value": 12, "display_value": 12.0, "reason": "view 3: corners outside (e.g. at (1, 2))"}]}
+
+
+@pytest.fixture(scope="module")
+def study_figures():
+    """Both study figures of the made-up result, drawn once: quantity → (figure, renderer)."""
+    out = {}
+    for quantity in ("rotation_deg", "translation_mm"):
+        fig = figures.figure_study(_study_result(), quantity=quantity)
+        out[quantity] = (fig, _renderer(fig))
+    return out
+
+
+def test_study_figure_draws_each_method_in_its_colour_with_the_legend_outside_the_data(study_figures):
+    fig, renderer = study_figures["rotation_deg"]
+    data = _data_axes(fig)
+    assert len(data) == 4
+    for ax in data:
+        drawn = {(line.get_color(), line.get_marker()) for line in ax.lines if line.get_marker() not in (None, "None", "")}
+        assert drawn == {(method_style(m)["color"], method_style(m)["marker"]) for m in ("paper", "park", "ba_reprojection")}
+        assert ax.get_legend() is None, "the legend sits in a data panel"
+        _assert_units(ax, ax.get_xlabel())
+        _assert_tick_labels_apart(ax, renderer, ax.get_xlabel())
+    legends = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None] + list(fig.legends)
+    assert len(legends) == 1 and [t.get_text() for t in legends[0].get_texts()][:3] == [
+        "paper (translations design)", "park (rotations design)", "ba_reprojection (rotations design)"]
+
+
+def test_study_figure_shows_the_focal_error_in_percent_and_the_image_count_in_whole_numbers(study_figures):
+    fig, _ = study_figures["translation_mm"]
+    by_label = {ax.get_xlabel().split("\n")[0]: ax for ax in _data_axes(fig)}
+    focal = by_label["focal-length error (% of f)"]
+    assert focal.get_xlim()[0] < -0.9 and focal.get_xlim()[1] > 0.9  # ±1 %, not ±0.01
+    counts = by_label["images per design (count)"].get_xticks()
+    assert np.allclose(counts, np.round(counts))
+    assert "not run at 12" in [ax.get_xlabel() for ax in _data_axes(fig) if "images" in ax.get_xlabel()][0]
+
+
+@pytest.mark.parametrize("quantity", ["rotation_deg", "translation_mm"])
+def test_study_figure_uses_plain_numbers_on_its_log_axes(study_figures, quantity):
+    fig, _ = study_figures[quantity]
+    for ax in _data_axes(fig):
+        texts = [t.get_text() for t in ax.get_yticklabels() if t.get_text()]
+        assert texts and not any("10^" in t or "times" in t for t in texts), texts
+
+
+def _calibration_result(rng, n=6):
+    """A calibration result in the shape `calibrate` returns, built from random poses (the plot is under test)."""
+    names = ("ba_reprojection", "park", "tsai", "li")
+    views = [SimpleNamespace(image=f"img/{k}.png", used=True, reprojection_px=0.2 + 0.1 * k, holdout_flag="x" if k == 2 else None,
+                             T_target2cam=random_transform(rng)) for k in range(n)]
+    methods = [SimpleNamespace(name=m, T_cam2mount=random_transform(rng), consistency_translation_mm=1.0 + k,
+                               holdout_per_view_px=list(1.0 + rng.random(n))) for k, m in enumerate(names)]
+    dataset = SimpleNamespace(root=Path("/data/demo_set"), Ts_gripper2base=np.stack([random_transform(rng) for _ in range(n)]))
+    return SimpleNamespace(views=views, methods=methods, dataset=dataset, setup="eye_in_hand", recommended="ba_reprojection",
+                           best=methods[0])
+
+
+def test_calibration_plots_use_the_method_colours():
+    result = _calibration_result(np.random.default_rng(7))
+    fig = figures.figure_calibration_consistency(result)
+    _renderer(fig)
+    for ax in fig.axes:
+        colours = {c.get_label().split(" ")[0]: tuple(np.round(c.get_facecolor()[0][:3], 3)) for c in ax.collections}
+        for name, colour in colours.items():
+            from matplotlib.colors import to_rgb
+
+            assert colour == tuple(np.round(to_rgb(METHOD_COLOURS[name]), 3)), name
+        _assert_units(ax, "consistency")
+    bars = figures.figure_calibration_residuals(result)
+    renderer = _renderer(bars)
+    from matplotlib.colors import to_rgba
+
+    (held,) = [c for c in bars.axes[0].containers if c.get_label().startswith("held out")]
+    assert {to_rgba(p.get_facecolor()) for p in held} == {to_rgba(METHOD_COLOURS["ba_reprojection"])}
+    _assert_legends_hide_no_data(bars, renderer, "residuals")
+    _assert_units(bars.axes[0], "residuals")
+
+
+def test_calibration_frames_label_apart():
+    fig = figures.figure_calibration_frames(_calibration_result(np.random.default_rng(8)))
+    renderer = _renderer(fig)
+    boxes = [t.get_window_extent(renderer) for t in fig.axes[0].texts if t.get_text()]
+    assert len(boxes) == 4 and not _overlapping(boxes)
+
+
+# ------------------------------------------------------------------ the paper's figures, drawn
+@pytest.fixture(scope="module")
+def scene():
+    return paper_scene(distortion=True)
+
+
+@pytest.mark.parametrize("name", ["fig1_frames", "fig2_arm", "fig3_scene"])
+def test_3d_figures_have_tick_labels_and_point_labels_apart(scene, name):
+    fig = FIGURES[name](scene, np.random.default_rng(1))
+    renderer = _renderer(fig)
+    for ax in _data_axes(fig):
+        _assert_tick_labels_apart(ax, renderer, f"{name}, {ax.get_title()[:30]}")
+        _assert_units(ax, name)
+        labels = [t for t in ax.texts if t.get_text()]
+        clash = _overlapping([t.get_window_extent(renderer) for t in labels])
+        assert not clash, f"{name}: labels overlap: {[(labels[i].get_text(), labels[j].get_text()) for i, j in clash]}"
+
+
+def test_figure1_names_every_transform_in_a_legend_below_the_drawing(scene):
+    fig = figures.figure_frames(scene)
+    renderer = _renderer(fig)
+    (legend,) = fig.legends
+    texts = [t.get_text() for t in legend.get_texts()]
+    assert [t.split(":")[0] for t in texts] == ["T_gripper2base", "X = T_gripper2cam", "W = T_target2cam", "bP"]
+    assert "OpenCV returns T_cam2gripper" in texts[1]
+    assert legend.get_window_extent(renderer).y1 <= fig.axes[0].get_tightbbox(renderer).y0 + 40  # below the 3D box
+
+
+@pytest.mark.slow  # simulates the protocol (rendering, Zhang calibration): a few seconds
+def test_figure4_has_one_legend_below_both_panels(scene):
+    fig = figures.figure_extrinsics(scene, rng=np.random.default_rng(2))
+    renderer = _renderer(fig)
+    assert all(ax.get_legend() is None for ax in fig.axes) and len(fig.legends) == 1
+    top = fig.legends[0].get_window_extent(renderer).y1
+    assert all(top <= ax.get_window_extent(renderer).y0 for ax in fig.axes)
+    for ax in fig.axes:
+        _assert_units(ax, "figure 4")
+        _assert_tick_labels_apart(ax, renderer, "figure 4")
+
+
+def test_the_figures_keep_the_titles_the_notebooks_print(scene):
+    """A notebook's stored text output of a figure is its title (`show_figure`); changing it breaks nbval there."""
+    from handeye.output.display import show_figure
+
+    assert repr(show_figure(figures.figure_frames(scene))) == "[figure: Figure 1 — frames of the hand-eye system (simulated scene, position A)]"
+    assert repr(show_figure(figures.figure_arm(scene))) == "[figure: Figure 2 — Universal Robots UR10, standard D-H frames 0–6 at position A]"
