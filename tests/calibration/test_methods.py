@@ -21,7 +21,8 @@ def test_every_translation_method_is_exact_through_the_dispatcher(design):
 
 
 def test_one_list_of_method_names():
-    assert set(names.METHODS) == set(names.TRANSLATION_METHODS) | set(names.ROTATION_DESIGN_METHODS)
+    assert set(names.METHODS) == set(names.TRANSLATION_METHODS) | set(names.ROTATION_DESIGN_METHODS) | set(names.FULL_MODEL_METHODS)
+    assert names.FULL_MODEL_METHODS == ("ba_full",)  # other modules code against this name
     assert len(names.METHODS) == len(set(names.METHODS))
 
 
@@ -29,6 +30,7 @@ def test_one_list_of_method_names():
     ({"method": "svd"}, r"`method`: expected one of paper, .*, got 'svd'"),
     ({"method": "paper", "p_base_touched": None}, r"`p_base_touched`: the method 'paper' needs the touched board origin"),
     ({"method": "ba_reprojection", "corners": None}, r"`corners`, `board`, `camera`: the reprojection bundle adjustment needs all three"),
+    ({"method": "ba_full", "corners": None}, r"`corners`, `board`, `camera`: the full-model bundle adjustment needs all three"),
 ])
 def test_bad_calls(design, kwargs, match):
     args = {"Ts_gripper2base": design.Ts_gripper2base, "Ts_target2cam": design.Ts_target2cam, "corners": None, "board": design.board,

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from handeye.calibration.full_model import FullModelPriors
 from handeye.calibration.methods import estimate_x
 from handeye.calibration.names import ROTATION_DESIGN_METHODS
 from handeye.core.metrics import x_error
@@ -23,7 +24,8 @@ def _exact_errors(design, method):
     Ws = design.Ts_target2cam
     corners = [project_points(design.camera, W, design.board.corners) for W in Ws]
     X = estimate_x(method, Ts_gripper2base=design.Ts_gripper2base, Ts_target2cam=Ws, corners=corners, board=design.board,
-                   camera=design.camera, p_base_touched=design.T_target2base[:3, 3])
+                   camera=design.camera, p_base_touched=design.T_target2base[:3, 3],
+                   priors=FullModelPriors(pixel_sigma_px=0.1, repeatability_sigma_mm=0.03, jitter_sigma_rad=1e-4) if method == "ba_full" else None)
     e = x_error(estimate=X, truth=design.T_gripper2cam)
     return np.degrees(np.linalg.norm(e[:3])), np.linalg.norm(e[3:])
 
@@ -32,7 +34,7 @@ def _exact_errors(design, method):
 def test_every_supported_method_is_exact_on_the_default_rotation_design(scene, n_images):
     d = rotation_design(scene, n_images)
     support = supported_methods(d)
-    assert all(support[m][0] for m in ROTATION_DESIGN_METHODS), {m: support[m][1] for m in ROTATION_DESIGN_METHODS}
+    assert all(support[m][0] for m in ROTATION_DESIGN_METHODS + ("ba_full",)), {m: support[m][1] for m in ROTATION_DESIGN_METHODS}
     for m, (ok, _) in support.items():
         if ok:
             deg, mm = _exact_errors(d, m)
@@ -46,7 +48,7 @@ def test_the_concentric_orbit_refuses_andreff_and_li_and_the_others_are_exact(sc
     for m in ("andreff", "li"):
         ok, reason = support[m]
         assert not ok and "every view orbits one point" in reason and "add views that move the camera off the orbit" in reason
-    for m in ROTATION_DESIGN_METHODS:
+    for m in ROTATION_DESIGN_METHODS + ("ba_full",):
         if m not in ("andreff", "li"):
             assert support[m][0], (m, support[m][1])
             deg, mm = _exact_errors(d, m)

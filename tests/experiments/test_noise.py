@@ -81,3 +81,30 @@ def test_pixel_only_bound_applies_only_without_arm_errors(design):
     assert noise.pixel_only_bound(design, NoiseModel(pixel_sigma_px=0.1, touch_sigma_mm=0.5))[1] is None
     assert noise.pixel_only_bound(design, replace(NOMINAL)) == (None, None)
     assert noise.pixel_only_bound(design, NoiseModel()) == (None, None)
+
+
+def test_random_intrinsics_draws_leave_the_other_errors_alone(design):
+    fixed = noise.random_errors(design, REALISTIC, rng=np.random.default_rng(5))
+    drawn = noise.random_errors(design, REALISTIC, rng=np.random.default_rng(5), intrinsics="random")
+    assert fixed.intrinsics is None
+    for a in ("position_mm", "rotation_rad", "corners_px", "touch_mm"):
+        np.testing.assert_array_equal(getattr(fixed, a), getattr(drawn, a))
+    m = noise.measurements_from_errors(design, drawn, noise=REALISTIC)
+    got = np.array([m.camera.fx, m.camera.fy, m.camera.cx, m.camera.cy, m.camera.dist[0]])
+    true = np.array([design.camera.fx, design.camera.fy, design.camera.cx, design.camera.cy, design.camera.dist[0]])
+    np.testing.assert_allclose(got - true, drawn.intrinsics, atol=1e-12)
+    assert m.noise is REALISTIC
+    # over many draws each error has the σ the fixed error means (2000 draws: ±1.6 % at 1σ; 10 % is > 6σ)
+    many = np.array([noise.random_errors(design, REALISTIC, rng=np.random.default_rng(k), intrinsics="random").intrinsics
+                     for k in range(2000)])
+    np.testing.assert_allclose(many.std(axis=0), REALISTIC.intrinsics_sigma(design.camera), rtol=0.1)
+    with pytest.raises(ValueError, match="`intrinsics`: expected one of fixed, random, got 'drawn'"):
+        noise.random_errors(design, REALISTIC, rng=np.random.default_rng(5), intrinsics="drawn")
+
+
+def test_full_model_bound_is_none_without_corner_noise_and_above_the_pixel_only_bound(design):
+    assert noise.full_model_bound(design, NoiseModel(touch_sigma_mm=0.5)) == (None, None)
+    pixel_only = NoiseModel(pixel_sigma_px=0.1)
+    np.testing.assert_allclose(noise.full_model_bound(design, pixel_only), noise.pixel_only_bound(design, pixel_only), rtol=1e-6)
+    full = noise.full_model_bound(design, NOMINAL)
+    assert full[0] > noise.pixel_only_bound(design, pixel_only)[0]

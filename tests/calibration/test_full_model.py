@@ -1,0 +1,180 @@
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from handeye.calibration import full_model as fm
+from handeye.calibration.methods import estimate_x
+from handeye.calibration.uncertainty import crb_rotation_design, crb_translation_design
+from handeye.core.validation import DegenerateMotionError
+from handeye.experiments import designs
+from handeye.experiments.noise import NOMINAL, REALISTIC, NoiseModel, random_measurements
+from handeye.experiments.trials import errors_deg_mm
+from handeye.world.camera import project_points
+from handeye.world.scene import paper_scene
+
+
+@pytest.fixture(scope="module")
+def scene():
+    return paper_scene(distortion=True)
+
+
+@pytest.fixture(scope="module")
+def both(scene):
+    return {"translations": designs.translation_design(scene, 3), "rotations": designs.rotation_design(scene, 4)}
+
+
+def _args(d):
+    return dict(board=d.board, camera=d.camera, Ts_gripper2base=d.Ts_gripper2base, T_gripper2cam=d.T_gripper2cam,
+                T_target2base=d.T_target2base)
+
+
+@pytest.mark.parametrize("name", ["translations", "rotations"])
+def test_a_perfect_arm_and_exact_intrinsics_give_the_pixel_only_bound(both, name):
+    d = both[name]
+    pixel_only = NoiseModel(pixel_sigma_px=0.1, touch_sigma_mm=0.0)
+    full = fm.full_model_crb(design=d, noise=pixel_only)
+    old = (crb_translation_design if name == "translations" else crb_rotation_design)(**_args(d), sigma_px=0.1)
+    # the old bounds differentiate numerically (central differences, h = 1e-6): agreement to ~1e-8 relative
+    np.testing.assert_allclose(full.cov, old.cov, rtol=1e-5, atol=1e-7 * np.abs(old.cov).max())
+    assert full.rotation_std_deg == pytest.approx(old.rotation_std_deg, rel=1e-6)
+    assert full.translation_std_mm == pytest.approx(old.translation_std_mm, rel=1e-6)
+
+
+@pytest.mark.parametrize("name", ["translations", "rotations"])
+def test_the_analytic_jacobian_is_the_derivative_of_the_residuals(both, name):
+    d = both[name]
+    m = random_measurements(d, REALISTIC, rng=np.random.default_rng(4))
+    priors = fm.FullModelPriors.from_noise(REALISTIC, camera=m.camera, n_touches=1)
+    model = fm._Model(board=d.board, camera=m.camera, Ts_gripper2base=d.Ts_gripper2base, X0=d.T_gripper2cam, B0=d.T_target2base,
+                      priors=priors, p_touched=m.p_base_touched, corners=np.stack(m.corners))
+    x = np.zeros(model.n_free)
+    J, Jn = model.jacobian(x), fm._numerical_jacobian(model.residuals, x)
+    assert J.shape == (2 * len(d.Ts_gripper2base) * len(d.board.corners) + 3 + 6 * len(d.Ts_gripper2base) + 5, 12 + 6 * len(d.Ts_gripper2base) + 5)
+    # central differences with h = 1e-6 on residuals of size ~1e4: truncation and rounding ≲ 1e-6 absolute
+    np.testing.assert_allclose(J, Jn, atol=1e-5 * max(1.0, np.abs(Jn).max() * 1e-3))
+
+
+FIELDS = ("pixel_sigma_px", "repeatability_sigma_mm", "jitter_sigma_rad", "touch_sigma_mm", "focal_error",
+          "principal_point_error_px", "k1_error")
+
+
+@pytest.mark.parametrize("name", ["translations", "rotations"])
+@pytest.mark.parametrize("field", FIELDS)
+def test_the_bound_grows_with_every_sigma(both, name, field):
+    d = both[name]
+    previous = None
+    for factor in (0.0, 1.0, 2.0, 4.0):
+        noise = replace(REALISTIC, **{field: getattr(REALISTIC, field) * factor}) if field != "pixel_sigma_px" else \
+            replace(REALISTIC, pixel_sigma_px=REALISTIC.pixel_sigma_px * (1 + factor))
+        b = fm.full_model_crb(design=d, noise=noise)
+        now = np.array([b.rotation_std_deg, b.translation_std_mm])
+        if previous is not None:
+            assert np.all(now >= previous * (1 - 1e-9)), (field, factor, previous, now)  # never smaller (rounding aside)
+            assert np.any(now > previous * (1 + 1e-6)) or (name == "rotations" and field == "touch_sigma_mm"), (field, factor)
+        previous = now
+
+
+@pytest.mark.parametrize("name", ["translations", "rotations"])
+def test_the_variance_shares_split_the_bound_exactly(both, name):
+    shares = fm.variance_shares(design=both[name], noise=REALISTIC)
+    assert tuple(shares) == fm.SOURCES
+    rot, trans = np.array(list(shares.values())).T
+    np.testing.assert_allclose([rot.sum(), trans.sum()], 1.0, atol=1e-9)
+    assert np.all(rot >= -1e-12) and np.all(trans >= -1e-12)
+    arm_only = fm.variance_shares(design=both[name], noise=NoiseModel(pixel_sigma_px=0.1, touch_sigma_mm=0.5))
+    assert arm_only["jitter"] == (0.0, 0.0) and arm_only["intrinsics"] == (0.0, 0.0) and arm_only["repeatability"] == (0.0, 0.0)
+    assert shares["touch"] == (0.0, 0.0) if name == "rotations" else shares["touch"][1] > 0  # the rotation design has no touch
+
+
+def test_more_touches_shrink_the_translation_bound(both):
+    d = both["translations"]
+    one, four = (fm.full_model_crb(design=d, noise=NOMINAL, n_touches=k) for k in (1, 4))
+    assert four.translation_std_mm < one.translation_std_mm
+    rot_touched = fm.full_model_crb(design=both["rotations"], noise=NOMINAL, n_touches=1)
+    assert rot_touched.translation_std_mm < fm.full_model_crb(design=both["rotations"], noise=NOMINAL).translation_std_mm
+
+
+@pytest.mark.parametrize("name", ["translations", "rotations"])
+def test_ba_full_is_exact_on_noise_free_data(both, name):
+    d = both[name]
+    corners = [project_points(d.camera, T, d.board.corners) for T in d.Ts_target2cam]
+    for noise in (NoiseModel(), REALISTIC):  # exact data: the priors' weights do not matter
+        priors = fm.FullModelPriors.from_noise(noise, camera=d.camera, n_touches=fm.default_touches(d.Ts_gripper2base))
+        X = estimate_x("ba_full", Ts_gripper2base=d.Ts_gripper2base, Ts_target2cam=d.Ts_target2cam, corners=corners, board=d.board,
+                       camera=d.camera, p_base_touched=d.T_target2base[:3, 3], priors=priors)
+        np.testing.assert_allclose(X, d.T_gripper2cam, atol=1e-7)  # LM's tolerances are 1e-10 relative
+
+
+def test_ba_full_returns_the_pose_corrections_it_infers(both):
+    d = both["rotations"]
+    m = random_measurements(d, replace(NOMINAL, pixel_sigma_px=0.02, repeatability_sigma_mm=0.5), rng=np.random.default_rng(2))
+    priors = fm.FullModelPriors(pixel_sigma_px=0.02, repeatability_sigma_mm=0.5, jitter_sigma_rad=NOMINAL.jitter_sigma_rad)
+    B0 = fm.board_pose_init(Ts_gripper2base=d.Ts_gripper2base, Ts_target2cam=m.Ts_target2cam, T_gripper2cam=d.T_gripper2cam)
+    fit = fm.ba_full(corners=m.corners, board=d.board, camera=m.camera, Ts_gripper2base=d.Ts_gripper2base, priors=priors,
+                     T_gripper2cam_init=d.T_gripper2cam, T_target2base_init=B0)
+    true_dp = m.Ts_gripper2base_true[:, :3, 3] - d.Ts_gripper2base[:, :3, 3]
+    n = len(d.Ts_gripper2base)
+    J = fit.result.jac  # whitened, free columns: X (6), board (6), then z_p (3n), z_ω (3n)
+    cov = 0.5**2 * np.linalg.inv(J.T @ J)[12:12 + 3 * n, 12:12 + 3 * n]  # posterior covariance of δp, mm²
+    e = (fit.position_corrections_mm - true_dp).ravel()
+    assert e @ np.linalg.solve(cov, e) < 32.9  # χ²(12) at 99.9 %: the corrections are as right as they claim
+    assert np.sqrt(np.diag(cov)).max() < 0.5  # and the data told them something (posterior σ below the prior's 0.5 mm)
+    assert fit.Ts_gripper2base.shape == d.Ts_gripper2base.shape and fit.camera == m.camera  # exact intrinsics stay fixed
+
+
+def test_bad_input(both):
+    d = both["translations"]
+    corners = [project_points(d.camera, T, d.board.corners) for T in d.Ts_target2cam]
+    priors = fm.FullModelPriors(pixel_sigma_px=0.1, touch_sigma_mm=0.5)
+    kw = dict(corners=corners, board=d.board, camera=d.camera, Ts_gripper2base=d.Ts_gripper2base, priors=priors,
+              T_gripper2cam_init=d.T_gripper2cam, T_target2base_init=d.T_target2base, p_base_touched=d.T_target2base[:3, 3])
+    with pytest.raises(DegenerateMotionError, match="`p_base_touched`: pure translations determine R but not t"):
+        fm.ba_full(**{**kw, "p_base_touched": None})
+    with pytest.raises(ValueError, match=r"`corners`: expected one \(m, 2\) array per pose \(3\), got 2"):
+        fm.ba_full(**{**kw, "corners": corners[:2]})
+    with pytest.raises(ValueError, match=r"`corners\[1\]`"):
+        fm.ba_full(**{**kw, "corners": [corners[0], corners[1][:5], corners[2]]})
+    with pytest.raises(ValueError, match="`priors`: expected a FullModelPriors, got dict"):
+        fm.ba_full(**{**kw, "priors": {"pixel_sigma_px": 0.1}})
+    with pytest.raises(ValueError, match="`priors`: the method 'ba_full' needs the σ of every error source"):
+        estimate_x("ba_full", Ts_gripper2base=d.Ts_gripper2base, Ts_target2cam=d.Ts_target2cam, corners=corners, board=d.board,
+                   camera=d.camera, p_base_touched=d.T_target2base[:3, 3])
+    with pytest.raises(ValueError, match="corner noise > 0"):
+        fm.full_model_crb(design=d, noise=NoiseModel(touch_sigma_mm=0.5))
+    with pytest.raises(DegenerateMotionError, match="pure translations need the touch"):
+        fm.full_model_crb(design=d, noise=NOMINAL, n_touches=0)
+    with pytest.raises(ValueError, match="`n_touches`: expected a whole number ≥ 0, got -1"):
+        fm.full_model_crb(design=d, noise=NOMINAL, n_touches=-1)
+
+
+@pytest.mark.parametrize(("kwargs", "match"), [
+    ({"pixel_sigma_px": -0.1}, r"`pixel_sigma_px`: expected a finite standard deviation ≥ 0, got -0.1"),
+    ({"jitter_sigma_rad": float("nan")}, r"`jitter_sigma_rad`: expected a finite standard deviation ≥ 0, got nan"),
+    ({"touch_sigma_mm": -1.0}, r"`touch_sigma_mm`: expected a finite standard deviation ≥ 0, got -1.0"),
+    ({"n_touches": 0}, r"`n_touches`: expected a whole number ≥ 1, got 0"),
+    ({"intrinsics_sigma": (1.0, 1.0)}, r"`intrinsics_sigma`: expected 5 finite standard deviations ≥ 0 for fx, fy, cx, cy, k1"),
+])
+def test_bad_priors(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        fm.FullModelPriors(**{"pixel_sigma_px": 0.1, **kwargs})
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["translations", "rotations"])
+@pytest.mark.parametrize("cell", ["nominal", "realistic"])
+def test_ba_full_reaches_the_full_model_bound(both, name, cell):
+    """A seeded Monte Carlo of ba_full (intrinsics errors drawn per trial, as the bound assumes) matches the bound."""
+    d, noise = both[name], {"nominal": NOMINAL, "realistic": REALISTIC}[cell]
+    rng = np.random.default_rng(10)
+    trials = 80
+    errs = []
+    for _ in range(trials):
+        m = random_measurements(d, noise, rng=rng, intrinsics="random")
+        errs.append(errors_deg_mm(designs.run_method("ba_full", design=d, measurements=m), d.T_gripper2cam))
+    rms = np.sqrt(np.mean(np.square(errs), axis=0))
+    bound = fm.full_model_crb(design=d, noise=noise)
+    ratio = rms / [bound.rotation_std_deg, bound.translation_std_mm]
+    # 80 trials: the RMS of a χ²-like error has ≤ 1/√(2·80) ≈ 8 % relative sampling error (1 dof, the worst case);
+    # 0.75–1.25 is ±3σ of it around 1
+    assert np.all((ratio > 0.75) & (ratio < 1.25)), ratio
