@@ -1,30 +1,60 @@
-"""Predict the accuracy of a planned protocol before any image is taken.
+"""Plan a protocol before any image is taken: predicted accuracy, and what accuracy is achievable.
 
-Every random error source of the noise model is linearised through the whole measurement chain
-(:func:`handeye.experiments.noise.measurements_from_errors`) and the estimator: corner noise (per
-coordinate), the touch (per axis), and the arm's position repeatability and orientation jitter at
-each view.  ``Σ_X = Σ_k σ_k² g_k g_kᵀ`` with ``g_k = ∂(δθ, δt)/∂n_k`` by finite differences, so the
-prediction holds for any estimator, efficient or not, as long as the errors are small enough to be
-linear (checked against Monte Carlo in notebook 09).  Intrinsics errors are not random: they bias X,
-and the bias (X with exact data but the wrong intrinsics, against the truth) adds to the RMS.
+:func:`predict_accuracy` linearises every error source of the full measurement model — the model
+of :mod:`handeye.calibration.full_model` and its bound — through the whole chain
+(:func:`handeye.experiments.noise.measurements_from_errors`) *and the chosen estimator*: corner
+noise (per coordinate), the touch (per axis), the arm's position repeatability and orientation
+jitter at each view, and the intrinsics given to the estimators (fx, fy, cx, cy, k1, independent,
+each with the σ the noise model's error means, :meth:`~handeye.experiments.noise.NoiseModel.intrinsics_sigma`).
+``Σ_X = Σ_k σ_k² g_k g_kᵀ`` with ``g_k = ∂(δθ, δt)/∂n_k`` by finite differences, so the prediction
+holds for any estimator, efficient or not, as long as the errors are small enough to be linear
+(:func:`monte_carlo` draws the same errors instead; notebook 09 compares them).  The prediction
+also carries the full-model Cramér–Rao bound of the design (what the best estimator could reach).
+
+:func:`achievable_table` is the table of issue 10: per design and noise cell, the full-model bound
+with each source's share, against a Monte Carlo of every estimator that runs on the design
+(``python -m handeye achievable``); :func:`advice_by_goal` reads it per image budget and goal.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+import time
+from dataclasses import asdict, dataclass, replace
+from typing import Any
 
 import numpy as np
 
+from ..calibration.full_model import INTRINSICS, default_touches, full_model_crb, variance_shares
+from ..calibration.names import SOLVERS
+from ..calibration.uncertainty import XCovariance
 from ..core.metrics import x_error
 from ..core.transforms import invert_transform
 from ..core.validation import Array
-from .designs import Design, run_method
-from .noise import MeasurementErrors, NoiseModel, measurements_from_errors, random_errors
+from ..world.camera import BoardOutOfViewError
+from ..world.scene import Scene, paper_scene
+from .designs import Design, rotation_design, run_method, supported_methods, translation_design
+from .noise import NOMINAL, REALISTIC, MeasurementErrors, NoiseModel, measurements_from_errors, random_errors, random_measurements
+from .study import held_out_points, task_error_mm
+from .trials import errors_deg_mm, run_trials, summarise_errors, worker_pool
 
 
 @dataclass(frozen=True)
 class Prediction:
-    """Predicted RMS errors of X, each noise source's share of the variance, and the bias."""
+    """Predicted RMS errors of X, each noise source's share of the variance, the bias and the full-model bound.
+
+    Attributes
+    ----------
+    rotation_rms_deg, translation_rms_mm : float
+        Predicted RMS error of X's rotation (deg) and translation (mm): √(variance + bias²).
+    rotation_share, translation_share : dict of str → float
+        Each source's share of the predicted variance (keys of :data:`SOURCES`), summing to 1.
+    rotation_bias_deg, translation_bias_mm : float
+        The estimator's error on exact data (0 for a consistent estimator).
+    rotation_bound_deg, translation_bound_mm : float or None
+        The design's full-model Cramér–Rao bound
+        (:func:`~handeye.calibration.full_model.full_model_crb`); None where it does not apply (no
+        corner noise).
+    """
 
     rotation_rms_deg: float
     translation_rms_mm: float
@@ -32,6 +62,8 @@ class Prediction:
     translation_share: dict[str, float]
     rotation_bias_deg: float = 0.0
     translation_bias_mm: float = 0.0
+    rotation_bound_deg: float | None = None
+    translation_bound_mm: float | None = None
 
 
 def x_from_errors(design: Design, estimator: str, errors: MeasurementErrors, noise: NoiseModel) -> Array:
@@ -45,13 +77,26 @@ def _with_touches(noise: NoiseModel, n_touches: int) -> NoiseModel:
     return replace(noise, touch_sigma_mm=noise.touch_sigma_mm / np.sqrt(n_touches))
 
 
-#: The random sources: (label, field of MeasurementErrors, field of NoiseModel, finite-difference step).
-SOURCES = (("pixels", "corners_px", "pixel_sigma_px", 1e-3), ("touch", "touch_mm", "touch_sigma_mm", 1e-3),
-           ("repeatability", "position_mm", "repeatability_sigma_mm", 1e-3), ("jitter", "rotation_rad", "jitter_sigma_rad", 1e-6))
+#: The sources: (label, field of MeasurementErrors, finite-difference step).  Their σ come from :func:`source_sigmas`.
+SOURCES = (("pixels", "corners_px", 1e-3), ("touch", "touch_mm", 1e-3), ("repeatability", "position_mm", 1e-3),
+           ("jitter", "rotation_rad", 1e-6), ("intrinsics", "intrinsics", None))
+#: Finite-difference steps of the intrinsics (fx, fy, cx, cy in px; k1).
+INTRINSICS_STEPS = (1e-3, 1e-3, 1e-3, 1e-3, 1e-6)
+
+
+def source_sigmas(design: Design, noise: NoiseModel) -> dict[str, Array]:
+    """The σ of every scalar error of each source, shaped like its field of :class:`MeasurementErrors`."""
+    zero = MeasurementErrors.zeros(design)
+    return {"pixels": np.full(zero.corners_px.shape, noise.pixel_sigma_px), "touch": np.full(3, noise.touch_sigma_mm),
+            "repeatability": np.full(zero.position_mm.shape, noise.repeatability_sigma_mm),
+            "jitter": np.full(zero.rotation_rad.shape, noise.jitter_sigma_rad), "intrinsics": noise.intrinsics_sigma(design.camera)}
 
 
 def predict_accuracy(*, design: Design, estimator: str, noise: NoiseModel, n_touches: int = 1) -> Prediction:
-    """Predicted RMS rotation (deg) and translation (mm) error of X for a planned design.
+    """Predicted RMS rotation (deg) and translation (mm) error of X for a planned design and estimator.
+
+    The linear propagation of every source of the full model through the chain and `estimator`
+    (module docstring), with the design's full-model bound beside it.
 
     Parameters
     ----------
@@ -61,32 +106,40 @@ def predict_accuracy(*, design: Design, estimator: str, noise: NoiseModel, n_tou
     estimator : str
         Any method of :data:`handeye.calibration.names.METHODS` that can run on the design.
     noise : NoiseModel
-        The error sources (standard deviations and intrinsics errors).
+        The error sources; the intrinsics errors are read as σ (independent per parameter).
     n_touches : int
-        Touches averaged (the touch error's std divides by √n).
+        Touches averaged (the touch error's std divides by √n); used by the translation methods
+        and by ``ba_full`` when the data carry a touch.
     """
     noise = _with_touches(noise, n_touches)
-    zero = MeasurementErrors.zeros(design)
+    zero = replace(MeasurementErrors.zeros(design), intrinsics=np.zeros(len(INTRINSICS)))
     X0 = x_from_errors(design, estimator, zero, noise)
     bias = x_error(estimate=X0, truth=design.T_gripper2cam)
+    sigmas = source_sigmas(design, noise)
     cov = {}
-    for label, key, sigma_name, h in SOURCES:
-        sigma = getattr(noise, sigma_name)
+    for label, key, h in SOURCES:
         c = np.zeros((6, 6))
-        if sigma > 0:
-            for idx in np.ndindex(getattr(zero, key).shape):
-                arrays = {k: np.array(getattr(zero, k), copy=True) for k in ("position_mm", "rotation_rad", "corners_px", "touch_mm")}
-                arrays[key][idx] = h
-                g = x_error(estimate=x_from_errors(design, estimator, MeasurementErrors(**arrays), noise), truth=X0) / h
-                c += sigma**2 * np.outer(g, g)
+        for idx in np.ndindex(getattr(zero, key).shape):
+            sigma = sigmas[label][idx]
+            if sigma <= 0:
+                continue
+            step = INTRINSICS_STEPS[idx[0]] if h is None else h
+            arrays = {k: np.array(getattr(zero, k), copy=True) for k in ("position_mm", "rotation_rad", "corners_px", "touch_mm", "intrinsics")}
+            arrays[key][idx] = step
+            g = x_error(estimate=x_from_errors(design, estimator, MeasurementErrors(**arrays), noise), truth=X0) / step
+            c += sigma**2 * np.outer(g, g)
         cov[label] = c
     total = sum(cov.values())
     rot_var, trans_var = np.trace(total[:3, :3]), np.trace(total[3:, 3:])
     share = lambda blk, var: {k: (float(np.trace(v[blk, blk]) / var) if var > 0 else 0.0) for k, v in cov.items()}  # noqa: E731
     b_rot, b_trans = float(np.linalg.norm(bias[:3])), float(np.linalg.norm(bias[3:]))
+    # the touches are already averaged into `noise`: one touch of that σ for pure translations, none for rotation designs
+    bound = full_model_crb(design=design, noise=noise, n_touches=default_touches(design.Ts_gripper2base)) if noise.pixel_sigma_px > 0 else None
     return Prediction(rotation_rms_deg=float(np.degrees(np.sqrt(rot_var + b_rot**2))), translation_rms_mm=float(np.sqrt(trans_var + b_trans**2)),
                       rotation_share=share(slice(0, 3), rot_var), translation_share=share(slice(3, 6), trans_var),
-                      rotation_bias_deg=float(np.degrees(b_rot)), translation_bias_mm=b_trans)
+                      rotation_bias_deg=float(np.degrees(b_rot)), translation_bias_mm=b_trans,
+                      rotation_bound_deg=None if bound is None else bound.rotation_std_deg,
+                      translation_bound_mm=None if bound is None else bound.translation_std_mm)
 
 
 def design_with_optical_axis_move(design: Design, move_mm: float = 40.0) -> Design:
@@ -101,19 +154,21 @@ def monte_carlo(*, design: Design, estimator: str, noise: NoiseModel, n_touches:
                 rng: np.random.Generator) -> tuple[float, float]:
     """RMS rotation (deg) and translation (mm) error of X over `trials` random draws of `noise`.
 
-    The check of :func:`predict_accuracy`: the same chain, with the errors drawn instead of linearised.
+    The check of :func:`predict_accuracy`: the same chain, with the errors drawn instead of linearised
+    (the intrinsics errors too, per trial, with the σ the noise model's errors mean).
     """
     noise = _with_touches(noise, n_touches)
     rot, trans = [], []
     for _ in range(trials):
-        e = x_error(estimate=x_from_errors(design, estimator, random_errors(design, noise, rng=rng), noise), truth=design.T_gripper2cam)
+        errors = random_errors(design, noise, rng=rng, intrinsics="random")
+        e = x_error(estimate=x_from_errors(design, estimator, errors, noise), truth=design.T_gripper2cam)
         rot.append(np.linalg.norm(e[:3]))
         trans.append(np.linalg.norm(e[3:]))
     return float(np.degrees(np.sqrt(np.mean(np.square(rot))))), float(np.sqrt(np.mean(np.square(trans))))
 
 
 def evaluate_protocols(candidates: list[tuple[str, Design, str, int]], *, noise: NoiseModel, trials: int, seed: int) -> list[dict]:
-    """Predicted and Monte Carlo accuracy of candidate protocols, one row each.
+    """Predicted and Monte Carlo accuracy of candidate protocols, with the full-model bound, one row each.
 
     Parameters
     ----------
@@ -128,6 +183,298 @@ def evaluate_protocols(candidates: list[tuple[str, Design, str, int]], *, noise:
         mc_rot, mc_trans = monte_carlo(design=design, estimator=estimator, noise=noise, n_touches=touches, trials=trials,
                                        rng=np.random.default_rng([seed, k]))
         rows.append({"protocol": label, "images": len(design.Ts_gripper2base), "predicted rotation (deg)": p.rotation_rms_deg,
-                     "Monte Carlo (deg)": mc_rot, "predicted translation (mm)": p.translation_rms_mm, "Monte Carlo (mm)": mc_trans,
+                     "Monte Carlo (deg)": mc_rot, "bound (deg)": p.rotation_bound_deg, "predicted translation (mm)": p.translation_rms_mm,
+                     "Monte Carlo (mm)": mc_trans, "bound (mm)": p.translation_bound_mm,
                      "largest source": max(p.rotation_share, key=p.rotation_share.get)})
     return rows
+
+
+# ---------------------------------------------------------------------------------------------
+# What accuracy is achievable, per design: the full-model bound against the estimators.
+
+#: The noise cells of the achievable-accuracy table.
+NOISE_CELLS = {"nominal": NOMINAL, "realistic": REALISTIC}
+#: Sizes of the rotation designs of the table (3 and 4 match the translation protocols' budgets).
+ROTATION_VIEWS = (3, 4, 6, 10)
+#: The move scales (× the paper's 37 and 55 mm) tried for the best translation protocol.
+MOVE_SCALES = (1.0, 2.0, 3.0, 3.5)
+#: Touches averaged, tried for the best translation protocol.
+TOUCH_COUNTS = (1, 4)
+#: The move along the optical axis of the four-image translation candidates, mm.
+OPTICAL_AXIS_MOVE_MM = 40.0
+#: Methods run on each kind of design (those a design cannot run are listed with the reason).
+TABLE_METHODS = {"translations": ("paper", "centroid", "ba_full") + SOLVERS, "rotations": SOLVERS + ("ba_reprojection", "ba_full")}
+
+
+@dataclass(frozen=True)
+class Protocol:
+    """A planned protocol: a design (poses, camera, board, truth) and the touches of the board origin averaged.
+
+    `n_touches` None takes the design's own: 1 for pure translations (the paper's), 0 for rotation
+    designs (:func:`~handeye.calibration.full_model.default_touches`).
+    """
+
+    label: str
+    design: Design
+    n_touches: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.n_touches is None:
+            object.__setattr__(self, "n_touches", default_touches(self.design.Ts_gripper2base))
+
+    @property
+    def kind(self) -> str:
+        """``translations`` (pure translations and a touch) or ``rotations``."""
+        return "translations" if self.design.name == "translations" else "rotations"
+
+    @property
+    def images(self) -> int:
+        return len(self.design.Ts_gripper2base)
+
+
+def full_bound(protocol: Protocol, noise: NoiseModel) -> XCovariance:
+    """The full-model Cramér–Rao bound of X for `protocol` under `noise` (every source at once)."""
+    return full_model_crb(design=protocol.design, noise=noise, n_touches=protocol.n_touches)
+
+
+def translation_candidates(scene: Scene, *, max_images: int = 4) -> list[Protocol]:
+    """Pure-translation protocols with at most `max_images` images that keep the board in view.
+
+    The paper's moves scaled by :data:`MOVE_SCALES`; with four images, a fourth view either
+    continuing the paper's pattern in the board's plane or after :data:`OPTICAL_AXIS_MOVE_MM` along
+    the optical axis; each with :data:`TOUCH_COUNTS` touches averaged.
+    """
+    if isinstance(max_images, bool) or not isinstance(max_images, (int, np.integer)) or max_images < 3:
+        raise ValueError(f"`max_images`: expected a whole number ≥ 3 (two moves), got {max_images!r}")
+    out = []
+    for s in MOVE_SCALES:
+        moves = (37.0 * s, 55.0 * s)
+        three = translation_design(scene, 3, move_mm=moves)
+        variants = [(f"moves × {s:g}", three)]
+        if max_images >= 4:
+            variants += [(f"moves × {s:g} + 4th view in plane", translation_design(scene, 4, move_mm=moves)),
+                         (f"moves × {s:g} + optical-axis move", design_with_optical_axis_move(three, OPTICAL_AXIS_MOVE_MM))]
+        for label, d in variants:
+            try:
+                d.check_in_view()
+            except BoardOutOfViewError:
+                continue
+            out += [Protocol(label + ("" if k == 1 else f", {k} touches"), d, k) for k in TOUCH_COUNTS]
+    return out
+
+
+def best_translation_protocol(scene: Scene, noise: NoiseModel, *, max_images: int = 4) -> tuple[Protocol, list[dict[str, Any]]]:
+    """The translation protocol of :func:`translation_candidates` with the smallest full-model bound.
+
+    "Smallest" is the least ``(σ_θ / σ_θ,paper)² + (σ_t / σ_t,paper)²``: each bound relative to the
+    paper's protocol's, so degrees and millimetres weigh alike.  Returns the protocol and every
+    candidate's bound (the evidence for the choice).
+    """
+    paper = full_bound(Protocol("paper", translation_design(scene, 3)), noise)
+    rows = []
+    for p in translation_candidates(scene, max_images=max_images):
+        b = full_bound(p, noise)
+        score = (b.rotation_std_deg / paper.rotation_std_deg) ** 2 + (b.translation_std_mm / paper.translation_std_mm) ** 2
+        rows.append({"protocol": p.label, "images": p.images, "touches": p.n_touches, "bound_rotation_deg": b.rotation_std_deg,
+                     "bound_translation_mm": b.translation_std_mm, "score": float(score), "_protocol": p})
+    best = min(rows, key=lambda r: r["score"])
+    return best["_protocol"], [{k: v for k, v in r.items() if k != "_protocol"} for r in rows]
+
+
+def table_protocols(scene: Scene, noise: NoiseModel) -> tuple[list[Protocol], dict[str, list[dict[str, Any]]]]:
+    """The rows of the achievable-accuracy table for one noise cell, and the translation candidates' bounds.
+
+    The paper's protocol; the best translation protocol with ≤ 3 and with ≤ 4 images
+    (:func:`best_translation_protocol`); rotation designs with :data:`ROTATION_VIEWS` views.
+    """
+    best3, cand3 = best_translation_protocol(scene, noise, max_images=3)
+    best4, cand4 = best_translation_protocol(scene, noise, max_images=4)
+    rows = [Protocol("the paper's protocol", translation_design(scene, 3)),
+            replace(best3, label=f"best translations ≤ 3: {best3.label}"),
+            replace(best4, label=f"best translations ≤ 4: {best4.label}")]
+    rows += [Protocol(f"rotations, {n} views", rotation_design(scene, n)) for n in ROTATION_VIEWS]
+    return rows, {"max 3 images": cand3, "max 4 images": cand4}
+
+
+def _table_trial(job: tuple) -> dict[str, tuple[float, float, float]]:
+    """One trial of one row in one noise cell: (rotation deg, translation mm, task mm) of each method."""
+    design, noise, methods, seed_key, points = job
+    rng = np.random.default_rng(seed_key)
+    m = random_measurements(design, noise, rng=rng, intrinsics="random")
+    out = {}
+    for name in methods:
+        out[name] = (np.nan, np.nan, np.nan)
+        if m.Ts_target2cam is None:
+            continue
+        try:
+            X = run_method(name, design=design, measurements=m)
+        except (ValueError, np.linalg.LinAlgError):
+            continue
+        rot, trans = errors_deg_mm(X, design.T_gripper2cam)
+        out[name] = (rot, trans, task_error_mm(X, design.T_gripper2cam, points) if np.isfinite(rot) else np.nan)
+    return out
+
+
+def achievable_table(*, noise_cells: dict[str, NoiseModel] | None = None, trials: int = 100, seed: int = 0, workers: int = 2,
+                     progress: bool = False) -> dict[str, Any]:
+    """What accuracy of X each design allows, and how close each estimator gets: ``python -m handeye achievable``.
+
+    For every noise cell (default :data:`NOISE_CELLS`: ``NOMINAL`` and ``REALISTIC``) and every row
+    of :func:`table_protocols`: the full-model Cramér–Rao bound (:func:`full_model_crb`) with each
+    noise source's share of its variance (:func:`variance_shares`), and a Monte Carlo of every
+    method that can run on the design (:data:`TABLE_METHODS`; common random numbers within a
+    row) — RMS rotation, translation and task error (:func:`~handeye.experiments.study.task_error_mm`)
+    with bootstrap 95 % intervals.  The Monte Carlo draws every source the bound models, the
+    intrinsics errors too (per trial, with the σ the noise model's errors mean: the user's
+    calibration error is unknown to them), so bound and Monte Carlo describe the same experiment.  ``best_opencv`` is the OpenCV solver with the lowest RMS
+    rotation error among those that never failed (chosen on the same trials).
+
+    Parameters
+    ----------
+    noise_cells : dict of str → NoiseModel, optional
+    trials : int
+        Monte Carlo trials per row and cell (≥ 2, for the bootstrap); trial k of row r in cell c
+        is seeded ``[seed, c, r, k]``.
+    seed : int
+    workers : int
+        Processes.
+    progress : bool
+        A progress bar on stderr.
+
+    Returns
+    -------
+    dict
+        ``{"settings", "cells": {name: {"noise", "rows", "translation_candidates"}}, "seconds"}``; each row
+        ``{"protocol", "kind", "images", "touches", "bound", "shares", "methods", "not_applicable", "best_opencv"}``.
+    """
+    if isinstance(trials, bool) or not isinstance(trials, (int, np.integer)) or trials < 2:
+        raise ValueError(f"`trials`: expected a whole number ≥ 2 (bootstrap intervals need two), got {trials!r}")
+    cells = NOISE_CELLS if noise_cells is None else noise_cells
+    if not isinstance(cells, dict) or not cells or not all(isinstance(v, NoiseModel) for v in cells.values()):
+        raise ValueError(f"`noise_cells`: expected a non-empty dict of name → NoiseModel, got {noise_cells!r}")
+    t0 = time.perf_counter()
+    scene = paper_scene(distortion=True)
+    points = held_out_points(scene)
+    plan, jobs = [], []
+    for c, (cell, noise) in enumerate(cells.items()):
+        protocols, candidates = table_protocols(scene, noise)
+        for r, p in enumerate(protocols):
+            sup = supported_methods(p.design)
+            methods = [m for m in TABLE_METHODS[p.kind] if sup.get(m, (True, ""))[0]]
+            skipped = {m: sup[m][1] for m in TABLE_METHODS[p.kind] if not sup.get(m, (True, ""))[0]}
+            if p.kind == "rotations":
+                skipped["paper"] = "needs pure translations of the arm and a touch of the board origin"
+            noise_p = _with_touches(noise, p.n_touches) if p.n_touches else noise
+            plan.append((cell, r, p, methods, skipped, candidates))
+            jobs += [(p.design, noise_p, methods, [seed, c, r, k], points) for k in range(trials)]
+    with worker_pool(workers) as pool:
+        results = run_trials(_table_trial, jobs, pool=pool, progress=progress, desc="achievable")
+    boot = np.random.default_rng([seed, 99])
+    out: dict[str, Any] = {"settings": {"trials": trials, "seed": seed}, "cells": {}}
+    for i, (cell, r, p, methods, skipped, candidates) in enumerate(plan):
+        noise = cells[cell]
+        entry = out["cells"].setdefault(cell, {"noise": {k: float(v) for k, v in asdict(noise).items()}, "rows": [],
+                                                 "translation_candidates": candidates})
+        res = results[i * trials:(i + 1) * trials]
+        bound = full_bound(p, noise)
+        shares = variance_shares(design=p.design, noise=noise, n_touches=p.n_touches)
+        summary = {}
+        for m in methods:
+            arr = np.array([x[m] for x in res], dtype=float)
+            summary[m] = {"rotation_deg": summarise_errors(arr[:, 0], rng=boot), "translation_mm": summarise_errors(arr[:, 1], rng=boot),
+                          "task_mm": summarise_errors(arr[:, 2], rng=boot), "failures": int(np.sum(~np.isfinite(arr[:, 0])))}
+        opencv = [m for m in methods if m in SOLVERS and summary[m]["failures"] == 0]
+        entry["rows"].append({"protocol": p.label, "kind": p.kind, "images": p.images, "touches": p.n_touches,
+                              "bound": {"rotation_deg": bound.rotation_std_deg, "translation_mm": bound.translation_std_mm},
+                              "shares": {k: {"rotation": float(v[0]), "translation": float(v[1])} for k, v in shares.items()},
+                              "methods": summary, "not_applicable": skipped,
+                              "best_opencv": min(opencv, key=lambda m: summary[m]["rotation_deg"]["rms"]) if opencv else None})
+    out["seconds"] = time.perf_counter() - t0
+    return out
+
+
+def format_achievable(result: dict[str, Any]) -> str:
+    """Plain-text achievable-accuracy table: per cell, the bound and each estimator's RMS (deg / mm)."""
+    s = result["settings"]
+    lines = [f"handeye achievable — {s['trials']} trials per row, seed {s['seed']}; X is the paper's X (gripper → camera)",
+             "RMS rotation error (deg) / RMS translation error (mm); bound: the full-model Cramér–Rao bound (every noise source);",
+             "best OpenCV: the lowest RMS rotation of OpenCV's seven solvers; — : the method does not apply to the design", ""]
+    fmt = lambda m: "—" if m is None or m["rotation_deg"]["rms"] is None else f"{m['rotation_deg']['rms']:.3f} / {m['translation_mm']['rms']:.2f}"  # noqa: E731
+    for cell, entry in result["cells"].items():
+        lines.append(f"{cell} noise:")
+        head = f"  {'protocol':66s} {'img':>3s} {'bound':>15s} {'ba_full':>15s} {'best OpenCV':>24s} {'paper':>15s}  largest share"
+        lines.append(head)
+        for row in entry["rows"]:
+            ms = row["methods"]
+            b = row["bound"]
+            best = row["best_opencv"]
+            cv = "—" if best is None else f"{best} {fmt(ms[best])}"
+            top = max(row["shares"], key=lambda k: row["shares"][k]["rotation"])
+            lines.append(f"  {row['protocol'][:66]:66s} {row['images']:3d} {b['rotation_deg']:6.3f} / {b['translation_mm']:6.2f} "
+                         f"{fmt(ms.get('ba_full')):>15s} {cv:>24s} {fmt(ms.get('paper')):>15s}  {top} {100 * row['shares'][top]['rotation']:.0f} %")
+        lines.append("")
+    lines.append(f"computed in {result['seconds']:.0f} s")
+    return "\n".join(lines)
+
+
+#: The goals of the advice: the quantity of a result compared (a key of a method's summary).
+GOALS = {"rotation of X": "rotation_deg", "translation of X": "translation_mm", "task near the board": "task_mm"}
+
+
+def advice_by_goal(cell: dict[str, Any]) -> list[dict[str, Any]]:
+    """The best protocol and estimator per image budget and goal, from one cell of :func:`achievable_table`.
+
+    For every budget (the image counts of the cell's rows) and every goal of :data:`GOALS`: among the
+    rows with at most that many images and every method that ran on them, the lowest Monte Carlo RMS —
+    overall, among pure-translation protocols and among rotation designs — with its bootstrap
+    interval, and ``ratio``: the best translation protocol's RMS over the best rotation design's.
+    """
+    options = [(row, name, summ) for row in cell["rows"] for name, summ in row["methods"].items()]
+    out = []
+    for budget in sorted({row["images"] for row in cell["rows"]}):
+        for goal, key in GOALS.items():
+            t, r = (_best_option(options, budget=budget, key=key, kind=k) for k in ("translations", "rotations"))
+            out.append({"budget": budget, "goal": goal, "best": _best_option(options, budget=budget, key=key, kind=None),
+                        "best_translations": t, "best_rotations": r, "ratio": (t["rms"] / r["rms"]) if (t and r) else None})
+    return out
+
+
+def _best_option(options: list[tuple], *, budget: int, key: str, kind: str | None) -> dict[str, Any] | None:
+    """The (row, method) of `options` with the lowest RMS of `key` within `budget` images (and of `kind`, if given)."""
+    cands = [(row, name, s[key]) for row, name, s in options
+             if row["images"] <= budget and (kind is None or row["kind"] == kind) and s[key]["rms"] is not None]
+    if not cands:
+        return None
+    row, name, stat = min(cands, key=lambda c: c[2]["rms"])
+    return {"protocol": row["protocol"], "method": name, "images": row["images"], "rms": stat["rms"], "rms_ci": stat["rms_ci"]}
+
+
+def fewest_rotation_views(scene: Scene, noise: NoiseModel, *, rotation_deg: float, translation_mm: float | None = None,
+                          max_views: int = 12) -> int | None:
+    """The fewest views of :func:`~handeye.experiments.designs.rotation_design` whose full-model bound meets an accuracy budget.
+
+    Parameters
+    ----------
+    scene : Scene
+    noise : NoiseModel
+    rotation_deg : float
+        Largest acceptable RMS rotation error of X (the bound's √tr Σ_θ), degrees.
+    translation_mm : float, optional
+        Largest acceptable RMS translation error of X, mm (no limit if None).
+    max_views : int
+        Views tried, from 3 up.
+
+    Returns
+    -------
+    int or None
+        None if even `max_views` views do not meet the budget.
+    """
+    if not (isinstance(rotation_deg, (int, float, np.floating)) and rotation_deg > 0):
+        raise ValueError(f"`rotation_deg`: expected an accuracy > 0 in degrees, got {rotation_deg!r}")
+    if translation_mm is not None and not (isinstance(translation_mm, (int, float, np.floating)) and translation_mm > 0):
+        raise ValueError(f"`translation_mm`: expected an accuracy > 0 in mm or None, got {translation_mm!r}")
+    for n in range(3, max_views + 1):
+        b = full_model_crb(design=rotation_design(scene, n), noise=noise)
+        if b.rotation_std_deg <= rotation_deg and (translation_mm is None or b.translation_std_mm <= translation_mm):
+            return n
+    return None

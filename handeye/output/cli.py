@@ -303,7 +303,7 @@ def build_parser() -> argparse.ArgumentParser:
     st.set_defaults(func=_study)
 
     ach = sub.add_parser("achievable", help="what accuracy each design allows (full-model bound) and how close each estimator gets")
-    ach.add_argument("--trials", type=int, default=40, help="Monte Carlo trials per design and noise cell (default 40)")
+    ach.add_argument("--trials", type=int, default=100, help="Monte Carlo trials per design and noise cell (default 100)")
     ach.add_argument("--seed", type=int, default=0)
     ach.add_argument("--workers", type=int, default=2, help="processes (default 2)")
     ach.add_argument("--quiet", action="store_true", help="no progress bar")

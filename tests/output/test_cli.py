@@ -27,3 +27,10 @@ def test_parser_lists_the_commands():
     text = build_parser().format_help()
     for command in ("reproduce", "simulate", "compare", "study", "figures"):
         assert command in text
+
+
+def test_achievable_is_a_command_and_refuses_too_few_trials(capsys):
+    assert "achievable" in build_parser().format_help()
+    assert main(["achievable", "--trials", "1", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "achievable: error: `trials`: expected a whole number ≥ 2" in err and "Traceback" not in err
