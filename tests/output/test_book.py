@@ -4,6 +4,7 @@ The browser's view of the same pages is tested in ``test_browser.py``.
 """
 
 import re
+import shutil
 from pathlib import Path
 
 import nbformat
@@ -24,9 +25,14 @@ def _files(folder: Path) -> dict[str, bytes]:
 
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
+    """The book of a snapshot of the project's README, notebooks and figures (so a second build sees the same sources)."""
+    snapshot = tmp_path_factory.mktemp("source")
+    shutil.copyfile(REPO / "README.md", snapshot / "README.md")
+    for folder in ("notebooks", "figures"):
+        shutil.copytree(REPO / folder, snapshot / folder, ignore=shutil.ignore_patterns(".ipynb_checkpoints", "__pycache__"))
     out = tmp_path_factory.mktemp("book") / "book"
-    pages = book.build_book(out, source=REPO)
-    return out, pages
+    pages = book.build_book(out, source=snapshot)
+    return out, pages, snapshot
 
 
 # ----------------------------------------------------------------------------------------- reading
@@ -116,8 +122,8 @@ def test_cli_bad_folder_is_status_2(tmp_path, capsys):
 # ----------------------------------------------------------------------------------------- the built book
 @pytest.mark.slow
 def test_the_book_has_every_page_in_reading_order(built):
-    out, pages = built
-    chapters, solutions = book.chapters_from_notebooks(REPO / "notebooks")
+    out, pages, source = built
+    chapters, solutions = book.chapters_from_notebooks(source / "notebooks")
     expected = ["index.html", "readme.html", *[p.href for p in chapters], "figures.html", *[p.href for p in solutions]]
     assert [p.relative_to(out).as_posix() for p in pages] == expected
     index = (out / "index.html").read_text(encoding="utf-8")
@@ -128,7 +134,7 @@ def test_the_book_has_every_page_in_reading_order(built):
 
 @pytest.mark.slow
 def test_no_page_loads_anything_from_the_network(built):
-    out, pages = built
+    out, pages, source = built
     for page in pages:
         text = page.read_text(encoding="utf-8")
         assert book.external_resources_from_html(text) == [], page.name
@@ -142,7 +148,7 @@ def test_no_page_loads_anything_from_the_network(built):
 
 @pytest.mark.slow
 def test_every_relative_link_and_image_resolves_inside_the_book(built):
-    out, pages = built
+    out, pages, source = built
     for page in pages:
         text = page.read_text(encoding="utf-8")
         for url in re.findall(r'<(?:a|img|link|script)\b[^>]*?\s(?:href|src)="([^"#?]+)', text):
@@ -153,23 +159,23 @@ def test_every_relative_link_and_image_resolves_inside_the_book(built):
 
 @pytest.mark.slow
 def test_figures_are_embedded_in_chapters_and_copied_for_the_figures_page(built):
-    out, _ = built
-    for nb_path in sorted((REPO / "notebooks").glob("*.ipynb")):
+    out, _, source = built
+    for nb_path in sorted((source / "notebooks").glob("*.ipynb")):
         nb = nbformat.read(nb_path, as_version=4)
         n_png = sum("image/png" in o.get("data", {}) for c in nb.cells if c.cell_type == "code" for o in c.outputs)
         text = (out / f"{nb_path.stem}.html").read_text(encoding="utf-8")
         assert text.count('src="data:image/png;base64,') >= n_png, nb_path.name
-    pngs = sorted(p.name for p in (REPO / "figures").glob("*.png"))
+    pngs = sorted(p.name for p in (source / "figures").glob("*.png"))
     assert sorted(p.name for p in (out / "figures").glob("*.png")) == pngs
     for name in pngs:
-        assert (out / "figures" / name).read_bytes() == (REPO / "figures" / name).read_bytes()
+        assert (out / "figures" / name).read_bytes() == (source / "figures" / name).read_bytes()
         assert f'<a href="figures/{name}">' in (out / "figures.html").read_text(encoding="utf-8")
 
 
 @pytest.mark.slow
 def test_chapters_and_solutions_link_each_other(built):
-    out, _ = built
-    chapters, solutions = book.chapters_from_notebooks(REPO / "notebooks")
+    out, _, source = built
+    chapters, solutions = book.chapters_from_notebooks(source / "notebooks")
     for sol in solutions:
         chapter = book.chapter_href_for(sol, chapters)
         if chapter is not None:
@@ -179,12 +185,12 @@ def test_chapters_and_solutions_link_each_other(built):
 
 @pytest.mark.slow
 def test_building_twice_gives_the_same_bytes_and_replaces_the_old_book(built, tmp_path):
-    out, _ = built
+    out, _, source = built
     again = tmp_path / "again"
-    (again).mkdir()
-    assert main(["book", str(again), "--source", str(REPO)]) == 0
+    again.mkdir()
+    (again / book.MARKER).write_text("")  # an older book, with a page the new one does not have
     (again / "stale.html").write_text("left from an older build")
-    book.build_book(again, source=REPO)  # a book built earlier is replaced, stale files and all
+    assert main(["book", str(again), "--source", str(source)]) == 0  # replaced, stale page and all
     first, second = _files(out), _files(again)
     assert sorted(first) == sorted(second)
     assert [name for name in first if first[name] != second[name]] == []
