@@ -458,11 +458,13 @@ def save_figure(fig, path_stem: Path) -> list[Path]:
     return paths
 
 
-def write_figures(outdir: str | Path = "figures", *, seed: int = FIGURE_SEED, study: str | None = "quick") -> list[Path]:
+def write_figures(outdir: str | Path = "figures", *, seed: int = FIGURE_SEED, study: str | dict | None = "quick") -> list[Path]:
     """Write every figure of the package into `outdir` (PNG and SVG); returns the paths written.
 
-    `study`: the accuracy study behind Figures 5–6, ``"quick"`` (the committed figures, checked in
-    CI, ~1 min) or ``"full"`` (for publication, ≈ 16 min on 2 cores as projected by benchmarks/bench_study.py); None skips them.
+    `study`: what Figures 5–6 are drawn from — a study result already computed or loaded (a dict as
+    :func:`handeye.experiments.study.run_study` returns and ``study.load_results`` reads; the
+    ``figures`` command passes the committed results), a preset name to run now (``"quick"``,
+    ~1.5 min on 2 cores, or ``"full"``), or None to skip them.
     """
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
@@ -471,12 +473,13 @@ def write_figures(outdir: str | Path = "figures", *, seed: int = FIGURE_SEED, st
     for k, (name, build) in enumerate(FIGURES.items()):
         rng = np.random.default_rng([seed, k])
         paths += save_figure(build(scene, rng), outdir / name)
-    if study:
-        from ..experiments.study import run_study
+    if study is not None:
+        if isinstance(study, str):
+            from ..experiments.study import run_study
 
-        result = run_study(study, seed=seed, workers=2, progress=False)
+            study = run_study(study, seed=seed, workers=2, progress=False)
         for name, quantity in STUDY_FIGURES.items():
-            paths += save_figure(figure_study(result, quantity=quantity), outdir / name)
+            paths += save_figure(figure_study(study, quantity=quantity), outdir / name)
     return paths
 
 

@@ -271,3 +271,17 @@ def test_the_figures_keep_the_titles_the_notebooks_print(scene):
 
     assert repr(show_figure(figures.figure_frames(scene))) == "[figure: Figure 1 — frames of the hand-eye system (simulated scene, position A)]"
     assert repr(show_figure(figures.figure_arm(scene))) == "[figure: Figure 2 — Universal Robots UR10, standard D-H frames 0–6 at position A]"
+
+
+def test_saving_a_figure_twice_gives_the_same_bytes(scene, tmp_path):
+    a = figures.save_figure(figures.figure_arm(scene), tmp_path / "a")
+    b = figures.save_figure(figures.figure_arm(scene), tmp_path / "b")
+    assert [p.read_bytes() for p in a] == [p.read_bytes() for p in b]
+    assert b"<dc:date>" not in a[1].read_bytes()
+
+
+@pytest.mark.slow  # draws Figures 1–4 too (Figure 4 simulates the protocol)
+def test_write_figures_draws_figures_5_and_6_from_a_given_study_result(tmp_path):
+    paths = figures.write_figures(tmp_path, study=_study_result())
+    assert {p.name for p in paths} == {f"{n}.{e}" for n in NAMES for e in ("png", "svg")}
+    assert (tmp_path / "fig5_study_rotation.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
