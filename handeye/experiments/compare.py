@@ -8,6 +8,12 @@ Every trial draws one set of measurements per design from the noise model
 (:func:`handeye.experiments.noise.random_measurements`) and feeds the same data to every method
 that can run on that design (common random numbers).  Methods that cannot run on a design are
 listed under ``degenerate`` with the observability report's reason, grouped by reason.
+
+Each row is scored against two Cramér–Rao bounds: the pixel-noise-only bound of
+:mod:`handeye.calibration.uncertainty` (``rotation_crb_deg``, ``translation_crb_mm``: it applies
+only with a perfect arm) and the full-model bound of :mod:`handeye.calibration.full_model`
+(``rotation_full_bound_deg``, ``translation_full_bound_mm``: every source of the noise model,
+the touch on the translation design only).  ``ba_full`` is the estimator of the full model.
 """
 
 from __future__ import annotations
@@ -24,18 +30,18 @@ from ..calibration.solvers import HandEyeConsistencyWarning, HandEyeSolution, ca
 from ..vision import opencv
 from ..world.scene import paper_scene
 from .designs import Design, rotation_design, run_method, supported_methods, translation_design
-from .noise import NoiseModel, pixel_only_bound, random_measurements
+from .noise import INTRINSICS_DRAWS, NoiseModel, full_model_bound, pixel_only_bound, random_measurements
 from .trials import errors_deg_mm, run_trials, summarise_errors, worker_pool
 
 DESIGNS = ("translations", "rotations")
 
 
 def _trial(args: tuple) -> dict[str, tuple[float, float, float]]:
-    designs, methods, noise, seed_seq = args
+    designs, methods, noise, seed_seq, intrinsics = args
     rng = np.random.default_rng(seed_seq)
     out = {}
     for design in designs:
-        m = random_measurements(design, noise, rng=rng)
+        m = random_measurements(design, noise, rng=rng, intrinsics=intrinsics)
         for name in methods[design.name]:
             t0 = time.perf_counter()
             try:
@@ -48,8 +54,14 @@ def _trial(args: tuple) -> dict[str, tuple[float, float, float]]:
     return out
 
 
-def compare(*, trials: int, noise: NoiseModel, seed: int, n_images: int = 3, workers: int = 2, progress: bool = True) -> dict[str, Any]:
-    """Monte Carlo comparison of every method; returns the JSON structure of ``python -m handeye compare``."""
+def compare(*, trials: int, noise: NoiseModel, seed: int, n_images: int = 3, workers: int = 2, progress: bool = True,
+            intrinsics: str = "fixed") -> dict[str, Any]:
+    """Monte Carlo comparison of every method; returns the JSON structure of ``python -m handeye compare``.
+
+    `intrinsics` (:data:`~handeye.experiments.noise.INTRINSICS_DRAWS`): ``"fixed"`` gives every
+    trial the noise model's intrinsics errors (one calibration, a bias common to all trials);
+    ``"random"`` draws them per trial with those magnitudes as σ, the model of the full-model bound.
+    """
     if isinstance(trials, bool) or not isinstance(trials, (int, np.integer)) or trials < 1:
         raise ValueError(f"`trials`: expected a whole number ≥ 1, got {trials!r}")
     if isinstance(n_images, bool) or not isinstance(n_images, (int, np.integer)) or n_images < 3:
@@ -61,13 +73,16 @@ def compare(*, trials: int, noise: NoiseModel, seed: int, n_images: int = 3, wor
         sup = supported_methods(d)
         methods[d.name] = [m for m in METHODS if sup.get(m, (False, ""))[0]]
         degenerate += [{"name": m, "design": d.name, "reason": sup[m][1]} for m in METHODS if m in sup and not sup[m][0]]
-    jobs = [(designs, methods, noise, s) for s in np.random.SeedSequence(seed).spawn(trials)]
+    if intrinsics not in INTRINSICS_DRAWS:
+        raise ValueError(f"`intrinsics`: expected one of {', '.join(INTRINSICS_DRAWS)}, got {intrinsics!r}")
+    jobs = [(designs, methods, noise, s, intrinsics) for s in np.random.SeedSequence(seed).spawn(trials)]
     with worker_pool(workers) as pool:
         results = run_trials(_trial, jobs, pool=pool, progress=progress, desc="compare")
     boot = np.random.default_rng([seed, 99])
     rows = []
     for d in designs:
         crb_deg, crb_mm = pixel_only_bound(d, noise)
+        full_deg, full_mm = full_model_bound(d, noise)
         for m in methods[d.name]:
             rot = summarise_errors([r[m][0] for r in results], rng=boot)
             trans = summarise_errors([r[m][1] for r in results], rng=boot)
@@ -77,10 +92,12 @@ def compare(*, trials: int, noise: NoiseModel, seed: int, n_images: int = 3, wor
                          "translation_median_mm": trans["median"], "translation_p95_mm": trans["p95"],
                          "rotation_deg": rot, "translation_mm": trans,
                          "rotation_crb_deg": crb_deg, "translation_crb_mm": crb_mm,
+                         "rotation_full_bound_deg": full_deg, "translation_full_bound_mm": full_mm,
                          "failures": int(trials - rot["n"]), "seconds": float(sum(r[m][2] for r in results))})
     return {"methods": rows, "degenerate": degenerate,
             "settings": {"trials": trials, "seed": seed, "n_images": n_images, "noise": _noise_dict(noise),
-                         "pixel_noise": noise.pixel_sigma_px, "touch_noise_mm": noise.touch_sigma_mm, "opencv": opencv.opencv_version()}}
+                         "pixel_noise": noise.pixel_sigma_px, "touch_noise_mm": noise.touch_sigma_mm, "intrinsics": intrinsics,
+                         "opencv": opencv.opencv_version()}}
 
 
 def _noise_dict(noise: NoiseModel) -> dict[str, float]:
@@ -134,15 +151,19 @@ def degenerate_by_reason(result: dict[str, Any]) -> list[tuple[str, list[str]]]:
 
 
 def format_table(result: dict[str, Any]) -> str:
-    """The comparison as a plain-text table (RMS and 95th percentile; the JSON holds the rest)."""
+    """The comparison as a plain-text table (RMS, 95th percentile, both bounds; the JSON holds the rest).
+
+    ``CRB`` is the pixel-noise-only bound (— with any arm error), ``full`` the full-model bound.
+    """
     f = lambda x, d=3: "—" if x is None else f"{x:.{d}f}"  # noqa: E731
-    lines = [f"{'method':16s} {'design':13s} {'rot RMS':>8s} {'rot p95':>8s} {'rot CRB':>8s} "
-             f"{'t RMS':>8s} {'t p95':>8s} {'t CRB':>8s} {'fail':>5s}",
-             f"{'':16s} {'':13s} {'(deg)':>8s} {'(deg)':>8s} {'(deg)':>8s} {'(mm)':>8s} {'(mm)':>8s} {'(mm)':>8s}"]
+    lines = [f"{'method':16s} {'design':13s} {'rot RMS':>8s} {'rot p95':>8s} {'rot CRB':>8s} {'rot full':>8s} "
+             f"{'t RMS':>8s} {'t p95':>8s} {'t CRB':>8s} {'t full':>8s} {'fail':>5s}",
+             f"{'':16s} {'':13s} {'(deg)':>8s} {'(deg)':>8s} {'(deg)':>8s} {'(deg)':>8s} {'(mm)':>8s} {'(mm)':>8s} {'(mm)':>8s} {'(mm)':>8s}"]
     for r in result["methods"]:
         lines.append(f"{r['name']:16s} {r['design']:13s} {f(r['rotation_rms_deg']):>8s} {f(r['rotation_p95_deg']):>8s} "
-                     f"{f(r['rotation_crb_deg']):>8s} {f(r['translation_rms_mm'], 2):>8s} {f(r['translation_p95_mm'], 2):>8s} "
-                     f"{f(r['translation_crb_mm'], 2):>8s} {r['failures']:5d}")
+                     f"{f(r['rotation_crb_deg']):>8s} {f(r['rotation_full_bound_deg']):>8s} {f(r['translation_rms_mm'], 2):>8s} "
+                     f"{f(r['translation_p95_mm'], 2):>8s} {f(r['translation_crb_mm'], 2):>8s} {f(r['translation_full_bound_mm'], 2):>8s} "
+                     f"{r['failures']:5d}")
     groups = degenerate_by_reason(result)
     if groups:
         lines += ["", "cannot run (observability report):"]
@@ -292,8 +313,9 @@ def summary_rows(result: dict[str, Any]) -> list[dict[str, Any]]:
     """The comparison's columns a reader needs, formatted: one row per method and design.
 
     RMS errors with their bootstrap 95 % intervals, RMS / CRB with the interval divided by the
-    (pixel-noise-only) bound — "—" where the bound does not apply — and the failures.  The
-    median, the 95th percentile and their intervals stay in `result` (the JSON).
+    (pixel-noise-only) bound — "—" where the bound does not apply —, RMS / full-model bound the
+    same way, and the failures.  The median, the 95th percentile and their intervals stay in
+    `result` (the JSON).
 
     Parameters
     ----------
@@ -304,12 +326,15 @@ def summary_rows(result: dict[str, Any]) -> list[dict[str, Any]]:
     -------
     list of dict
         Keys ``method``, ``design``, ``rotation RMS (deg) [95% CI]``, ``rotation RMS / CRB [95% CI]``,
-        ``translation RMS (mm) [95% CI]``, ``translation RMS / CRB [95% CI]``, ``failures``; values
-        are strings but for the failures.
+        ``rotation RMS / full bound [95% CI]``, ``translation RMS (mm) [95% CI]``,
+        ``translation RMS / CRB [95% CI]``, ``translation RMS / full bound [95% CI]``, ``failures``;
+        values are strings but for the failures.
     """
     return [{"method": r["name"], "design": r["design"],
              "rotation RMS (deg) [95% CI]": _rms_with_ci(r["rotation_deg"], 1.0, 3),
              "rotation RMS / CRB [95% CI]": _rms_with_ci(r["rotation_deg"], r["rotation_crb_deg"], 2),
+             "rotation RMS / full bound [95% CI]": _rms_with_ci(r["rotation_deg"], r.get("rotation_full_bound_deg"), 2),
              "translation RMS (mm) [95% CI]": _rms_with_ci(r["translation_mm"], 1.0, 2),
              "translation RMS / CRB [95% CI]": _rms_with_ci(r["translation_mm"], r["translation_crb_mm"], 2),
+             "translation RMS / full bound [95% CI]": _rms_with_ci(r["translation_mm"], r.get("translation_full_bound_mm"), 2),
              "failures": r["failures"]} for r in result["methods"]]

@@ -5,7 +5,7 @@ import pytest
 
 from handeye.calibration.names import METHODS
 from handeye.experiments import compare
-from handeye.experiments.noise import NoiseModel
+from handeye.experiments.noise import NOMINAL, NoiseModel
 from handeye.output.cli import main
 
 
@@ -19,6 +19,20 @@ def test_bundle_adjustments_attain_the_pixel_only_cramer_rao_bound():
         assert 0.75 < r["rotation_rms_deg"] / r["rotation_crb_deg"] < 1.35, name
     paper = row[("paper", "translations")]  # the paper's estimator ignores all but one point per image
     assert paper["rotation_rms_deg"] > 2 * paper["rotation_crb_deg"]
+
+
+@pytest.mark.slow
+def test_ba_full_attains_the_full_model_bound_where_the_others_do_not():
+    res = compare.compare(trials=60, noise=NOMINAL, seed=5, workers=1, progress=False)
+    row = {(r["name"], r["design"]): r for r in res["methods"]}
+    for design in ("translations", "rotations"):
+        r = row[("ba_full", design)]
+        # 60 trials: ≈ ±9 % (1σ) sampling error of an RMS; 0.7–1.3 is ±3σ around 1
+        assert 0.7 < r["rotation_rms_deg"] / r["rotation_full_bound_deg"] < 1.3, design
+        assert 0.7 < r["translation_rms_mm"] / r["translation_full_bound_mm"] < 1.3, design
+        assert r["rotation_crb_deg"] is None  # the pixel-only bound does not apply with arm errors
+    ba = row[("ba_translation", "translations")]  # one shared board orientation absorbs the jitter
+    assert ba["rotation_rms_deg"] > 2 * ba["rotation_full_bound_deg"]
 
 
 def test_without_noise_every_method_that_runs_is_exact():
@@ -37,8 +51,11 @@ def test_compare_json_schema(tmp_path, capsys):
     assert names == set(METHODS)
     for m in data["methods"]:
         assert {"name", "design", "n_images", "rotation_rms_deg", "translation_rms_mm", "rotation_crb_deg", "translation_crb_mm",
-                "failures", "seconds", "rotation_deg", "translation_mm"} <= set(m)
+                "rotation_full_bound_deg", "translation_full_bound_mm", "failures", "seconds", "rotation_deg", "translation_mm"} <= set(m)
+        assert m["rotation_full_bound_deg"] > 0 and m["translation_full_bound_mm"] > 0  # the defaults have corner noise
         assert set(m["rotation_deg"]) == {"median", "median_ci", "rms", "rms_ci", "p95", "p95_ci", "n"}
+    assert data["settings"]["intrinsics"] == "fixed"
+    assert {(m["name"], m["design"]) for m in data["methods"]} >= {("ba_full", "translations"), ("ba_full", "rotations")}
     for d in data["degenerate"]:
         assert d["reason"] and d["design"] in compare.DESIGNS
     out = capsys.readouterr().out
@@ -52,6 +69,7 @@ def test_compare_json_schema(tmp_path, capsys):
     ({"trials": 0}, r"`trials`: expected a whole number ≥ 1, got 0"),
     ({"trials": 2.5}, r"`trials`: expected a whole number ≥ 1, got 2.5"),
     ({"n_images": 2}, r"`n_images`: expected a whole number ≥ 3 \(two motions\), got 2"),
+    ({"intrinsics": "per-trial"}, r"`intrinsics`: expected one of fixed, random, got 'per-trial'"),
 ])
 def test_compare_bad_arguments(kwargs, match):
     args = {"trials": 2, "noise": NoiseModel(pixel_sigma_px=0.1), "seed": 0, "workers": 1, "progress": False, **kwargs}
@@ -62,3 +80,15 @@ def test_compare_bad_arguments(kwargs, match):
 def test_cli_rejects_negative_noise_with_a_message(capsys):
     assert main(["compare", "--trials", "2", "--pixel-noise", "-1", "--quiet"]) == 2
     assert "`--pixel-noise`: expected a standard deviation ≥ 0, got -1" in capsys.readouterr().err
+
+
+def test_the_reader_table_has_both_bounds():
+    res = compare.compare(trials=3, noise=NOMINAL, seed=1, workers=1, progress=False)
+    rows = compare.summary_rows(res)
+    full = [r for r in rows if r["method"] == "ba_full"]
+    assert len(full) == 2
+    for r in rows:
+        assert r["rotation RMS / CRB [95% CI]"] == "—"  # arm errors: the pixel-only bound does not apply
+        assert r["rotation RMS / full bound [95% CI]"] != "—" and r["translation RMS / full bound [95% CI]"] != "—"
+    header = compare.format_table(res).splitlines()[0]
+    assert "rot full" in header and "t full" in header and "rot CRB" in header
