@@ -25,6 +25,7 @@ from __future__ import annotations
 import argparse
 import functools
 import json
+import os
 import resource
 import subprocess
 import sys
@@ -52,6 +53,12 @@ def write(folder: Path, views: int, seed: int) -> None:
 
     write_simulated_dataset(folder, rng=np.random.default_rng(seed), setup="eye_in_hand", target=Target(*BOARD),
                             design="rotations", n_views=views, intrinsics="zhang", camera=PinholeCamera(**CAMERA))
+
+
+def _cpu_seconds() -> float:
+    """User + system CPU time of this process, every thread, s."""
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
 
 
 def _timed(module, name: str, seconds: dict[str, float], label: str | None = None) -> None:
@@ -90,12 +97,15 @@ def calibrate(folder: Path, seed: int, bootstrap: int) -> dict[str, float]:
             seconds["evaluate (all views + leave-one-out)"] += per_method[name]
 
     cal.evaluate = timed_evaluate
+    cpu0, load0 = _cpu_seconds(), os.getloadavg()[0]
     t0 = time.perf_counter()
     dataset = load_dataset(folder)
     seconds["load_dataset"] = time.perf_counter() - t0
     t1 = time.perf_counter()
     result = cal.calibrate_dataset(dataset, rng=np.random.default_rng(seed), bootstrap=bootstrap)
     total = time.perf_counter() - t0
+    cpu = _cpu_seconds() - cpu0
+    load1 = os.getloadavg()[0]
     peak_gb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024**2  # ru_maxrss in KiB on Linux
     seconds["other"] = (time.perf_counter() - t1) - sum(v for k, v in seconds.items() if k != "load_dataset")
 
@@ -103,7 +113,11 @@ def calibrate(folder: Path, seed: int, bootstrap: int) -> dict[str, float]:
     n_used = sum(v.used for v in result.views)
     print(f"calibrate: {n_used} of {len(result.views)} views of {CAMERA['width']} × {CAMERA['height']} px, "
           f"{BOARD[1][0]} × {BOARD[1][1]} corners, intrinsics {result.intrinsics_source}, bootstrap {bootstrap}")
-    print(f"  total {total:.1f} s wall (target ≤ {TARGET_S:g} s), peak RSS {peak_gb:.2f} GB (target ≤ {TARGET_GB:g} GB)")
+    print(f"  total {total:.1f} s wall (target ≤ {TARGET_S:g} s), {cpu:.1f} s CPU (all threads), peak RSS {peak_gb:.2f} GB "
+          f"(target ≤ {TARGET_GB:g} GB); machine load average {load0:.1f} → {load1:.1f} on {os.cpu_count()} cores")
+    if max(load0, load1) > (os.cpu_count() or 1):
+        print("  (the machine was busy with other work: the wall time is inflated; on an idle machine it is about the CPU time,"
+              " less what the two detection threads overlap)")
     for name, s in seconds.items():
         print(f"    {name:40s} {s:7.2f} s")
     print("  evaluate, per method:")
@@ -126,7 +140,7 @@ def calibrate(folder: Path, seed: int, bootstrap: int) -> dict[str, float]:
     if b["rotation_deg_1sigma"] is not None:
         print(f"  bootstrap 1σ: rot [{', '.join(f'{x:.4f}' for x in b['rotation_deg_1sigma'])}] deg, "
               f"trans [{', '.join(f'{x:.3f}' for x in b['translation_mm_1sigma'])}] mm")
-    return {**seconds, "total": total, "peak_gb": peak_gb}
+    return {**seconds, "total": total, "cpu": cpu, "peak_gb": peak_gb}
 
 
 def run(views: int, seed: int, bootstrap: int, keep: Path | None = None) -> dict[str, float]:
@@ -150,7 +164,7 @@ def project(views: int, seed: int, bootstrap: int, sizes: tuple[int, int] = PROJ
           f"(each stage s(n) = s({sizes[1]}) · (n / {sizes[1]})^p, p from the two runs)")
     total = 0.0
     for name in a:
-        if name in ("total", "peak_gb"):
+        if name in ("total", "cpu", "peak_gb"):
             continue
         p = np.log(max(b[name], 1e-3) / max(a[name], 1e-3)) / np.log(sizes[1] / sizes[0])
         s = b[name] * (views / sizes[1]) ** p

@@ -428,14 +428,32 @@ def uncertainty_from_ba(*, setup: str, Ts_gripper2base: Array, views: list[View]
 
 def uncertainty_from_bootstrap(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View], camera: PinholeCamera,
                                T_ref: Array, rng: np.random.Generator, resamples: int = 100,
-                               p_touch_base_mm: Array | None = None, board_ref: Array | None = None) -> dict[str, Any]:
-    """1σ of ``T_cam2mount`` per axis from refitting `name` on views resampled with replacement."""
+                               p_touch_base_mm: Array | None = None, touch_sigma_mm: float | None = None,
+                               board_ref: Array | None = None) -> dict[str, Any]:
+    """1σ of ``T_cam2mount`` per axis from refitting `name` on views resampled with replacement.
+
+    For the paper's methods (:data:`~handeye.calibration.names.TRANSLATION_METHODS`), which take the
+    translation from the touched origin, each resample also redraws the touch, ``p_touch_base_mm + σ·N(0, I₃)``
+    with σ = `touch_sigma_mm` (``[touch] sigma_mm``): resampling views alone keeps the one touch, and its error,
+    in every resample, so the spread would leave out the error that dominates the translation.  Without a
+    declared σ the touch is kept fixed and the source says so.  They also read *moves* between views, and a view
+    drawn twice is a move of length zero: their resamples keep each drawn view once (on average 63 % of the
+    views, in their order).  The paper's own method and ``paper_polar`` use the first two moves of whatever views
+    they get, so each resample shows them a different pair of moves — the scatter of their answer over the
+    design's moves, which resampling with repeats hid (tests/realdata/test_calibrate_coverage.py: with repeats and a
+    fixed touch, 8 of 10 seeded runs covered the truth, the misses both paper_polar's; now all 10).
+    """
     n, errs, failed = len(views), [], 0
+    uses_touch = name in TRANSLATION_METHODS and p_touch_base_mm is not None
+    redraw = uses_touch and touch_sigma_mm is not None and touch_sigma_mm > 0
     for _ in range(resamples):
         pick = np.sort(rng.integers(0, n, n))
+        if name in TRANSLATION_METHODS:
+            pick = np.unique(pick)  # a repeated view is a zero-length move, which the paper's methods cannot use
+        touch = p_touch_base_mm + touch_sigma_mm * rng.standard_normal(3) if redraw else p_touch_base_mm
         try:
             T, _ = solve(name, setup=setup, Ts_gripper2base=Ts_gripper2base[pick], views=[views[i] for i in pick], camera=camera,
-                         p_touch_base_mm=p_touch_base_mm, init=(T_ref, board_ref) if name == ROBUST_BA and board_ref is not None else None)
+                         p_touch_base_mm=touch, init=(T_ref, board_ref) if name == ROBUST_BA and board_ref is not None else None)
         except (DegenerateMotionError, ValueError, np.linalg.LinAlgError):
             failed += 1
             continue
@@ -443,9 +461,13 @@ def uncertainty_from_bootstrap(name: str, *, setup: str, Ts_gripper2base: Array,
     if len(errs) < 2:
         return {"rotation_deg_1sigma": None, "translation_mm_1sigma": None, "source": f"bootstrap over views: {failed} of {resamples} failed"}
     errs = np.array(errs)
+    touch_note = ""
+    if uses_touch:
+        touch_note = (f"; the touched origin redrawn with its declared σ = {touch_sigma_mm:g} mm per axis" if redraw else
+                      "; the touched origin kept fixed (no [touch] sigma_mm declared): its error is not included")
     return {"rotation_deg_1sigma": np.degrees(errs[:, :3].std(axis=0, ddof=1)).tolist(),
             "translation_mm_1sigma": errs[:, 3:].std(axis=0, ddof=1).tolist(),
-            "source": f"bootstrap over views ({len(errs)} resamples of {n} views with {name}; {failed} degenerate resamples dropped)"}
+            "source": f"bootstrap over views ({len(errs)} resamples of {n} views with {name}; {failed} degenerate resamples dropped{touch_note})"}
 
 
 # ------------------------------------------------------------------ the pipeline
@@ -495,17 +517,26 @@ class CalibrationResult:
         }
 
 
-def detect_views(dataset: Dataset, target: Target) -> list[View]:
-    """Detect the target in every image; a view without it is kept with the reason."""
-    views = []
-    for path in dataset.images:
+#: Threads that read and detect images at once: OpenCV's decoding and detection release the GIL, so two
+#: threads keep both cores of a two-core machine busy; more would only queue.
+DETECTION_THREADS = 2
+
+
+def detect_views(dataset: Dataset, target: Target, *, threads: int = DETECTION_THREADS) -> list[View]:
+    """Detect the target in every image (`threads` at a time, results in the images' order); a view without it is kept with the reason."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    def one(path) -> View:
         det = opencv.detect_target(opencv.read_gray(path), target, name=path.name)
         if det.found:
-            views.append(View(image=str(path.relative_to(dataset.root)) if path.is_relative_to(dataset.root) else str(path), used=True,
-                              image_points=det.image_points, object_points=det.object_points))
-        else:
-            views.append(View(image=path.name, used=False, reason=det.reason))
-    return views
+            return View(image=str(path.relative_to(dataset.root)) if path.is_relative_to(dataset.root) else str(path), used=True,
+                        image_points=det.image_points, object_points=det.object_points)
+        return View(image=path.name, used=False, reason=det.reason)
+
+    if threads <= 1:
+        return [one(path) for path in dataset.images]
+    with ThreadPoolExecutor(max_workers=threads) as pool:
+        return list(pool.map(one, dataset.images))
 
 
 def intrinsics_for(dataset: Dataset, views: list[View], warn: list[str]) -> tuple[PinholeCamera, str, float | None]:
@@ -605,7 +636,10 @@ def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = F
         unc = {"rotation_deg_1sigma": None, "translation_mm_1sigma": None, "source": f"bundle adjustment not possible: {exc}"}
     unc["bootstrap"] = uncertainty_from_bootstrap(recommended, setup=dataset.setup, Ts_gripper2base=G, views=used, camera=camera,
                                                   T_ref=best.T_cam2mount, board_ref=best.T_target2holder, rng=rng, resamples=bootstrap,
-                                                  p_touch_base_mm=dataset.p_touch_base_mm)
+                                                  p_touch_base_mm=dataset.p_touch_base_mm, touch_sigma_mm=dataset.touch_sigma_mm)
+    if recommended in TRANSLATION_METHODS and dataset.touch_sigma_mm is None:
+        warn.append(f"uncertainty: {recommended} takes X's translation from the touched origin, whose error is not in the bootstrap: "
+                    "declare it as [touch] sigma_mm (1σ per axis, mm)")
     return CalibrationResult(dataset=dataset, views=views, camera=camera, intrinsics_source=source, intrinsics_rms_px=rms,
                              observability=report, conventions=conventions, methods=results, recommended=recommended, why=why,
                              uncertainty=unc, warnings=warn, symmetry_summary=summary)

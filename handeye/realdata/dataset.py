@@ -32,6 +32,9 @@
 
     [touch]                          # optional, for the paper's protocol
     origin_base_mm = [77.94, 653.58, -675.23]   # the touched board origin in the base frame (the paper's bP)
+    sigma_mm = 0.5                   # optional: 1σ per axis of that touch, mm (tool-tip calibration, pointing,
+                                     # arm accuracy); the bootstrap of the paper's methods resamples it. Without
+                                     # it their uncertainty leaves the touch out (a warning says so)
 
 The pose file's lines: a header row, then one row per view; blank lines and lines starting with ``#`` are
 skipped; row numbers in messages count data rows from 1, line numbers count every line of the file.
@@ -137,6 +140,8 @@ class Dataset:
         What the files said: ``file``, ``format``, ``unit``, ``frame``, ``angles``, ``euler`` (None when not used).
     p_touch_base_mm : ndarray, shape (3,), or None
         The touched board origin in the base frame, mm (the paper's bP).
+    touch_sigma_mm : float or None
+        ``[touch] sigma_mm``: the declared 1σ error per axis of `p_touch_base_mm`, mm (None: not declared).
     description : str
     """
 
@@ -149,6 +154,7 @@ class Dataset:
     declared: dict = field(default_factory=dict)
     p_touch_base_mm: Array | None = None
     description: str = ""
+    touch_sigma_mm: float | None = None
 
     @property
     def n_views(self) -> int:
@@ -460,11 +466,16 @@ def load_dataset(folder: str | os.PathLike) -> Dataset:
     camera = None if camera_table is None else _camera_from_table(camera_table, root)
     images, Ts_gripper2base, declared = _poses_from_table(top.table("poses"), root)
     touch = top.table("touch")
-    p_touch = None
+    p_touch, touch_sigma = None, None
     if touch is not None:
-        touch.check_keys(("origin_base_mm",), ("origin_base_mm",))
+        touch.check_keys(("origin_base_mm", "sigma_mm"), ("origin_base_mm",))
         p_touch = np.array(touch.vector("origin_base_mm", 3))
         p_touch.setflags(write=False)
+        if "sigma_mm" in touch.doc:
+            touch_sigma = touch.number("sigma_mm")
+            if touch_sigma < 0:
+                raise DatasetError(f"{touch.where('sigma_mm')}: expected a non-negative number (1σ per axis, mm), {touch._got(touch_sigma)}")
     Ts_gripper2base.setflags(write=False)
     return Dataset(root=root, setup=setup, target=target, camera=camera, images=tuple(images),
-                   Ts_gripper2base=Ts_gripper2base, declared=declared, p_touch_base_mm=p_touch, description=description)
+                   Ts_gripper2base=Ts_gripper2base, declared=declared, p_touch_base_mm=p_touch, description=description,
+                   touch_sigma_mm=touch_sigma)

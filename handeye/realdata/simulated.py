@@ -526,7 +526,7 @@ def write_simulated_dataset(out_dir: str | os.PathLike, *, rng: np.random.Genera
         for name, W in zip(names, Ws_true):
             opencv.write_image(tmp / name, _render(picture, A, d.camera, W, sensor_noise, rng))
         write_dataset(tmp, setup=d.setup, target=_target_table(d.target), poses=poses, rows=rows, camera=camera,
-                      touch=None if touch is None else {"origin_base_mm": [float(x) for x in touch]},
+                      touch=None if touch is None else {"origin_base_mm": [float(x) for x in touch], "sigma_mm": float(noise.touch_sigma_mm)},
                       description=_description(d, intrinsics, noise, sensor_noise))
         (tmp / "truth.json").write_text(_dumps(truth), encoding="utf-8")
         _move_into_place(tmp, path)

@@ -144,3 +144,17 @@ def test_orientation_clusters_group_pure_translations():
     T[1, :3, 3] = [10.0, 0, 0]
     assert calibrate.orientation_clusters(T) == [[0, 1, 2], [3]]
     assert "rotation-poor design: the 4 views take 2 distinct orientations" in calibrate.rotation_richness_warning(T, list("abcd"))
+
+
+def test_the_touch_error_enters_the_papers_bootstrap_only_when_declared(tmp_path):
+    path = write_simulated_dataset(tmp_path / "trans", rng=np.random.default_rng(4), design="translations", n_views=6)
+    ds = load_dataset(path)
+    assert ds.touch_sigma_mm == read_truth(path)["noise"]["touch_sigma_mm"]  # the simulator declares the error it drew
+    declared = calibrate.calibrate_dataset(ds, method="procrustes", rng=np.random.default_rng(1), bootstrap=20)
+    assert f"the touched origin redrawn with its declared σ = {ds.touch_sigma_mm:g} mm per axis" in declared.uncertainty["bootstrap"]["source"]
+    text = (path / "dataset.toml").read_text(encoding="utf-8")
+    (path / "dataset.toml").write_text("\n".join(line for line in text.splitlines() if not line.startswith("sigma_mm")) + "\n",
+                                       encoding="utf-8")
+    fixed = calibrate.calibrate_dataset(load_dataset(path), method="procrustes", rng=np.random.default_rng(1), bootstrap=20)
+    assert "the touched origin kept fixed (no [touch] sigma_mm declared)" in fixed.uncertainty["bootstrap"]["source"]
+    assert any(w.startswith("uncertainty: procrustes takes X's translation from the touched origin") for w in fixed.warnings)

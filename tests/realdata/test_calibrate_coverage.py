@@ -2,7 +2,7 @@
 
 For every kind of simulated data set (eye-in-hand and eye-to-hand × chessboard and ChArUco, rotation design, and
 the paper's eye-in-hand translations with the touched origin), :data:`N_SEEDS` data sets are written with seeds
-``SEED0 + k`` and calibrated (``method="auto"``); a run *covers* the truth when the recommended answer's error
+``SEED0 + k`` and calibrated (``method="auto"``; the simulated sets declare their touch error, ``[touch] sigma_mm``); a run *covers* the truth when the recommended answer's error
 (:func:`handeye.core.metrics.x_error` of ``T_cam2mount`` against the true ``T_cam2gripper`` / ``T_cam2base``:
 rotation per axis in degrees, translation per axis in mm) is within :data:`K_SIGMA` times the bootstrap's 1σ
 (``result.uncertainty["bootstrap"]``) on every one of the six axes.
@@ -69,18 +69,13 @@ def _describe(runs: list[dict]) -> str:
                      + ("" if r["covered"] else "  NOT COVERED") for r in runs)
 
 
-#: Known under-coverage, measured (seeds 20261213–22): the paper's translation design covers the truth in 7 of 10
-#: runs (paper_polar or procrustes recommended; misses at 3.2–4.6σ in rotation about x/y, 3.4σ in translation z).
-#: Likely causes (not yet isolated): the bootstrap resamples the views only, so the touched origin's error (0.5 mm σ
-#: per axis), which fixes the translation, is the same in every resample; and 6 translations resampled with
-#: replacement often leave only 2–3 distinct moves.
-#: Strict, so the mark goes when the uncertainty accounts for the touch.
-TRANSLATIONS_XFAIL = pytest.mark.xfail(strict=True, reason="70 % coverage for the translation design: the bootstrap "
-                                       "over views leaves out the touch error (see TRANSLATIONS_XFAIL)")
+#: The paper's translation design (history, seeds 20261213–22): with the bootstrap resampling views alone it covered
+#: the truth in 7 of 10 runs; redrawing the touch with its declared σ ([touch] sigma_mm) gave 8 of 10, the two misses
+#: paper_polar's (rotation at 5σ), whose answer uses the first two moves of the views it gets; resampling each drawn
+#: view once (a repeated view is a zero move) gave 10 of 10 (calibrate.uncertainty_from_bootstrap).
 
 
-@pytest.mark.parametrize("name", [pytest.param(k, marks=TRANSLATIONS_XFAIL) if KINDS[k]["design"] == "translations" else k
-                                  for k in KINDS])
+@pytest.mark.parametrize("name", list(KINDS))
 def test_truth_within_3_sigma_of_the_bootstrap_in_90_percent_of_runs(name, tmp_path):
     runs = covered_runs(KINDS[name], tmp_path)
     coverage = np.mean([r["covered"] for r in runs])

@@ -97,6 +97,12 @@ def test_valid_folder_loads(folder):
     assert load_dataset(folder / "dataset.toml").n_views == 4
 
 
+def test_touch_sigma_is_optional_and_read_in_mm(folder):
+    assert load_dataset(folder).touch_sigma_mm is None
+    edit_toml(folder, "origin_base_mm = [77.94, 653.58, -675.23]", "origin_base_mm = [77.94, 653.58, -675.23]\nsigma_mm = 0.5")
+    assert load_dataset(folder).touch_sigma_mm == 0.5
+
+
 def test_loaded_arrays_are_read_only(folder):
     ds = load_dataset(folder)
     with pytest.raises(ValueError, match="read-only"):
@@ -205,6 +211,10 @@ BAD = {
                         r"\[camera\] `dist`: expected 4, 5, 8, 12 or 14 coefficients .*got 3"),
     "camera file and numbers": (camera_file_and_numbers, r"\[camera\] unknown key 'fx'; known keys with 'file'"),
     "camera file missing": (missing_camera_file, r"\[camera\] key 'file': expected an OpenCV FileStorage file, .*camera\.yml does not exist"),
+    "negative touch sigma": (lambda r: edit_toml(r, "[77.94, 653.58, -675.23]", "[77.94, 653.58, -675.23]\nsigma_mm = -0.5"),
+                             r"\[touch\] key 'sigma_mm': expected a non-negative number \(1σ per axis, mm\), got -0.5"),
+    "touch sigma not a number": (lambda r: edit_toml(r, "[77.94, 653.58, -675.23]", "[77.94, 653.58, -675.23]\nsigma_mm = \"half\""),
+                                 r"\[touch\] key 'sigma_mm': expected a finite number"),
     "touch of 2 numbers": (lambda r: edit_toml(r, "[77.94, 653.58, -675.23]", "[77.94, 653.58]"),
                            r"\[touch\] key 'origin_base_mm': expected a list of 3 finite numbers, got \[77.94, 653.58\]"),
     "charuco marker too big": (lambda r: edit_toml(r, 'type = "chessboard"\ninner_corners = [8, 6]',
