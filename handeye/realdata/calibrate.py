@@ -564,16 +564,46 @@ def intrinsics_for(dataset: Dataset, views: list[View], warn: list[str]) -> tupl
     return camera, "zhang", rms
 
 
-def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = False, rng: np.random.Generator,
-                      bootstrap: int = 100) -> CalibrationResult:
-    """Run the whole pipeline of the module docstring on a loaded data set.
+@dataclass
+class Measurements:
+    """Steps 2–4 of the pipeline on a data set: the views with their detections and PnP poses, and the intrinsics.
+
+    Attributes
+    ----------
+    views : list of View
+        Every image, used or not (with the reason); the used ones with ``image_points``, ``object_points`` (in the
+        ordering resolved across views), ``T_target2cam`` (target → camera, mm) and ``reprojection_px``.
+    camera : PinholeCamera
+    intrinsics_source : {"given", "zhang"}
+    intrinsics_rms_px : float or None
+        Zhang's RMS (None when given).
+    symmetry_summary : str
+        The table of :func:`handeye.vision.targets.resolve_symmetries` ("" for a target without symmetries).
+    warnings : list of str
+    Ts_gripper2base : ndarray, shape (n_used, 4, 4)
+        The robot poses of the used views, gripper → base, mm.
+    """
+
+    views: list[View]
+    camera: PinholeCamera
+    intrinsics_source: str
+    intrinsics_rms_px: float | None
+    symmetry_summary: str
+    warnings: list[str]
+    Ts_gripper2base: Array
+
+    @property
+    def used(self) -> list[View]:
+        return [v for v in self.views if v.used]
+
+
+def measure_views(dataset: Dataset) -> Measurements:
+    """Detect the target in every image, calibrate or take the intrinsics, solve every view's PnP and resolve the orderings.
 
     Raises
     ------
-    ConventionError
-        Another reading of the poses fits far better than the declared one (unless `force`).
     DegenerateMotionError
-        Fewer than 3 usable views, or no method can be run.
+        Fewer than 3 usable views (naming each skipped image's reason).
     """
     target = dataset.target
     warn: list[str] = []
@@ -603,6 +633,24 @@ def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = F
             if c.status not in ("reference", "resolved"):
                 warn.append(f"target ordering of {v.image}: {c.status} ({c.method}, mismatch {c.mismatch_deg:.2f}°)")
         summary = res.summary()
+    return Measurements(views=views, camera=camera, intrinsics_source=source, intrinsics_rms_px=rms, symmetry_summary=summary,
+                        warnings=warn, Ts_gripper2base=G)
+
+
+def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = False, rng: np.random.Generator,
+                      bootstrap: int = 100) -> CalibrationResult:
+    """Run the whole pipeline of the module docstring on a loaded data set.
+
+    Raises
+    ------
+    ConventionError
+        Another reading of the poses fits far better than the declared one (unless `force`).
+    DegenerateMotionError
+        Fewer than 3 usable views, or no method can be run.
+    """
+    measured = measure_views(dataset)
+    views, used, camera, G = measured.views, measured.used, measured.camera, measured.Ts_gripper2base
+    source, rms, summary, warn = measured.intrinsics_source, measured.intrinsics_rms_px, measured.symmetry_summary, list(measured.warnings)
     conventions = check_conventions(dataset, views, camera)
     if not conventions["declared_ok"]:
         msg = convention_message(conventions, dataset)
@@ -676,6 +724,6 @@ def format_result(result: CalibrationResult) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["CalibrationResult", "ConventionError", "MethodResult", "View", "calibrate_dataset", "check_conventions", "evaluate",
+__all__ = ["CalibrationResult", "ConventionError", "Measurements", "MethodResult", "View", "measure_views", "calibrate_dataset", "check_conventions", "evaluate",
            "target_poses_in_holder", "format_result", "mean_transform", "pose_readings", "predicted_target2cam", "recommend", "solve",
            "TargetPoints", "target_points_for"]
