@@ -152,6 +152,19 @@ def chapters_from_notebooks(notebooks_dir: Path) -> tuple[list[Page], list[Page]
     return chapters, solutions
 
 
+def unexecuted_notebooks(notebooks_dir: Path) -> list[tuple[Path, int]]:
+    """Notebooks (chapters and solutions) with code cells that were never executed, and how many.
+
+    The book shows stored outputs only, so such a page shows code without its results; the command says so.
+    """
+    found = []
+    for path in sorted(Path(notebooks_dir).glob("*.ipynb")) + sorted((Path(notebooks_dir) / "solutions").glob("*.ipynb")):
+        n = sum(1 for c in _read_notebook(path).cells if c.cell_type == "code" and c.source.strip() and c.get("execution_count") is None)
+        if n:
+            found.append((path, n))
+    return found
+
+
 def solutions_href_for(chapter: Page, solutions: list[Page]) -> str | None:
     """The solutions page of `chapter` (``<stem>_solutions``), or None."""
     stem = chapter.href.removesuffix(".html")

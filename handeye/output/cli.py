@@ -214,13 +214,17 @@ def _figures(args: argparse.Namespace) -> int:
 
 
 def _book(args: argparse.Namespace) -> int:
-    from .book import build_book, default_source_dir
+    from .book import build_book, default_source_dir, unexecuted_notebooks
 
+    source = Path(args.source) if args.source is not None else default_source_dir()
     try:
-        pages = build_book(args.dir, source=args.source if args.source is not None else default_source_dir())
+        pages = build_book(args.dir, source=source)
     except ModuleNotFoundError as exc:
         raise ValueError(str(exc)) from exc
     print(f"book: {len(pages)} pages written to {args.dir}; open {Path(args.dir) / 'index.html'} in a browser (no network needed)")
+    for path, n in unexecuted_notebooks(source / "notebooks"):
+        print(f"book: note: {path.relative_to(source)} has {n} code cell{'s' if n > 1 else ''} never executed; "
+              "its page shows the code without results (execute the notebook and rebuild)")
     return 0
 
 

@@ -194,3 +194,14 @@ def test_building_twice_gives_the_same_bytes_and_replaces_the_old_book(built, tm
     first, second = _files(out), _files(again)
     assert sorted(first) == sorted(second)
     assert [name for name in first if first[name] != second[name]] == []
+
+
+def test_never_executed_code_cells_are_counted(tmp_path):
+    nb = nbformat.v4.new_notebook()
+    done = nbformat.v4.new_code_cell("x = 1")
+    done.execution_count = 1
+    nb.cells = [done, nbformat.v4.new_code_cell("y = 2"), nbformat.v4.new_code_cell("  "), nbformat.v4.new_markdown_cell("# t")]
+    (tmp_path / "solutions").mkdir()
+    nbformat.write(nb, tmp_path / "01_a.ipynb")
+    nbformat.write(nb, tmp_path / "solutions" / "01_a_solutions.ipynb")
+    assert book.unexecuted_notebooks(tmp_path) == [(tmp_path / "01_a.ipynb", 1), (tmp_path / "solutions" / "01_a_solutions.ipynb", 1)]
