@@ -6,12 +6,13 @@ Prints measured figures; asserts nothing (timings are not tests).
 
 import time
 
-from handeye.compare import compare
+from handeye.experiments.compare import compare
+from handeye.experiments.noise import NoiseModel
 
 
 def main() -> None:
     t0 = time.perf_counter()
-    result = compare(trials=1000, pixel_noise=0.1, seed=0, workers=2, progress=False)
+    result = compare(trials=1000, noise=NoiseModel(pixel_sigma_px=0.1), seed=0, workers=2, progress=False)
     wall = time.perf_counter() - t0
     n_methods = len(result["methods"])
     print(f"compare: 1000 trials × {n_methods} runnable method/design pairs in {wall:.1f} s wall on 2 processes "

@@ -36,7 +36,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
 from ..core.transforms import geodesic_angle, invert_transform, transform_from
@@ -200,62 +199,6 @@ class _Model:
         """Every corner of every view, shape (n, m, 2), px."""
         return self._chain(th)["uv"]
 
-    def jacobian(self, x_free: Array) -> Array:
-        """The analytic Jacobian of :meth:`residuals` (free columns), dense.
-
-        X and the board are perturbed on the left of their current values, δω on the right of the
-        reported orientation; at θ = 0 (the linearisation point) it is exact, elsewhere the rotation
-        columns drop the SO(3) Jacobian's O(|δθ|) term (only the convergence rate sees it).
-        """
-        th = self.full(x_free)
-        c = self._chain(th)
-        n, m = self.n, self.m
-        k1, (k2, p1, p2, k3) = c["kappa"][4], self.dist_rest
-        fx, fy = c["kappa"][0], c["kappa"][1]
-        x, y, r2, rad, z = c["x"], c["y"], c["r2"], c["radial"], c["pc"][..., 2]
-        D = k1 + 2 * k2 * r2 + 3 * k3 * r2**2
-        dd = np.empty((n, m, 2, 2))  # d(xd, yd)/d(x, y)
-        dd[..., 0, 0] = rad + 2 * x * x * D + 2 * p1 * y + 6 * p2 * x
-        dd[..., 0, 1] = dd[..., 1, 0] = 2 * x * y * D + 2 * p1 * x + 2 * p2 * y
-        dd[..., 1, 1] = rad + 2 * y * y * D + 6 * p1 * y + 2 * p2 * x
-        dd[..., 0, :] *= fx
-        dd[..., 1, :] *= fy
-        dxy = np.zeros((n, m, 2, 3))  # d(x, y)/d pc
-        dxy[..., 0, 0] = dxy[..., 1, 1] = 1 / z
-        dxy[..., 0, 2], dxy[..., 1, 2] = -x / z, -y / z
-        A = (dd @ dxy) / self.sigma_px  # (n, m, 2, 3): whitened pixels per camera-frame point
-        R_X, R_B = c["X"][:3, :3], c["B"][:3, :3]
-        A_grip = A @ R_X  # per gripper-frame point
-        A_base = A_grip @ c["R_base2grip"][:, None]  # per base-frame point: A·R_X·R_trueᵀ
-        cols = np.zeros((n, m, 2, len(self.free)))
-        cols[..., 0:3] = -A @ _skew(c["pc"] - c["X"][:3, 3])
-        cols[..., 3:6] = A
-        cols[..., 6:9] = -A_base @ _skew(c["q_base"] - c["B"][:3, 3])[None]
-        cols[..., 9:12] = A_base
-        jp, jw = self.priors.repeatability_sigma_mm, self.priors.jitter_sigma_rad
-        for i in range(n):
-            cols[i, ..., 12 + 3 * i:15 + 3 * i] = -A_base[i] * jp
-            cols[i, ..., 12 + 3 * n + 3 * i:15 + 3 * n + 3 * i] = (A_grip[i] @ _skew(c["q_grip"][i])) * jw
-        sk = self.sig_kappa / self.sigma_px
-        o = 12 + 6 * n
-        cols[..., 0, o] = c["xd"] * sk[0]
-        cols[..., 1, o + 1] = c["yd"] * sk[1]
-        cols[..., 0, o + 2] = sk[2]
-        cols[..., 1, o + 3] = sk[3]
-        cols[..., 0, o + 4] = fx * x * r2 * sk[4]
-        cols[..., 1, o + 4] = fy * y * r2 * sk[4]
-        J_pix = cols.reshape(2 * n * m, -1)[:, self.free]
-        parts = [J_pix]
-        if self.touch_rows:
-            T = np.zeros((3, len(self.free)))
-            T[:, 9:12] = np.eye(3) / self.touch_sigma
-            parts.append(T[:, self.free])
-        nz = int(self.free[12:].sum())
-        P = np.zeros((nz, self.n_free))
-        P[np.arange(nz), self.n_free - nz + np.arange(nz)] = 1.0
-        parts.append(P)
-        return np.vstack(parts)
-
     def rows_by_source(self) -> dict[str, slice]:
         """The residual rows of each source (empty slices for sources that are absent or exact)."""
         n_pix = 2 * self.n * self.m
@@ -270,12 +213,226 @@ class _Model:
         return out
 
     def residuals(self, x: Array) -> Array:
+        """The whitened residuals: corners (view by view), touch, priors (free nuisances in order)."""
         th = self.full(x)
-        parts = [((self.project(th) - self.obs) / self.sigma_px).ravel()]
+        return np.concatenate([((self.project(th) - self.obs) / self.sigma_px).ravel(), self._other_residuals(th)])
+
+    def _other_residuals(self, th: Array) -> Array:
+        """The touch's and the priors' whitened residuals."""
+        touch = (self.t_B0 + th[9:12] - self.p_touched) / self.touch_sigma if self.touch_rows else np.zeros(0)
+        return np.concatenate([touch, th[12:][self.free[12:]]])
+
+    def _blocks(self, th: Array) -> tuple[Array, Array, Array]:
+        """Each view's corner residuals and their derivatives in compact form.
+
+        Returns ``(r, Jb, idx)``: r (n, 2m) whitened residuals (zeros where there is no data),
+        Jb (n, 2m, 23) the derivatives with respect to the full-vector parameters idx (n, 23):
+        the 17 shared ones (X, board, intrinsics) and the view's own 6 (δp_i, δω_i).  X and the
+        board are perturbed on the left of their current values, δω on the right of the reported
+        orientation: exact at θ = 0 (the linearisation point); elsewhere the rotation columns drop
+        the SO(3) Jacobian's O(|δθ|) term, which only the convergence rate sees.
+        """
+        c = self._chain(th)
+        n, m = self.n, self.m
+        k1, (k2, p1, p2, k3) = c["kappa"][4], self.dist_rest
+        fx, fy = c["kappa"][0], c["kappa"][1]
+        x, y, r2, rad, z = c["x"], c["y"], c["r2"], c["radial"], c["pc"][..., 2]
+        D = k1 + 2 * k2 * r2 + 3 * k3 * r2**2
+        dd = np.empty((n, m, 2, 2))  # d(xd, yd)/d(x, y), times the focal lengths
+        dd[..., 0, 0] = rad + 2 * x * x * D + 2 * p1 * y + 6 * p2 * x
+        dd[..., 0, 1] = dd[..., 1, 0] = 2 * x * y * D + 2 * p1 * x + 2 * p2 * y
+        dd[..., 1, 1] = rad + 2 * y * y * D + 6 * p1 * y + 2 * p2 * x
+        dd[..., 0, :] *= fx
+        dd[..., 1, :] *= fy
+        dxy = np.zeros((n, m, 2, 3))  # d(x, y)/d pc
+        dxy[..., 0, 0] = dxy[..., 1, 1] = 1 / z
+        dxy[..., 0, 2], dxy[..., 1, 2] = -x / z, -y / z
+        A = (dd @ dxy) / self.sigma_px  # (n, m, 2, 3): whitened pixels per camera-frame point
+        A_grip = A @ c["X"][:3, :3]  # per gripper-frame point
+        A_base = A_grip @ c["R_base2grip"][:, None]  # per base-frame point: A·R_X·R_trueᵀ
+        Jb = np.zeros((n, m, 2, 23))
+        Jb[..., 0:3] = -A @ _skew(c["pc"] - c["X"][:3, 3])
+        Jb[..., 3:6] = A
+        Jb[..., 6:9] = -A_base @ _skew(c["q_base"] - c["B"][:3, 3])[None]
+        Jb[..., 9:12] = A_base
+        sk = self.sig_kappa / self.sigma_px
+        Jb[..., 0, 12] = c["xd"] * sk[0]
+        Jb[..., 1, 13] = c["yd"] * sk[1]
+        Jb[..., 0, 14] = sk[2]
+        Jb[..., 1, 15] = sk[3]
+        Jb[..., 0, 16] = fx * x * r2 * sk[4]
+        Jb[..., 1, 16] = fy * y * r2 * sk[4]
+        Jb[..., 17:20] = -A_base * self.priors.repeatability_sigma_mm
+        Jb[..., 20:23] = (A_grip @ _skew(c["q_grip"])) * self.priors.jitter_sigma_rad
+        own = np.arange(n)[:, None] * 3 + np.arange(3)
+        idx = np.hstack([np.tile(np.r_[0:12, 12 + 6 * n:17 + 6 * n], (n, 1)), 12 + own, 12 + 3 * n + own])
+        r = ((c["uv"] - self.obs) / self.sigma_px).reshape(n, 2 * m) if self.obs is not None else np.zeros((n, 2 * m))
+        return r, Jb.reshape(n, 2 * m, 23), idx
+
+    def _other_rows(self) -> Array:
+        """The derivative rows of the touch and the priors (they are linear), full columns."""
+        rows = []
         if self.touch_rows:
-            parts.append((self.t_B0 + th[9:12] - self.p_touched) / self.touch_sigma)
-        parts.append(th[12:][self.free[12:]])
-        return np.concatenate(parts)
+            T = np.zeros((3, len(self.free)))
+            T[:, 9:12] = np.eye(3) / self.touch_sigma
+            rows.append(T)
+        z = np.flatnonzero(self.free[12:]) + 12
+        P = np.zeros((len(z), len(self.free)))
+        P[np.arange(len(z)), z] = 1.0
+        rows.append(P)
+        return np.vstack(rows)
+
+    def jacobian(self, x_free: Array) -> Array:
+        """The analytic Jacobian of :meth:`residuals` (free columns), dense (see :meth:`_blocks`)."""
+        _, Jb, idx = self._blocks(self.full(x_free))
+        n, rows = self.n, Jb.shape[1]
+        J = np.zeros((n, rows, len(self.free)))
+        for i in range(n):
+            J[i][:, idx[i]] = Jb[i]
+        return np.vstack([J.reshape(n * rows, -1), self._other_rows()])[:, self.free]
+
+    def compact_normal_equations(self, th: Array) -> tuple[Array, Array, Array, Array, Array, Array, float]:
+        """The normal equations in block form, free parameters only, and rᵀr.
+
+        Returns ``(H_ss, H_so, H_oo, g_s, g_o, cost)`` … with s the free shared parameters (X, the board,
+        the intrinsics: ≤ 17) and o each view's free own ones (≤ 6): ``H_ss`` (k, k), ``H_so``
+        (n, k, l), ``H_oo`` (n, l, l), ``g_s`` (k,), ``g_o`` (n, l); views do not couple directly.
+        """
+        r, Jb, idx = self._blocks(th)
+        n = self.n
+        JbT = np.transpose(Jb, (0, 2, 1))
+        Hb = JbT @ Jb
+        gb = (JbT @ r[..., None])[..., 0]
+        fs = self.free[np.r_[0:12, 12 + 6 * n:17 + 6 * n]]  # free shared (compact order: X, board, κ)
+        fo = np.r_[self.free[12:15], self.free[12 + 3 * n:15 + 3 * n]]  # free own (δp, δω)
+        H_ss = Hb[:, :17, :17].sum(axis=0)
+        g_s = gb[:, :17].sum(axis=0)
+        # the touch (board translation) and the intrinsics priors on the shared block
+        r_other = self._other_residuals(th)
+        k = 0
+        if self.touch_rows:
+            H_ss[9:12, 9:12] += np.eye(3) / self.touch_sigma**2
+            g_s[9:12] += r_other[:3] / self.touch_sigma
+            k = 3
+        z = th[12:]
+        H_oo = Hb[:, 17:, 17:] + np.eye(6) * fo  # unit priors on the whitened own nuisances
+        g_o = gb[:, 17:] + np.hstack([z[:3 * n].reshape(n, 3), z[3 * n:6 * n].reshape(n, 3)]) * fo
+        kz = self.free[12 + 6 * n:]
+        H_ss[12:, 12:] += np.diag(kz.astype(float))
+        g_s[12:] += z[6 * n:] * kz
+        cost = float(r.ravel() @ r.ravel() + r_other @ r_other)
+        return (H_ss[np.ix_(fs, fs)], Hb[:, :17, 17:][:, fs][:, :, fo], H_oo[:, fo][:, :, fo], g_s[fs], g_o[:, fo], fs, fo, cost)
+
+    def normal_equations(self, x_free: Array) -> tuple[Array, Array, float]:
+        """(JᵀJ, Jᵀr, rᵀr) over the free parameters, from the per-view blocks (no large matrix product)."""
+        th = self.full(x_free)
+        r, Jb, idx = self._blocks(th)
+        Hb = np.matmul(np.transpose(Jb, (0, 2, 1)), Jb)  # (n, 23, 23)
+        gb = np.matmul(np.transpose(Jb, (0, 2, 1)), r[..., None])[..., 0]
+        N = len(self.free)
+        H = np.zeros((N, N))
+        g = np.zeros(N)
+        for i in range(self.n):
+            H[np.ix_(idx[i], idx[i])] += Hb[i]
+            g[idx[i]] += gb[i]
+        O = self._other_rows()
+        r_other = self._other_residuals(th)
+        H += O.T @ O
+        g += O.T @ r_other
+        f = self.free
+        return H[np.ix_(f, f)], g[f], float(r.ravel() @ r.ravel() + r_other @ r_other)
+
+
+#: Levenberg–Marquardt: stop when a step lowers the cost by less than this fraction, or after MAX_ITERATIONS.
+RELATIVE_DECREASE_TOL = 1e-12
+MAX_ITERATIONS = 100
+
+
+@dataclass(frozen=True)
+class LMResult:
+    """What :func:`_levenberg_marquardt` found: the free parameters, rᵀr there, the iterations, and the block normal equations there."""
+
+    x: Array
+    cost: float
+    iterations: int
+    blocks: tuple
+
+
+def _schur_solve(H_ss: Array, H_so: Array, H_oo: Array, g_s: Array, g_o: Array) -> tuple[Array, Array, Array, Array]:
+    """Solve the block normal equations H·δ = −g by eliminating each view's own parameters (Schur complement).
+
+    Returns ``(δ_s, δ_o, S, H_oo⁻¹)`` with S the reduced (shared) matrix; only k × k and l × l
+    matrices are factorised (k ≤ 17, l ≤ 6), never the whole (k + n·l)².
+    """
+    Hoo_inv = np.linalg.inv(H_oo) if H_oo.shape[1] else H_oo
+    W = H_so @ Hoo_inv  # (n, k, l)
+    S = H_ss - np.einsum("nkl,nml->km", W, H_so)
+    rhs = -g_s + np.einsum("nkl,nl->k", W, g_o)
+    d_s = np.linalg.solve(S, rhs)
+    d_o = -(Hoo_inv @ (g_o + np.transpose(H_so, (0, 2, 1)) @ d_s)[..., None])[..., 0] if H_oo.shape[1] else g_o
+    return d_s, d_o, S, Hoo_inv
+
+
+def _pack(model: "_Model", d_s: Array, d_o: Array, fs: Array, fo: Array) -> Array:
+    """A free-parameter vector from its shared and own parts."""
+    n = model.n
+    full = np.zeros(len(model.free))
+    full[np.r_[0:12, 12 + 6 * n:17 + 6 * n][fs]] = d_s
+    own = np.zeros((n, 6))
+    own[:, fo] = d_o
+    full[12:12 + 3 * n] = own[:, :3].ravel()
+    full[12 + 3 * n:12 + 6 * n] = own[:, 3:].ravel()
+    return full[model.free]
+
+
+def _levenberg_marquardt(model: "_Model", x0: Array) -> LMResult:
+    """Minimise rᵀr of `model` by Levenberg–Marquardt (Marquardt's diagonal scaling) on the block normal equations.
+
+    The sparse structure is used directly: each view's corners depend on the ≤ 17 shared
+    parameters and on its own 6 (:meth:`_Model.compact_normal_equations`), so each step solves a
+    ≤ 17 × 17 system after eliminating the views' 6 × 6 blocks (:func:`_schur_solve`), as in
+    bundle adjustment.  Returns the (undamped) block normal equations at the minimum, for the covariance.
+    """
+    x = np.array(x0, dtype=float)
+    cur = model.compact_normal_equations(model.full(x))
+    lam = 1e-3
+    it = 0
+    for it in range(1, MAX_ITERATIONS + 1):
+        H_ss, H_so, H_oo, g_s, g_o, fs, fo, cost = cur
+        ds, do = np.maximum(np.diag(H_ss), 1e-300), np.maximum(np.diagonal(H_oo, axis1=1, axis2=2), 1e-300)
+        while True:
+            d_s, d_o, _, _ = _schur_solve(H_ss + lam * np.diag(ds), H_so, H_oo + lam * (do[..., None] * np.eye(H_oo.shape[1])), g_s, g_o)
+            step = _pack(model, d_s, d_o, fs, fo)
+            new = model.compact_normal_equations(model.full(x + step))
+            if new[-1] <= cost or lam > 1e12:
+                break
+            lam *= 10.0
+        if new[-1] > cost:  # no step lowers the cost: at the minimum to rounding
+            break
+        decrease = cost - new[-1]
+        x, cur = x + step, new
+        lam = max(lam / 10.0, 1e-12)
+        scaled = max(np.max(np.abs(d_s) * np.sqrt(ds)), np.max(np.abs(d_o) * np.sqrt(do), initial=0.0))
+        if decrease <= RELATIVE_DECREASE_TOL * max(cur[-1], 1e-300) or scaled < 1e-9:
+            break
+    return LMResult(x=x, cost=cur[-1], iterations=it, blocks=cur)
+
+
+def _posterior_from_blocks(blocks: tuple) -> tuple[Array, Array]:
+    """(Σ_ss, Σ_oo) of H⁻¹ from the block normal equations: the shared block (k, k) and the own blocks (n, l, n, l).
+
+    Σ_ss = S⁻¹ (S the Schur complement, checked for singularity), Σ_oo,ij = δ_ij H_oo,i⁻¹ + W_iᵀ Σ_ss W_j
+    with W_i = H_so,i H_oo,i⁻¹.
+    """
+    H_ss, H_so, H_oo, g_s, g_o = blocks[:5]
+    _, _, S, Hoo_inv = _schur_solve(H_ss, H_so, H_oo, g_s, g_o)
+    C = _inverse_information(S)
+    W = H_so @ Hoo_inv
+    n, l = H_oo.shape[0], H_oo.shape[1]
+    C_oo = np.einsum("ikl,km,jmq->iljq", W, C, W)
+    for i in range(n):
+        C_oo[i, :, i, :] += Hoo_inv[i]
+    return C, C_oo
 
 
 def _skew(v: Array) -> Array:
@@ -296,8 +453,8 @@ def _numerical_jacobian(f, x: Array, h: float = 1e-6) -> Array:
 
 
 def _truth_model(*, board: Checkerboard, camera: PinholeCamera, Ts_gripper2base: ArrayLike, T_gripper2cam: ArrayLike,
-                 T_target2base: ArrayLike, priors: FullModelPriors) -> tuple[_Model, Array]:
-    """The model linearised at the truth and its whitened Jacobian there (the residuals' noise has unit variance)."""
+                 T_target2base: ArrayLike, priors: FullModelPriors, information: bool = True) -> Any:
+    """The model linearised at the truth and (`information`) its dense JᵀJ there (J whitened: unit-variance residuals)."""
     if not isinstance(priors, FullModelPriors):
         raise ValueError(f"`priors`: expected a FullModelPriors, got {type(priors).__name__}")
     if priors.pixel_sigma_px <= 0:
@@ -307,18 +464,22 @@ def _truth_model(*, board: Checkerboard, camera: PinholeCamera, Ts_gripper2base:
     X = check_transform(T_gripper2cam, "T_gripper2cam", atol=1e-5)
     B = check_transform(T_target2base, "T_target2base", atol=1e-5)
     model = _Model(board=board, camera=camera, Ts_gripper2base=Ts, X0=X, B0=B, priors=priors, p_touched=B[:3, 3], corners=None)
-    return model, model.jacobian(np.zeros(model.n_free))
+    return (model, model.normal_equations(np.zeros(model.n_free))[0]) if information else model
 
 
-def _check_information(J: Array) -> Array:
-    """(JᵀJ)⁻¹, refusing a design whose information matrix is singular (X or the board pose unobservable)."""
-    scale = np.sqrt(np.maximum(np.sum(J**2, axis=0), 1e-300))
-    s = np.linalg.svd(J / scale, compute_uv=False)
-    if s[-1] < 1e-6 * s[0]:
+def _inverse_information(H: Array) -> Array:
+    """H⁻¹ of an information matrix JᵀJ, refusing a singular one (X or the board pose unobservable).
+
+    The test is on the correlation form of H (unit diagonal): its smallest eigenvalue below 1e-12
+    (a singular value of the scaled J below 1e-6 of the largest; healthy designs sit above 1e-3).
+    """
+    d = np.sqrt(np.maximum(np.diag(H), 1e-300))
+    e = np.linalg.eigvalsh(H / np.outer(d, d))
+    if e[0] < 1e-12 * e[-1]:
         raise DegenerateMotionError(
-            f"the design does not determine every parameter of the full model (condition number {s[0] / max(s[-1], 1e-300):.3g}); "
+            f"the design does not determine every parameter of the full model (condition number {np.sqrt(e[-1] / max(e[0], 1e-300)):.3g}); "
             "pure translations need the touch of the board origin")
-    return np.linalg.inv(J.T @ J)
+    return np.linalg.inv(H)
 
 
 def crb_full_model(*, board: Checkerboard, camera: PinholeCamera, Ts_gripper2base: ArrayLike, T_gripper2cam: ArrayLike,
@@ -349,9 +510,10 @@ def crb_full_model(*, board: Checkerboard, camera: PinholeCamera, Ts_gripper2bas
     DegenerateMotionError
         Some parameter is not determined (pure translations without a touch).
     """
-    model, J = _truth_model(board=board, camera=camera, Ts_gripper2base=Ts_gripper2base, T_gripper2cam=T_gripper2cam,
-                            T_target2base=T_target2base, priors=priors)
-    return XCovariance(cov=_check_information(J)[:6, :6])
+    model = _truth_model(board=board, camera=camera, Ts_gripper2base=Ts_gripper2base, T_gripper2cam=T_gripper2cam,
+                         T_target2base=T_target2base, priors=priors, information=False)
+    C_ss, _ = _posterior_from_blocks(model.compact_normal_equations(np.zeros(len(model.free))))
+    return XCovariance(cov=C_ss[:6, :6])  # X: the first six shared parameters
 
 
 def _design_priors(design: Any, noise: Any, n_touches: int | None) -> FullModelPriors:
@@ -383,15 +545,19 @@ def variance_shares(*, design: Any, noise: Any, n_touches: int | None = None) ->
     trace over the rotation (or translation) block divided by the bound's; the shares of
     :data:`SOURCES` sum to one, and a source the noise model does not have gets 0.
     """
-    model, J = _truth_model(board=design.board, camera=design.camera, Ts_gripper2base=design.Ts_gripper2base,
+    model, H = _truth_model(board=design.board, camera=design.camera, Ts_gripper2base=design.Ts_gripper2base,
                             T_gripper2cam=design.T_gripper2cam, T_target2base=design.T_target2base,
                             priors=_design_priors(design, noise, n_touches))
-    A = _check_information(J)[:6]
+    A = _inverse_information(H)[:6]
     total = A[:, :6]
+    O = model._other_rows()[:, model.free]  # touch rows, then the priors' rows (one per free nuisance)
+    rows = model.rows_by_source()
+    n_pix = rows["pixel"].stop
+    parts = {name: (O[sl.start - n_pix:sl.stop - n_pix].T @ O[sl.start - n_pix:sl.stop - n_pix]) for name, sl in rows.items() if name != "pixel"}
+    parts["pixel"] = H - sum(parts.values())  # the corners' information J_pixᵀJ_pix
     out = {}
-    for name, rows in model.rows_by_source().items():
-        G = J[rows] @ A.T
-        part = G.T @ G
+    for name, Hs in parts.items():
+        part = A @ Hs @ A.T
         out[name] = (float(np.trace(part[:3, :3]) / np.trace(total[:3, :3])), float(np.trace(part[3:, 3:]) / np.trace(total[3:, 3:])))
     return {s: out[s] for s in SOURCES}
 
@@ -414,8 +580,16 @@ class FullModelFit:
         δω per view, gripper side (rotation vectors).
     camera : PinholeCamera
         The intrinsics after the fit (the given ones where they were held fixed).
-    result : scipy OptimizeResult
-        ``fun`` holds the whitened residuals.
+    x_covariance : XCovariance
+        The posterior covariance of X at the fit ((JᵀJ)⁻¹ of the whitened model).
+    position_corrections_cov_mm2 : ndarray, shape (3n, 3n)
+        The posterior covariance of the position corrections (view by view, x y z), mm².
+    rotation_corrections_std_rad : ndarray, shape (n, 3)
+        The posterior σ of the orientation corrections, rad.
+    chi2 : float
+        rᵀr of the whitened residuals at the fit (≈ the number of corner coordinates if the σ are right).
+    iterations : int
+        Levenberg–Marquardt iterations.
     """
 
     T_gripper2cam: Array
@@ -424,7 +598,11 @@ class FullModelFit:
     position_corrections_mm: Array
     rotation_corrections_rad: Array
     camera: PinholeCamera
-    result: Any
+    x_covariance: XCovariance
+    position_corrections_cov_mm2: Array
+    rotation_corrections_std_rad: Array
+    chi2: float
+    iterations: int
 
 
 def ba_full(*, corners: list[ArrayLike], board: Checkerboard, camera: PinholeCamera, Ts_gripper2base: ArrayLike,
@@ -484,10 +662,10 @@ def ba_full(*, corners: list[ArrayLike], board: Checkerboard, camera: PinholeCam
     if not estimate_intrinsics:
         priors = replace(priors, intrinsics_sigma=(0.0,) * 5)
     model = _Model(board=board, camera=camera, Ts_gripper2base=Ts, X0=X0, B0=B0, priors=priors, p_touched=touch, corners=obs)
-    # Levenberg–Marquardt with the analytic Jacobian (MINPACK, dense QR: 17 + 6n columns); scipy's sparse
-    # path (jac_sparsity, trust-region with LSMR) needed 1 600–3 000 iterations on this badly scaled problem
-    res = least_squares(model.residuals, np.zeros(model.n_free), jac=model.jacobian, method="lm", x_scale="jac",
-                        xtol=1e-10, ftol=1e-10, gtol=1e-10)
+    # scipy's least_squares was measured first: its sparse path (jac_sparsity, trust region with LSMR) took 1 600–3 000
+    # iterations on this badly scaled problem, its dense LM (MINPACK) 5–7 but a dense QR of (2·n·m) × (17 + 6n) per step
+    res = _levenberg_marquardt(model, np.zeros(model.n_free))
+    C_ss, C_oo = _posterior_from_blocks(res.blocks)
     th = model.full(res.x)
     X, B, dp, dw, kappa = model.poses(th)
     Ts_fit = Ts.copy()
@@ -495,8 +673,15 @@ def ba_full(*, corners: list[ArrayLike], board: Checkerboard, camera: PinholeCam
     Ts_fit[:, :3, 3] += dp
     dist = (float(kappa[4]),) + tuple(camera.dist[1:])
     cam = replace(camera, fx=float(kappa[0]), fy=float(kappa[1]), cx=float(kappa[2]), cy=float(kappa[3]), dist=dist)
+    n, fo = len(Ts), res.blocks[6]
+    own = np.zeros((n, 6, n, 6))
+    own[np.ix_(np.arange(n), np.flatnonzero(fo), np.arange(n), np.flatnonzero(fo))] = C_oo
+    cov_p = priors.repeatability_sigma_mm**2 * own[:, :3, :, :3].reshape(3 * n, 3 * n)
+    std_w = priors.jitter_sigma_rad * np.sqrt(np.einsum("iaia->ia", own[:, 3:, :, 3:]))
     return FullModelFit(T_gripper2cam=transform_from(R=X[:3, :3], t=X[:3, 3]), T_target2base=transform_from(R=B[:3, :3], t=B[:3, 3]),
-                        Ts_gripper2base=Ts_fit, position_corrections_mm=dp, rotation_corrections_rad=dw, camera=cam, result=res)
+                        Ts_gripper2base=Ts_fit, position_corrections_mm=dp, rotation_corrections_rad=dw, camera=cam,
+                        x_covariance=XCovariance(cov=C_ss[:6, :6]), position_corrections_cov_mm2=cov_p,
+                        rotation_corrections_std_rad=std_w, chi2=res.cost, iterations=res.iterations)
 
 
 def board_pose_init(*, Ts_gripper2base: Array, Ts_target2cam: Array, T_gripper2cam: Array, p_base_touched: ArrayLike | None = None) -> Array:

@@ -36,7 +36,7 @@ from .trials import errors_deg_mm, run_trials, summarise_errors, worker_pool
 DESIGNS = ("translations", "rotations")
 
 
-def _trial(args: tuple) -> dict[str, tuple[float, float, float]]:
+def _trial(args: tuple) -> dict[tuple[str, str], tuple[float, float, float]]:
     designs, methods, noise, seed_seq, intrinsics = args
     rng = np.random.default_rng(seed_seq)
     out = {}
@@ -50,7 +50,7 @@ def _trial(args: tuple) -> dict[str, tuple[float, float, float]]:
                 rot, trans = errors_deg_mm(run_method(name, design=design, measurements=m), design.T_gripper2cam)
             except (ValueError, np.linalg.LinAlgError):
                 rot, trans = float("nan"), float("nan")
-            out[name] = (rot, trans, time.perf_counter() - t0)
+            out[(design.name, name)] = (rot, trans, time.perf_counter() - t0)  # ba_full runs on both designs
     return out
 
 
@@ -84,8 +84,8 @@ def compare(*, trials: int, noise: NoiseModel, seed: int, n_images: int = 3, wor
         crb_deg, crb_mm = pixel_only_bound(d, noise)
         full_deg, full_mm = full_model_bound(d, noise)
         for m in methods[d.name]:
-            rot = summarise_errors([r[m][0] for r in results], rng=boot)
-            trans = summarise_errors([r[m][1] for r in results], rng=boot)
+            rot = summarise_errors([r[(d.name, m)][0] for r in results], rng=boot)
+            trans = summarise_errors([r[(d.name, m)][1] for r in results], rng=boot)
             rows.append({"name": m, "design": d.name, "n_images": n_images,
                          "rotation_rms_deg": rot["rms"], "translation_rms_mm": trans["rms"],
                          "rotation_median_deg": rot["median"], "rotation_p95_deg": rot["p95"],
@@ -93,7 +93,7 @@ def compare(*, trials: int, noise: NoiseModel, seed: int, n_images: int = 3, wor
                          "rotation_deg": rot, "translation_mm": trans,
                          "rotation_crb_deg": crb_deg, "translation_crb_mm": crb_mm,
                          "rotation_full_bound_deg": full_deg, "translation_full_bound_mm": full_mm,
-                         "failures": int(trials - rot["n"]), "seconds": float(sum(r[m][2] for r in results))})
+                         "failures": int(trials - rot["n"]), "seconds": float(sum(r[(d.name, m)][2] for r in results))})
     return {"methods": rows, "degenerate": degenerate,
             "settings": {"trials": trials, "seed": seed, "n_images": n_images, "noise": _noise_dict(noise),
                          "pixel_noise": noise.pixel_sigma_px, "touch_noise_mm": noise.touch_sigma_mm, "intrinsics": intrinsics,

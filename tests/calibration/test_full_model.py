@@ -115,8 +115,8 @@ def test_ba_full_returns_the_pose_corrections_it_infers(both):
                      T_gripper2cam_init=d.T_gripper2cam, T_target2base_init=B0)
     true_dp = m.Ts_gripper2base_true[:, :3, 3] - d.Ts_gripper2base[:, :3, 3]
     n = len(d.Ts_gripper2base)
-    J = fit.result.jac  # whitened, free columns: X (6), board (6), then z_p (3n), z_ω (3n)
-    cov = 0.5**2 * np.linalg.inv(J.T @ J)[12:12 + 3 * n, 12:12 + 3 * n]  # posterior covariance of δp, mm²
+    cov = fit.position_corrections_cov_mm2  # posterior covariance of δp, mm²
+    assert cov.shape == (3 * n, 3 * n)
     e = (fit.position_corrections_mm - true_dp).ravel()
     assert e @ np.linalg.solve(cov, e) < 32.9  # χ²(12) at 99.9 %: the corrections are as right as they claim
     assert np.sqrt(np.diag(cov)).max() < 0.5  # and the data told them something (posterior σ below the prior's 0.5 mm)

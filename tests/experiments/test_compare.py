@@ -90,5 +90,8 @@ def test_the_reader_table_has_both_bounds():
     for r in rows:
         assert r["rotation RMS / CRB [95% CI]"] == "—"  # arm errors: the pixel-only bound does not apply
         assert r["rotation RMS / full bound [95% CI]"] != "—" and r["translation RMS / full bound [95% CI]"] != "—"
+    # regression: ba_full runs on both designs and each row holds its own design's trials
+    by_design = {r["design"]: r for r in res["methods"] if r["name"] == "ba_full"}
+    assert by_design["translations"]["rotation_rms_deg"] > 2 * by_design["rotations"]["rotation_rms_deg"]
     header = compare.format_table(res).splitlines()[0]
     assert "rot full" in header and "t full" in header and "rot CRB" in header
