@@ -135,6 +135,13 @@ def visits(driver, tmp_path_factory):
     return out, records
 
 
+def _markdown_has_maths(page_html: str) -> bool:
+    """Whether the page's rendered markdown, outside code, holds a ``$…$`` formula (as written in the HTML file)."""
+    cells = re.findall(r'<div class="jp-RenderedHTMLCommon jp-RenderedMarkdown[^>]*>(.*?)</div>', page_html, flags=re.S)
+    text = re.sub(r"<(pre|code)\b.*?</\1>", "", " ".join(cells), flags=re.S)
+    return re.search(r"\$[^$\s][^$]*\$", text) is not None
+
+
 def _path_of(url: str) -> Path | None:
     u = urlparse(url)
     return Path(unquote(u.path)) if u.scheme == "file" else None
@@ -150,7 +157,7 @@ def test_every_page_was_opened_and_photographed(visits):
 
 @pytest.mark.slow
 def test_mathematics_is_typeset_and_no_raw_tex_is_visible(visits):
-    _, records = visits
+    out, records = visits
     for name, r in records.items():
         m = r["maths"]
         assert m["mathjax"], f"{name}: MathJax did not load"
@@ -158,7 +165,9 @@ def test_mathematics_is_typeset_and_no_raw_tex_is_visible(visits):
         raw = RAW_TEX.findall(r["text"])
         assert raw == [], f"{name}: raw TeX in the visible text: {raw[:5]}"
     assert sum(r["maths"]["typeset"] for r in records.values()) > 0  # the notebooks do hold mathematics
-    assert records["index.html"]["maths"]["typeset"] > 0  # the chapters' first sentences carry some
+    for name, r in records.items():  # a page whose markdown holds $…$ shows typeset maths
+        if _markdown_has_maths((out / name).read_text(encoding="utf-8")):
+            assert r["maths"]["typeset"] > 0, name
 
 
 @pytest.mark.slow
