@@ -8,13 +8,15 @@ apart), no ``[camera]`` table, so the intrinsics are calibrated (Zhang) from the
 
 The data set is written in a child process (outside the timing, and outside the peak memory: rendering a
 1920 × 1200 image at 4× supersampling takes ~200 MB), so the peak RSS printed is the calibrating process's.
-Stages are timed by wrapping the pipeline's steps (``detect_views``, ``intrinsics_for``, ``check_conventions``,
+Stages are timed in CPU seconds (``time.process_time``: every thread of the process, so the figures do not
+depend on what else the machine runs; the total is printed as wall time too, with the machine's load) by wrapping the pipeline's steps (``detect_views``, ``intrinsics_for``, ``check_conventions``,
 ``evaluate`` — one method on all views plus its cross-validation —, ``uncertainty_from_ba``,
 ``uncertainty_from_bootstrap``) where :func:`~handeye.realdata.calibrate.calibrate_dataset` looks them up;
 the rest (PnP per view, symmetry resolution, observability) is "other".
 
-With ``--views`` above :data:`MAX_DIRECT` (e.g. the issue's 200) the run would take over an hour, so the benchmark
-times 15 and 30 views and prints each stage's power-law projection, labelled as such (``--direct`` runs it anyway).
+With ``--views`` above :data:`MAX_DIRECT` (e.g. the issue's 200) the benchmark times 15 and 30 views and prints
+each stage's power-law projection of its CPU time, labelled as such (``--direct`` runs it anyway; it takes long: the
+cross-validation refits every method n times, and OpenCV's solvers take all n(n − 1)/2 pairs of views).
 
 Run:  python benchmarks/bench_calibrate.py [--views 30] [--seed 0] [--bootstrap 100] [--keep DIR] [--direct]
 Prints measured figures; asserts nothing (timings are not tests).
@@ -66,11 +68,11 @@ def _timed(module, name: str, seconds: dict[str, float], label: str | None = Non
 
     @functools.wraps(inner)
     def wrapper(*args, **kwargs):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         try:
             return inner(*args, **kwargs)
         finally:
-            seconds[label or name] += time.perf_counter() - t0
+            seconds[label or name] += time.process_time() - t0
 
     setattr(module, name, wrapper)
 
@@ -89,25 +91,26 @@ def calibrate(folder: Path, seed: int, bootstrap: int) -> dict[str, float]:
     evaluate = cal.evaluate
 
     def timed_evaluate(name, **kwargs):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         try:
             return evaluate(name, **kwargs)
         finally:
-            per_method[name] = time.perf_counter() - t0
+            per_method[name] = time.process_time() - t0
             seconds["evaluate (all views + leave-one-out)"] += per_method[name]
 
     cal.evaluate = timed_evaluate
     cpu0, load0 = _cpu_seconds(), os.getloadavg()[0]
-    t0 = time.perf_counter()
+    wall0 = time.perf_counter()
+    t0 = time.process_time()
     dataset = load_dataset(folder)
-    seconds["load_dataset"] = time.perf_counter() - t0
-    t1 = time.perf_counter()
+    seconds["load_dataset"] = time.process_time() - t0
+    t1 = time.process_time()
     result = cal.calibrate_dataset(dataset, rng=np.random.default_rng(seed), bootstrap=bootstrap)
-    total = time.perf_counter() - t0
+    total = time.perf_counter() - wall0
     cpu = _cpu_seconds() - cpu0
     load1 = os.getloadavg()[0]
     peak_gb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024**2  # ru_maxrss in KiB on Linux
-    seconds["other"] = (time.perf_counter() - t1) - sum(v for k, v in seconds.items() if k != "load_dataset")
+    seconds["other"] = (time.process_time() - t1) - sum(v for k, v in seconds.items() if k != "load_dataset")
 
     truth = read_truth(folder)
     n_used = sum(v.used for v in result.views)
@@ -118,9 +121,10 @@ def calibrate(folder: Path, seed: int, bootstrap: int) -> dict[str, float]:
     if max(load0, load1) > (os.cpu_count() or 1):
         print("  (the machine was busy with other work: the wall time is inflated; on an idle machine it is about the CPU time,"
               " less what the two detection threads overlap)")
+    print("  per stage, CPU seconds (all threads; what the stage costs whatever else the machine runs):")
     for name, s in seconds.items():
         print(f"    {name:40s} {s:7.2f} s")
-    print("  evaluate, per method:")
+    print("  evaluate, per method, CPU seconds:")
     for name, s in sorted(per_method.items(), key=lambda kv: -kv[1]):
         print(f"    {name:40s} {s:7.2f} s")
     cam, true_cam = result.camera, truth["camera"]
@@ -161,7 +165,7 @@ def project(views: int, seed: int, bootstrap: int, sizes: tuple[int, int] = PROJ
     """Time at `sizes` and print each stage's power-law projection to `views` (a direct run would take too long)."""
     a, b = (run(n, seed, bootstrap) for n in sizes)
     print(f"\nPROJECTED, not measured: {views} views from the runs at {sizes[0]} and {sizes[1]} views "
-          f"(each stage s(n) = s({sizes[1]}) · (n / {sizes[1]})^p, p from the two runs)")
+          f"(each stage's CPU time s(n) = s({sizes[1]}) · (n / {sizes[1]})^p, p from the two runs)")
     total = 0.0
     for name in a:
         if name in ("total", "cpu", "peak_gb"):
@@ -171,7 +175,7 @@ def project(views: int, seed: int, bootstrap: int, sizes: tuple[int, int] = PROJ
         total += s
         print(f"    {name:40s} {s:9.0f} s  (p = {p:.2f})")
     peak = b["peak_gb"] + (b["peak_gb"] - a["peak_gb"]) * (views - sizes[1]) / (sizes[1] - sizes[0])
-    print(f"  total ≈ {total:.0f} s ≈ {total / 60:.0f} min (target ≤ {TARGET_S:g} s); peak RSS ≈ {peak:.2f} GB (linear in views)")
+    print(f"  total ≈ {total:.0f} s ≈ {total / 60:.0f} min of CPU (target ≤ {TARGET_S:g} s); peak RSS ≈ {peak:.2f} GB (linear in views)")
 
 
 def main(argv: list[str] | None = None) -> None:

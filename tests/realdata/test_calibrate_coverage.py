@@ -69,6 +69,14 @@ def _describe(runs: list[dict]) -> str:
                      + ("" if r["covered"] else "  NOT COVERED") for r in runs)
 
 
+#: The eye-in-hand chessboard kind's small mean error across seeds (−0.010° about x, −0.19 mm in y, 9 of 10 runs the
+#: same sign about x) is not the arm: with the true robot poses and the PnP extrinsics Park keeps it (−0.0098 ±
+#: 0.0015°), with the commanded poses and the true extrinsics it is gone (−0.0018 ± 0.0018°); nor a shift of the
+#: corners (mean detected − true projection 0.0005 / −0.0008 px) or a mean PnP rotation error (≤ 0.0011°).  Every seed
+#: uses the same 8 poses (the design is fixed; the seeds draw only the noise), and about half of each corner's error
+#: repeats from seed to seed (correlation 0.45–0.50 between seeds, same view and corner): a deterministic error of
+#: the rendered images, seen through the same 8 views every time, so a fixed offset rather than a bias of the method.
+#: The bootstrap over views sees it as view-to-view scatter, and the kind still covers (9 of 10).
 #: The paper's translation design (history, seeds 20261213–22): with the bootstrap resampling views alone it covered
 #: the truth in 7 of 10 runs; redrawing the touch with its declared σ ([touch] sigma_mm) gave 8 of 10, the two misses
 #: paper_polar's (rotation at 5σ), whose answer uses the first two moves of the views it gets; resampling each drawn
