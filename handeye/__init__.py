@@ -77,15 +77,16 @@ __version__ = "0.1.0"
 SUBMODULES = {
     "transforms": "core.transforms", "validation": "core.validation", "metrics": "core.metrics",
     "paper_data": "paper.data", "method": "paper.method", "procedure": "paper.procedure", "propagation": "paper.propagation",
-    "audit": "paper.audit", "reproduce": "paper.reproduce", "synthetic": "paper.synthetic",
+    "audit": "paper.audit", "reproduce": "paper.reproduce", "synthetic": "paper.synthetic", "readings": "paper.readings",
     "robot": "world.robot", "camera": "world.camera", "render": "world.render", "scene": "world.scene",
     "opencv": "vision.opencv",
     "observability": "calibration.observability", "solvers": "calibration.solvers", "estimators": "calibration.estimators",
-    "uncertainty": "calibration.uncertainty",
+    "uncertainty": "calibration.uncertainty", "full_model": "calibration.full_model",
     "noise": "experiments.noise", "designs": "experiments.designs", "trials": "experiments.trials",
     "simulate": "experiments.simulate", "compare": "experiments.compare", "study": "experiments.study",
     "planning": "experiments.planning",
     "figures": "output.figures", "display": "output.display", "cli": "output.cli",
+    "exercises": "output.exercises", "teaching": "output.teaching", "book": "output.book",
 }
 
 

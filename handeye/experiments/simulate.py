@@ -179,9 +179,20 @@ class RenderedDetector:
 
 
 def protocol_design(scene: Scene, move_mm: tuple[float, float]) -> Design:
-    """The paper's protocol as commanded poses: A, then `move_mm[0]` along base y (a), then `move_mm[1]` along base x (a').
+    """The paper's protocol as commanded poses: A, then `move_mm[0]` along base +y, then `move_mm[1]` along base +x.
 
     The poses are realised by inverse kinematics along straight lines and checked by forward kinematics.
+
+    Notes
+    -----
+    These are the moves of the *base-axis* reading of the paper's a = [0 1 0], a′ = [1 0 0]
+    (:mod:`handeye.paper.readings`), which notebook 02 rejects on the paper's data; with the simulated
+    gripper orientation they shift a scene-fixed point by −x, −y in the gripper frame, not by the
+    printed a, a′.  The method does not care: it is given the gripper-frame shifts the poses imply,
+    and the truth X is the paper's literal reading.  The accuracy does not depend on the choice either
+    (300 trials at 0.1 px: 1.13° / 22.7 mm with these moves against 1.15° / 23.2 mm with base −x, −y,
+    within the ±4 % sampling interval), so the moves are kept, and every number computed with them
+    stays comparable.
     """
     d1, d2 = np.array([0.0, move_mm[0], 0.0]), np.array([move_mm[1], 0.0, 0.0])
     q_B = translate_gripper(scene.arm, scene.q_A, d_base=d1)
