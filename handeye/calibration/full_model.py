@@ -22,8 +22,10 @@ r(θ), θ = (X, T_target2base, δp, δω, κ):
   ``(JᵀJ)⁻¹ J_sᵀ J_s (JᵀJ)⁻¹`` (the rows J_s of source s) — the error budget of the efficient
   estimator with every source present, shares summing to one;
 * :func:`ba_full`: the maximum a posteriori estimate of θ — a bundle adjustment over X, the board
-  pose, a 6-DOF correction of every robot pose and (optionally) the intrinsics, with a sparse
-  Jacobian — for translation designs (with the touch) and rotation designs alike: method ``ba_full``.
+  pose, a 6-DOF correction of every robot pose and (optionally) the intrinsics, with the analytic
+  Jacobian's sparsity used directly (each view's corners depend on 17 shared parameters and its own
+  6: block normal equations, the views eliminated by the Schur complement) — for translation
+  designs (with the touch) and rotation designs alike: method ``ba_full``.
 
 X is ``T_gripper2cam`` (the paper's X; OpenCV's ``T_cam2gripper`` is its inverse); its errors are
 :func:`handeye.core.metrics.x_error`'s (δθ in rad, camera frame, left-multiplied; δt in mm).
@@ -612,8 +614,9 @@ def ba_full(*, corners: list[ArrayLike], board: Checkerboard, camera: PinholeCam
 
     Minimises the whitened residuals of the module's model — every corner of every view, the
     priors on each view's position and orientation error and on the intrinsics, and the touch —
-    with scipy's Levenberg–Marquardt and the analytic Jacobian (each view's corners depend on its
-    own pose correction and on the 17 shared parameters only).  One function for translation
+    by Levenberg–Marquardt with the analytic Jacobian on the block normal equations (each view's
+    corners depend on its own pose correction and on the 17 shared parameters only;
+    :func:`_levenberg_marquardt`).  One function for translation
     designs (with the touch) and rotation designs (with or without it).
 
     Parameters

@@ -178,3 +178,24 @@ def test_ba_full_reaches_the_full_model_bound(both, name, cell):
     # 80 trials: the RMS of a χ²-like error has ≤ 1/√(2·80) ≈ 8 % relative sampling error (1 dof, the worst case);
     # 0.75–1.25 is ±3σ of it around 1
     assert np.all((ratio > 0.75) & (ratio < 1.25)), ratio
+
+
+@pytest.mark.parametrize("name", ["translations", "rotations"])
+def test_the_fits_posterior_is_the_bound_evaluated_at_the_estimate(both, name):
+    d = both[name]
+    m = random_measurements(d, REALISTIC, rng=np.random.default_rng(8))
+    touch = m.p_base_touched if name == "translations" else None
+    priors = fm.FullModelPriors.from_noise(REALISTIC, camera=m.camera, n_touches=fm.default_touches(d.Ts_gripper2base))
+    B0 = fm.board_pose_init(Ts_gripper2base=d.Ts_gripper2base, Ts_target2cam=m.Ts_target2cam, T_gripper2cam=d.T_gripper2cam,
+                            p_base_touched=touch)
+    kw = dict(corners=m.corners, board=d.board, camera=m.camera, Ts_gripper2base=d.Ts_gripper2base, priors=priors,
+              T_gripper2cam_init=d.T_gripper2cam, T_target2base_init=B0, p_base_touched=touch)
+    fit = fm.ba_full(**kw)
+    bound = fm.full_model_crb(design=d, noise=REALISTIC)
+    # the same information, at the estimate and with the given intrinsics instead of the truth: a few per cent apart
+    assert fit.x_covariance.rotation_std_deg == pytest.approx(bound.rotation_std_deg, rel=0.05)
+    assert fit.x_covariance.translation_std_mm == pytest.approx(bound.translation_std_mm, rel=0.05)
+    assert fit.camera != m.camera  # the intrinsics moved within their prior
+    held = fm.ba_full(**kw, estimate_intrinsics=False)
+    assert held.camera == m.camera
+    assert held.x_covariance.rotation_std_deg < fit.x_covariance.rotation_std_deg  # claiming exact intrinsics claims more
