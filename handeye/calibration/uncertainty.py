@@ -6,6 +6,10 @@
   i.i.d. pixel noise, J the Jacobian of the projected corners with respect to the parameters;
 * :func:`propagated_covariance`: first-order covariance of any estimator, by finite differences.
 
+These bounds assume a perfect arm and exact intrinsics; the bound under every source of the
+noise model at once (arm position and orientation errors, the touch, the intrinsics) is
+:func:`handeye.calibration.full_model.full_model_crb`, which reduces to these without them.
+
 Errors are :func:`handeye.core.metrics.x_error`'s (δθ in rad, camera frame; δt in mm).
 """
 
