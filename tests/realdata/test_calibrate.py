@@ -158,3 +158,12 @@ def test_the_touch_error_enters_the_papers_bootstrap_only_when_declared(tmp_path
     fixed = calibrate.calibrate_dataset(load_dataset(path), method="procrustes", rng=np.random.default_rng(1), bootstrap=20)
     assert "the touched origin kept fixed (no [touch] sigma_mm declared)" in fixed.uncertainty["bootstrap"]["source"]
     assert any(w.startswith("uncertainty: procrustes takes X's translation from the touched origin") for w in fixed.warnings)
+
+
+def test_detection_on_two_threads_gives_what_one_gives():
+    ds = load_dataset(REAL)
+    one, two = calibrate.detect_views(ds, ds.target, threads=1), calibrate.detect_views(ds, ds.target, threads=2)
+    assert [v.image for v in one] == [v.image for v in two] and all(v.used for v in two)
+    for a, b in zip(one, two):
+        np.testing.assert_array_equal(a.image_points, b.image_points)
+        np.testing.assert_array_equal(a.object_points, b.object_points)

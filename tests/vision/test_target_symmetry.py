@@ -231,3 +231,18 @@ def test_resolver_validation():
         tg.resolve_symmetries(Ts, Gs[:2], tg.target_symmetries(target))
     with pytest.raises(ValueError, match="`orientations`"):
         tg.resolve_symmetries(Ts, Gs, tg.target_symmetries(target), orientations=["unique"])
+
+
+def test_symmetries_are_computed_once_per_target_and_shared_read_only():
+    # a 24 × 17 board has 408 points; the symmetries are cached per (hashable, frozen) target, so the arrays every
+    # caller gets are the same objects and must not be writable
+    target = tg.Target("chessboard", (24, 17), 20.0)
+    first, again = tg._point_symmetries(target), tg._point_symmetries(tg.Target("chessboard", (24, 17), 20.0))
+    assert [s.name for s in first] == ["identity", "rot180", "flip_x", "flip_y"]
+    assert all(a is b for a, b in zip(first, again))
+    with pytest.raises(ValueError, match="read-only"):
+        first[1].permutation[0] = 0
+    with pytest.raises(ValueError, match="read-only"):
+        first[1].T_sym2target[0, 3] = 0.0
+    # the k-d tree matching gives the permutation a direct comparison gives: rot180 maps point k onto n − 1 − k
+    np.testing.assert_array_equal(first[1].permutation, np.arange(408)[::-1])
