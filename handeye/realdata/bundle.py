@@ -13,8 +13,8 @@ residual evaluations per iteration by finite differences; and Levenberg–Marqua
 equations (:func:`robust_levenberg_marquardt`) instead of scipy's trust region, whose SVD of the tall Jacobian
 took ~0.4 s per iteration for 24 480 residuals on a busy two-core machine (multi-threaded OpenBLAS; 18 ms on one
 thread).  The calibrate cross-validation refits the bundle adjustment once per view, and the bootstrap up to 100
-times: on 30 views of a 24 × 17 board the 31 fits of its cross-validation took 18 s before (wall time, load
-average below 1) and take 2.6 s of CPU now (benchmarks/bench_calibrate.py).
+times: on 30 views of a 24 × 17 board the 31 fits of its cross-validation took 18 s of wall time before (the
+machine's load not recorded) and take 2.6 s of CPU now (benchmarks/bench_calibrate.py).
 
 Closed form: with ``R(r)`` Rodrigues' rotation of the rotation vector r, ``∂(R(r)·v)/∂r = −[R(r)·v]× · J(r)``,
 ``J(r) = I + (1 − cos θ)/θ² [r]× + (θ − sin θ)/θ³ [r]×²`` (SO(3)'s left Jacobian, θ = |r|); then the
