@@ -205,3 +205,44 @@ def test_never_executed_code_cells_are_counted(tmp_path):
     nbformat.write(nb, tmp_path / "01_a.ipynb")
     nbformat.write(nb, tmp_path / "solutions" / "01_a_solutions.ipynb")
     assert book.unexecuted_notebooks(tmp_path) == [(tmp_path / "01_a.ipynb", 1), (tmp_path / "solutions" / "01_a_solutions.ipynb", 1)]
+
+
+def _tiny_project(root: Path) -> Path:
+    """A project of two notebooks, one solutions notebook, one figure and a README with an image and links."""
+    (root / "notebooks" / "solutions").mkdir(parents=True)
+    (root / "figures").mkdir()
+    png = bytes.fromhex("89504e470d0a1a0a0000000d4948445200000001000000010806000000"
+                        "1f15c4890000000d49444154789c6360f8cfc0f01f0005fe02fea7d6a4ff0000000049454e44ae426082")
+    (root / "figures" / "fig1_a.png").write_bytes(png)
+    (root / "figures" / "README.md").write_text("# figures\n\n| file | the paper's | what |\n| --- | --- | --- |\n"
+                                                "| `fig1_a` | Figure 1 | a one-pixel figure |\n")
+    (root / "README.md").write_text("# tiny\n\nA tiny project about $x^2$.\n\n![Figure 1](figures/fig1_a.png)\n\n"
+                                    "See [the first notebook](notebooks/01_one.ipynb), [the data](datasets/LICENSE) "
+                                    "and [the web](https://example.org).\n")
+    for stem, heading in (("01_one", "# 01 — One\n\nFirst $a$. Second."), ("02_two", "# 02 — Two\n\nThe second one.")):
+        nb = nbformat.v4.new_notebook()
+        nb.cells = [nbformat.v4.new_markdown_cell(heading)]
+        nbformat.write(nb, root / "notebooks" / f"{stem}.ipynb")
+    sol = nbformat.v4.new_notebook()
+    sol.cells = [nbformat.v4.new_markdown_cell("# 01 — Solutions\n\nAnswered.")]
+    nbformat.write(sol, root / "notebooks" / "solutions" / "01_one_solutions.ipynb")
+    return root
+
+
+def test_a_tiny_project_gives_a_linked_book_with_the_readme_figures(tmp_path):
+    src = _tiny_project(tmp_path / "src")
+    pages = book.build_book(tmp_path / "out", source=src)
+    out = tmp_path / "out"
+    assert [p.relative_to(out).as_posix() for p in pages] == [
+        "index.html", "readme.html", "01_one.html", "02_two.html", "figures.html", "solutions/01_one_solutions.html"]
+    readme = (out / "readme.html").read_text(encoding="utf-8")
+    assert 'href="01_one.html"' in readme  # a notebook link goes to its page
+    assert "<a>the data</a>" in readme and 'href="https://example.org"' in readme  # not in the book: unlinked
+    assert re.search(r'<img[^>]*src="data:image/png;base64,', readme)  # the README's figure, embedded
+    index = (out / "index.html").read_text(encoding="utf-8")
+    assert "[01 — One](01_one.html)" not in index and 'href="01_one.html">01 — One</a> — First $a$.' in index
+    assert 'href="solutions/01_one_solutions.html">01 — One</a>' in index  # solutions listed under their chapter
+    one = (out / "01_one.html").read_text(encoding="utf-8")
+    assert 'href="02_two.html" rel="next"' in one and 'href="solutions/01_one_solutions.html">Worked solutions' in one
+    assert "Figure 1: a one-pixel figure" in (out / "figures.html").read_text(encoding="utf-8")
+    assert (out / "figures" / "fig1_a.png").read_bytes() == (src / "figures" / "fig1_a.png").read_bytes()
