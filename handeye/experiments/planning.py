@@ -326,8 +326,9 @@ def achievable_table(*, noise_cells: dict[str, NoiseModel] | None = None, trials
     row) — RMS rotation, translation and task error (:func:`~handeye.experiments.study.task_error_mm`)
     with bootstrap 95 % intervals.  The Monte Carlo draws every source the bound models, the
     intrinsics errors too (per trial, with the σ the noise model's errors mean: the user's
-    calibration error is unknown to them), so bound and Monte Carlo describe the same experiment.  ``best_opencv`` is the OpenCV solver with the lowest RMS
-    rotation error among those that never failed (chosen on the same trials).
+    calibration error is unknown to them), so bound and Monte Carlo describe the same experiment.
+    ``best_opencv`` is the OpenCV solver with the lowest RMS rotation error among those that never
+    failed (chosen on the same trials, so slightly optimistic).
 
     Parameters
     ----------
@@ -478,3 +479,103 @@ def fewest_rotation_views(scene: Scene, noise: NoiseModel, *, rotation_deg: floa
         if b.rotation_std_deg <= rotation_deg and (translation_mm is None or b.translation_std_mm <= translation_mm):
             return n
     return None
+
+
+def _rms_ci(stat: dict[str, Any]) -> str:
+    """``rms [low, high]`` of a :func:`~handeye.experiments.trials.summarise_errors` summary, 3 significant figures."""
+    if stat["rms"] is None:
+        return "—"
+    lo, hi = stat["rms_ci"] if stat["rms_ci"] else (np.nan, np.nan)
+    return f"{stat['rms']:.3g} [{lo:.3g}, {hi:.3g}]"
+
+
+def table_rows(result: dict[str, Any], cell: str, *, quantity: str = "rotation_deg") -> list[dict[str, Any]]:
+    """One cell of :func:`achievable_table` as display rows: the bound, then each estimator's RMS [95 % interval].
+
+    `quantity` is ``rotation_deg``, ``translation_mm`` or ``task_mm`` (the bound is shown for the first two).
+    Columns: protocol, images, bound, ba_full, ba_full / bound, best OpenCV (name and RMS), paper, centroid.
+    """
+    if quantity not in GOALS.values():
+        raise ValueError(f"`quantity`: expected one of {', '.join(GOALS.values())}, got {quantity!r}")
+    out = []
+    for row in result["cells"][cell]["rows"]:
+        ms = row["methods"]
+        bound = row["bound"].get(quantity)
+        best = row["best_opencv"]
+        full = ms["ba_full"][quantity]
+        out.append({"protocol": row["protocol"], "images": row["images"], "bound": "—" if bound is None else f"{bound:.3g}",
+                    "ba_full": _rms_ci(full),
+                    "ba_full / bound": "—" if bound is None or full["rms"] is None else f"{full['rms'] / bound:.2f}",
+                    "best OpenCV": "—" if best is None else f"{best} {_rms_ci(ms[best][quantity])}",
+                    "paper": _rms_ci(ms["paper"][quantity]) if "paper" in ms else "—",
+                    "centroid": _rms_ci(ms["centroid"][quantity]) if "centroid" in ms else "—"})
+    return out
+
+
+def share_rows(result: dict[str, Any], cell: str) -> list[dict[str, Any]]:
+    """Each row's variance shares of the full-model bound, in % (rotation / translation), one column per source."""
+    return [{"protocol": row["protocol"], **{src: f"{100 * v['rotation']:.0f} / {100 * v['translation']:.0f}" for src, v in row["shares"].items()}}
+            for row in result["cells"][cell]["rows"]]
+
+
+def advice_rows(result: dict[str, Any], cell: str) -> list[dict[str, Any]]:
+    """:func:`advice_by_goal` of one cell as display rows: per budget and goal, the best of each kind, ``rms [95 % interval]``."""
+    def fmt(o: dict[str, Any] | None) -> str:
+        if o is None:
+            return "—"
+        lo, hi = o["rms_ci"]
+        return f"{o['protocol'].split(':')[0]}, {o['method']}: {o['rms']:.3g} [{lo:.3g}, {hi:.3g}]"
+
+    return [{"budget": a["budget"], "goal": a["goal"], "best translation-only": fmt(a["best_translations"]),
+             "best rotation design": fmt(a["best_rotations"]), "ratio": None if a["ratio"] is None else round(a["ratio"], 2)}
+            for a in advice_by_goal(result["cells"][cell])]
+
+
+def efficiency_range(result: dict[str, Any], cell: str, method: str = "ba_full") -> dict[str, tuple[float, float]]:
+    """The smallest and largest ``RMS / bound`` of `method` over the rows of one cell: ``{"rotation": …, "translation": …}``."""
+    out = {}
+    for q, key in (("rotation", "rotation_deg"), ("translation", "translation_mm")):
+        r = [row["methods"][method][key]["rms"] / row["bound"][key] for row in result["cells"][cell]["rows"] if method in row["methods"]]
+        out[q] = (float(min(r)), float(max(r)))
+    return out
+
+
+def bound_coverage(result: dict[str, Any], cell: str, method: str = "ba_full") -> list[dict[str, Any]]:
+    """Where the bootstrap 95 % interval of `method`'s RMS misses the full-model bound, in one cell (rotation and translation).
+
+    One entry per miss: protocol, quantity, the interval and the bound.  An efficient estimator misses
+    it in about 5 % of the intervals by chance (each is a 95 % interval).
+    """
+    out = []
+    for row in result["cells"][cell]["rows"]:
+        for key in ("rotation_deg", "translation_mm"):
+            lo, hi = row["methods"][method][key]["rms_ci"]
+            b = row["bound"][key]
+            if not lo <= b <= hi:
+                out.append({"protocol": row["protocol"], "quantity": key, "interval": (lo, hi), "bound": b})
+    return out
+
+
+def translations_against_rotations(result: dict[str, Any], cell: str, *, views: int = 6) -> dict[str, float]:
+    """How far the translation protocols stay behind the `views`-view rotation design in one cell (factors > 1: worse).
+
+    ``bound_rotation`` / ``bound_translation``: the best ≤ 4-image translation protocol's bound over the
+    rotation design's; ``paper_rotation`` / ``paper_translation``: the paper's method on the paper's
+    protocol over ``ba_full`` on the rotation design (Monte Carlo RMS); ``paper_ba_full_*``: ``ba_full`` on
+    the paper's protocol over the same.
+    """
+    rows = result["cells"][cell]["rows"]
+    paper = rows[0]
+    t4 = next(r for r in rows if r["protocol"].startswith("best translations ≤ 4"))
+    rot = next((r for r in rows if r["kind"] == "rotations" and r["images"] == views), None)
+    if rot is None:
+        raise ValueError(f"`views`: expected one of the table's rotation designs {ROTATION_VIEWS}, got {views!r}")
+    mc = lambda r, m, k: r["methods"][m][k]["rms"]  # noqa: E731
+    return {"bound_rotation": t4["bound"]["rotation_deg"] / rot["bound"]["rotation_deg"],
+            "bound_translation": t4["bound"]["translation_mm"] / rot["bound"]["translation_mm"],
+            "paper_rotation": mc(paper, "paper", "rotation_deg") / mc(rot, "ba_full", "rotation_deg"),
+            "paper_translation": mc(paper, "paper", "translation_mm") / mc(rot, "ba_full", "translation_mm"),
+            "paper_ba_full_rotation": mc(paper, "ba_full", "rotation_deg") / mc(rot, "ba_full", "rotation_deg"),
+            "paper_ba_full_translation": mc(paper, "ba_full", "translation_mm") / mc(rot, "ba_full", "translation_mm"),
+            "best_translations": t4["protocol"], "bound_best_translations": (t4["bound"]["rotation_deg"], t4["bound"]["translation_mm"]),
+            "bound_rotations": (rot["bound"]["rotation_deg"], rot["bound"]["translation_mm"])}

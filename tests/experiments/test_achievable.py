@@ -98,3 +98,36 @@ def test_bad_input_is_named():
         planning.achievable_table(noise_cells={}, trials=2)
     with pytest.raises(ValueError, match="`noise_cells`: expected a non-empty dict"):
         planning.achievable_table(noise_cells={"x": 0.1}, trials=2)
+
+
+def test_fewest_rotation_views_is_the_first_size_that_meets_the_budget(scene):
+    n = planning.fewest_rotation_views(scene, NOMINAL, rotation_deg=0.05, max_views=8)
+    bound = lambda k: planning.full_bound(planning.Protocol("r", planning.rotation_design(scene, k)), NOMINAL).rotation_std_deg  # noqa: E731
+    assert n is not None and bound(n) <= 0.05 < bound(n - 1)
+    assert planning.fewest_rotation_views(scene, NOMINAL, rotation_deg=1e-4, max_views=4) is None  # out of reach: said, not faked
+    with pytest.raises(ValueError, match="`rotation_deg`: expected an accuracy > 0"):
+        planning.fewest_rotation_views(scene, NOMINAL, rotation_deg=0.0)
+
+
+@pytest.mark.slow
+def test_display_rows_and_summaries_agree_with_the_table(table):
+    cell = table["cells"]["nominal"]
+    rows = planning.table_rows(table, "nominal", quantity="translation_mm")
+    assert [r["protocol"] for r in rows] == [r["protocol"] for r in cell["rows"]]
+    first = cell["rows"][0]
+    assert rows[0]["bound"] == f"{first['bound']['translation_mm']:.3g}" and rows[0]["best OpenCV"] == "—"
+    e = planning.efficiency_range(table, "nominal")
+    ratios = [r["methods"]["ba_full"]["rotation_deg"]["rms"] / r["bound"]["rotation_deg"] for r in cell["rows"]]
+    assert e["rotation"] == (min(ratios), max(ratios))
+    for miss in planning.bound_coverage(table, "nominal"):
+        lo, hi = miss["interval"]
+        assert not lo <= miss["bound"] <= hi
+    v = planning.translations_against_rotations(table, "nominal", views=6)
+    assert v["bound_rotation"] == pytest.approx(cell["rows"][2]["bound"]["rotation_deg"] / cell["rows"][5]["bound"]["rotation_deg"], rel=1e-12)
+    with pytest.raises(ValueError, match="`views`: expected one of the table's rotation designs"):
+        planning.translations_against_rotations(table, "nominal", views=5)
+    shares = planning.share_rows(table, "nominal")
+    assert set(shares[0]) == {"protocol", "pixel", "repeatability", "jitter", "touch", "intrinsics"}
+    assert len(planning.advice_rows(table, "nominal")) == len({r["images"] for r in cell["rows"]}) * len(planning.GOALS)
+    with pytest.raises(ValueError, match="`quantity`: expected one of"):
+        planning.table_rows(table, "nominal", quantity="rotation")
