@@ -309,7 +309,8 @@ def provenance() -> dict[str, Any]:
 
 #: The format tag of a study results file (:func:`save_results`).
 RESULTS_FORMAT = "handeye-study-results/1"
-#: The committed results of the full preset (``python -m handeye study --full --save-results results/study_full.json``).
+#: The committed results of the full preset, written by ``python -m handeye study --full --save-results
+#: results/study_full.json`` (with ``--seed`` and ``--trials`` as recorded in the file).
 COMMITTED_RESULTS = Path(__file__).resolve().parents[2] / "results" / "study_full.json"
 _RESULT_KEYS = ("preset", "trials", "seed", "nominal", "sweeps", "skipped", "realistic", "table1", "provenance")
 

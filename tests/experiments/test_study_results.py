@@ -1,0 +1,93 @@
+"""The committed full study (``results/study_full.json``) is complete, and a fresh quick run agrees with it.
+
+The drift check runs the quick preset (30 trials per point, its default seed 0) and compares every point
+with the committed full result (every level; seed 1, so that the two share no random draws) by
+:func:`handeye.experiments.study.agreement`: ``ratio = |quick − full| / hypot(h_quick, h_full)``, h the
+half-widths of the two bootstrap 95 % intervals.  A point is one RMS (rotation, translation, task error)
+of one method at one sweep level or in the realistic cell, or a median of the Table 1 emulation.
+
+Criterion, and why it neither flakes nor always passes:
+
+* the runs are seeded, so the check is deterministic: it changes its verdict only when the code's
+  numbers change;
+* ``ratio ≤ 1`` is agreement within the combined 95 % interval: for independent estimates with exact
+  intervals, 5 % of the points exceed it by chance (bootstrap intervals from 30 trials of skewed errors
+  are a little narrow, so somewhat more).  The points are strongly correlated (the levels of a factor and
+  the methods of a trial reuse the same draws; many points of the rotation design do not depend on the
+  factor at all), so the count of exceedances scatters far more than a binomial over ≈ 550 points: at
+  most :data:`MAX_FRACTION_OUTSIDE` = 15 % may exceed 1, three times the nominal rate;
+* no point may exceed :data:`MAX_RATIO` = 2.5 (≈ 4.9σ of the difference: by chance ≈ 1e-6 per point),
+  so a change of one method's RMS by more than ≈ 2.5 combined half-widths (≈ 40 % of the value for the
+  quick run's ± 13 % and a 100-trial full run's ± 9 %) at any point fails;
+* :func:`test_the_check_catches_a_drift_of_one_method` shows that it does: the committed result with one
+  method's errors scaled by 1.5 fails the criterion.
+"""
+
+import copy
+
+import pytest
+
+from handeye.experiments import study
+
+MAX_FRACTION_OUTSIDE = 0.15
+MAX_RATIO = 2.5
+
+
+@pytest.fixture(scope="module")
+def full():
+    return study.load_results()
+
+
+def test_committed_full_results_are_complete(full):
+    assert full["preset"] == "full" and full["trials"] >= 100 and full["seed"] != 0  # independent of the quick run's seed 0
+    assert full["skipped"] == []  # every level of every factor, the 800 mm board included
+    methods = list(full["methods"])
+    for factor, levels in study.SWEEPS_FULL.items():
+        for value in levels:
+            rows = [r for r in full["sweeps"] if r["factor"] == factor and r["value"] == value]
+            assert [r["method"] for r in rows] == methods, (factor, value)
+            for r in rows:
+                for q in study.AGREEMENT_QUANTITIES:
+                    lo, hi = r[q]["rms_ci"]
+                    assert lo <= r[q]["rms"] <= hi and r[q]["n"] + r["failures"] == full["trials"], (factor, value, r["method"], q)
+    assert [r["method"] for r in full["realistic"]] == methods
+    p = full["provenance"]
+    assert len(p["git_commit"]) == 40 and p["uncommitted_package_files"] == []  # run from a clean checkout of one commit
+
+
+def _outside(points):
+    return [p for p in points if p["ratio"] > 1]
+
+
+def _verdict(points):
+    """The criterion (module docstring): the fraction outside the combined interval, the largest ratio, and whether both pass."""
+    fraction = len(_outside(points)) / len(points)
+    worst = max(points, key=lambda p: p["ratio"])
+    return fraction, worst, fraction <= MAX_FRACTION_OUTSIDE and worst["ratio"] <= MAX_RATIO
+
+
+@pytest.fixture(scope="module")
+def quick():
+    return study.run_study("quick", seed=0, workers=2, progress=False)
+
+
+@pytest.mark.slow
+def test_quick_study_agrees_with_the_committed_full_study(quick, full):
+    points = study.agreement(quick, full)
+    assert len(points) > 500  # every quick point has a full counterpart (the quick levels are full levels)
+    fraction, worst, ok = _verdict(points)
+    assert ok, (f"{fraction:.1%} of {len(points)} points outside the combined 95 % interval (at most {MAX_FRACTION_OUTSIDE:.0%}), "
+                f"largest ratio {worst['ratio']:.2f} (at most {MAX_RATIO}) at {worst['where']} {worst['quantity']}: "
+                f"quick {worst['value']}, full {worst['reference']}. If the change is intended, rerun "
+                f"`python -m handeye study --full --save-results results/study_full.json` and commit it.")
+
+
+@pytest.mark.slow
+def test_the_check_catches_a_drift_of_one_method(quick, full):
+    drifted = copy.deepcopy(full)
+    for row in drifted["sweeps"] + drifted["realistic"]:
+        if row["method"] == "park":
+            for q in study.AGREEMENT_QUANTITIES:
+                s = row[q]
+                s["rms"], s["rms_ci"] = s["rms"] * 1.5, [c * 1.5 for c in s["rms_ci"]]
+    assert not _verdict(study.agreement(quick, drifted))[2]
