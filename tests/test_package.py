@@ -32,3 +32,9 @@ def test_public_modules_without_a_short_name_are_few():
     missing = found - set(he.SUBMODULES.values()) - internal - {"__main__"}
     assert not missing, f"modules with neither a short name in handeye.SUBMODULES nor a place in the internal list: {sorted(missing)}"
     importlib.import_module("handeye")
+
+
+def test_no_short_name_shadows_a_subpackage():
+    """``handeye.paper_data`` is the data package; a short name of the same spelling would flip meaning once it is imported."""
+    subpackages = {info.name.removeprefix("handeye.") for info in pkgutil.iter_modules(he.__path__, prefix="handeye.")}
+    assert not set(he.SUBMODULES) & subpackages
