@@ -285,3 +285,22 @@ def test_write_figures_draws_figures_5_and_6_from_a_given_study_result(tmp_path)
     paths = figures.write_figures(tmp_path, study=_study_result())
     assert {p.name for p in paths} == {f"{n}.{e}" for n in NAMES for e in ("png", "svg")}
     assert (tmp_path / "fig5_study_rotation.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_frames_schematic_draws_both_setups_with_every_transform():
+    from handeye.output.figures import SCHEMATIC_SETUPS, figure_frames_schematic
+
+    fig = figure_frames_schematic()
+    assert len(fig.axes) == len(SCHEMATIC_SETUPS) == 2
+    texts = [" ".join(t.get_text() for t in ax.texts) for ax in fig.axes]
+    for name in ("T_gripper2base", "T_cam2gripper", "T_target2cam", "T_target2base"):
+        assert name in texts[0]
+    for name in ("T_gripper2base", "T_cam2base", "T_target2cam", "T_target2gripper"):
+        assert name in texts[1]
+
+
+def test_frames_schematic_rejects_an_unknown_setup():
+    from handeye.output.figures import plot_frames_schematic
+
+    with pytest.raises(ValueError, match="`setup`: expected one of"):
+        plot_frames_schematic("eye_on_table")
