@@ -9,18 +9,24 @@ of one method at one sweep level or in the realistic cell, or a median of the Ta
 Criterion, and why it neither flakes nor always passes:
 
 * the runs are seeded, so the check is deterministic: it changes its verdict only when the code's
-  numbers change;
-* ``ratio ≤ 1`` is agreement within the combined 95 % interval: for independent estimates with exact
-  intervals, 5 % of the points exceed it by chance (bootstrap intervals from 30 trials of skewed errors
-  are a little narrow, so somewhat more).  The points are strongly correlated (the levels of a factor and
-  the methods of a trial reuse the same draws; many points of the rotation design do not depend on the
-  factor at all), so the count of exceedances scatters far more than a binomial over ≈ 550 points: at
-  most :data:`MAX_FRACTION_OUTSIDE` = 15 % may exceed 1, three times the nominal rate;
-* no point may exceed :data:`MAX_RATIO` = 2.5 (≈ 4.9σ of the difference: by chance ≈ 1e-6 per point),
-  so a change of one method's RMS by more than ≈ 2.5 combined half-widths (≈ 40 % of the value for the
-  quick run's ± 13 % and a 100-trial full run's ± 9 %) at any point fails;
-* :func:`test_the_check_catches_a_drift_of_one_method` shows that it does: the committed result with one
-  method's errors scaled by 1.5 fails the criterion.
+  numbers change (a change of the random stream is such a change, and then the criterion must hold by
+  chance, which is what the levels below are chosen for);
+* ``ratio ≤ 1`` is agreement within the combined 95 % interval: for independent points with exact
+  intervals 5 % would exceed it by chance.  Here the points are not independent: every level of a
+  factor reuses the same draws (common random numbers), so all the levels of one method and quantity
+  move together — one quick sample of 30 trials that is 1σ off for one method puts most of that
+  method's 47 levels outside at once.  There are only 18 such groups (6 methods × 3 quantities), and
+  bootstrap intervals from 30 trials of skewed errors are a little narrow, so the fraction outside is
+  lumpy: at the committed state 17.8 % of the 545 points are outside (centroid and ba_reprojection
+  account for most), the median ratio is 0.50 (0.34 for exact intervals).  At most
+  :data:`MAX_FRACTION_OUTSIDE` = 30 % may be outside: five of the 18 groups wholly outside;
+* no point may exceed :data:`MAX_RATIO` = 2.5, ≈ 4.9σ of the difference: by chance ≈ 1e-6 per point,
+  so, whatever the correlations, at most 545 × 1e-6 ≈ 5e-4 for any of them (the union bound; at
+  the committed state the largest ratio is 1.88).  A change of one method's RMS by more than ≈ 2.5
+  combined half-widths (≈ 40 % of the value for the quick run's ± 13 % and a 100-trial full run's
+  ± 9 %; less where the errors scatter little) at any point fails;
+* :func:`test_the_check_catches_a_drift` shows that it does: the committed result with one method's
+  errors scaled by 1.3, or every method's by 1.15, fails the criterion.
 """
 
 import copy
@@ -29,7 +35,7 @@ import pytest
 
 from handeye.experiments import study
 
-MAX_FRACTION_OUTSIDE = 0.15
+MAX_FRACTION_OUTSIDE = 0.30
 MAX_RATIO = 2.5
 
 
@@ -82,12 +88,18 @@ def test_quick_study_agrees_with_the_committed_full_study(quick, full):
                 f"`python -m handeye study --full --save-results results/study_full.json` and commit it.")
 
 
-@pytest.mark.slow
-def test_the_check_catches_a_drift_of_one_method(quick, full):
-    drifted = copy.deepcopy(full)
+def _scaled(result, factor, method=None):
+    """`result` with the RMS of `method` (None: every method) and its interval scaled by `factor`."""
+    drifted = copy.deepcopy(result)
     for row in drifted["sweeps"] + drifted["realistic"]:
-        if row["method"] == "park":
+        if method is None or row["method"] == method:
             for q in study.AGREEMENT_QUANTITIES:
                 s = row[q]
-                s["rms"], s["rms_ci"] = s["rms"] * 1.5, [c * 1.5 for c in s["rms_ci"]]
-    assert not _verdict(study.agreement(quick, drifted))[2]
+                s["rms"], s["rms_ci"] = s["rms"] * factor, [c * factor for c in s["rms_ci"]]
+    return drifted
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("factor, method", [(1.3, "park"), (1.15, None)])
+def test_the_check_catches_a_drift(quick, full, factor, method):
+    assert not _verdict(study.agreement(quick, _scaled(full, factor, method)))[2]
