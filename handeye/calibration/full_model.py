@@ -133,9 +133,12 @@ class _Model:
     """
 
     def __init__(self, *, board: Checkerboard, camera: PinholeCamera, Ts_gripper2base: Array, X0: Array, B0: Array,
-                 priors: FullModelPriors, p_touched: Array | None, corners: Array | None) -> None:
+                 priors: FullModelPriors, p_touched: Array | None, corners: Array | None, seen: Array | None = None) -> None:
         self.n, self.m = len(Ts_gripper2base), len(board.corners)
         self.pts = np.asarray(board.corners, dtype=float)
+        # seen (n, m): which points each view measured (partial views); unseen points add no residual and no information
+        self.seen = np.ones((self.n, self.m), dtype=bool) if seen is None else np.asarray(seen, dtype=bool)
+        self._w = np.repeat(self.seen.astype(float), 2, axis=1)  # (n, 2m): 1 on a measured coordinate, 0 elsewhere
         self.R_G, self.t_G = Ts_gripper2base[:, :3, :3], Ts_gripper2base[:, :3, 3]
         self.R_X0, self.t_X0, self.R_B0, self.t_B0 = X0[:3, :3], X0[:3, 3], B0[:3, :3], B0[:3, 3]
         self.camera = camera
@@ -217,7 +220,8 @@ class _Model:
     def residuals(self, x: Array) -> Array:
         """The whitened residuals: corners (view by view), touch, priors (free nuisances in order)."""
         th = self.full(x)
-        return np.concatenate([((self.project(th) - self.obs) / self.sigma_px).ravel(), self._other_residuals(th)])
+        r = ((self.project(th) - self.obs) / self.sigma_px).reshape(self.n, 2 * self.m) * self._w
+        return np.concatenate([r.ravel(), self._other_residuals(th)])
 
     def _other_residuals(self, th: Array) -> Array:
         """The touch's and the priors' whitened residuals."""
@@ -268,8 +272,8 @@ class _Model:
         Jb[..., 20:23] = (A_grip @ _skew(c["q_grip"])) * self.priors.jitter_sigma_rad
         own = np.arange(n)[:, None] * 3 + np.arange(3)
         idx = np.hstack([np.tile(np.r_[0:12, 12 + 6 * n:17 + 6 * n], (n, 1)), 12 + own, 12 + 3 * n + own])
-        r = ((c["uv"] - self.obs) / self.sigma_px).reshape(n, 2 * m) if self.obs is not None else np.zeros((n, 2 * m))
-        return r, Jb.reshape(n, 2 * m, 23), idx
+        r = ((c["uv"] - self.obs) / self.sigma_px).reshape(n, 2 * m) * self._w if self.obs is not None else np.zeros((n, 2 * m))
+        return r, Jb.reshape(n, 2 * m, 23) * self._w[..., None], idx
 
     def _other_rows(self) -> Array:
         """The derivative rows of the touch and the priors (they are linear), full columns."""
@@ -607,9 +611,51 @@ class FullModelFit:
     iterations: int
 
 
-def ba_full(*, corners: list[ArrayLike], board: Checkerboard, camera: PinholeCamera, Ts_gripper2base: ArrayLike,
+@dataclass(frozen=True)
+class _Points:
+    """The target's points in the shape :class:`_Model` reads a board (``corners``, (m, 3), target frame, mm)."""
+
+    corners: Array
+
+
+def points_seen_from(object_points: list[ArrayLike], corners: list[ArrayLike]) -> tuple[Array, Array, Array]:
+    """Every view's points merged into one list: ``(points (m, 3), corners (n, m, 2), seen (n, m))``.
+
+    Views may see different subsets of the target (a partial ChArUco view): `points` is the union of
+    every view's object points (a point is the same in two views when its coordinates agree to 1e-6 mm),
+    `corners` each view's measurement of each point (0 where it saw none) and `seen` which it saw.
+
+    Parameters
+    ----------
+    object_points : list of array_like, shape (m_i, 3)
+        Each view's target points, target frame, mm.
+    corners : list of array_like, shape (m_i, 2)
+        Their measured images, px, in the same order.
+    """
+    if not isinstance(object_points, (list, tuple)) or len(object_points) != len(corners):
+        raise ValueError(f"`object_points`: expected one (m_i, 3) array per view ({len(corners)}), got "
+                         f"{len(object_points) if isinstance(object_points, (list, tuple)) else type(object_points).__name__}")
+    key: dict[tuple, int] = {}
+    per_view = []
+    for i, (P, uv) in enumerate(zip(object_points, corners)):
+        P = check_array(P, f"object_points[{i}]", (None, 3))
+        uv = check_array(uv, f"corners[{i}]", (len(P), 2))
+        idx = [key.setdefault(tuple(np.round(p, 6)), len(key)) for p in P]
+        if len(set(idx)) != len(idx):
+            raise ValueError(f"`object_points[{i}]`: expected distinct target points, got a point listed twice")
+        per_view.append((idx, uv))
+    pts = np.array(list(key), dtype=float).reshape(-1, 3)
+    obs = np.zeros((len(corners), len(pts), 2))
+    seen = np.zeros((len(corners), len(pts)), dtype=bool)
+    for i, (idx, uv) in enumerate(per_view):
+        obs[i, idx], seen[i, idx] = uv, True
+    return pts, obs, seen
+
+
+def ba_full(*, corners: list[ArrayLike], board: Checkerboard | None, camera: PinholeCamera, Ts_gripper2base: ArrayLike,
             priors: FullModelPriors, T_gripper2cam_init: ArrayLike, T_target2base_init: ArrayLike,
-            p_base_touched: ArrayLike | None = None, estimate_intrinsics: bool = True) -> FullModelFit:
+            p_base_touched: ArrayLike | None = None, estimate_intrinsics: bool = True,
+            object_points: list[ArrayLike] | None = None) -> FullModelFit:
     """The full-model bundle adjustment: X, the board pose, every robot pose's error and the intrinsics.
 
     Minimises the whitened residuals of the module's model — every corner of every view, the
@@ -621,9 +667,10 @@ def ba_full(*, corners: list[ArrayLike], board: Checkerboard, camera: PinholeCam
 
     Parameters
     ----------
-    corners : list of array_like, shape (m, 2)
+    corners : list of array_like, shape (m, 2) (or (m_i, 2) with `object_points`)
         The measured corners of each view, px.
-    board : Checkerboard
+    board : Checkerboard or None
+        The board whose ``corners`` every view sees, in that order; None with `object_points`.
     camera : PinholeCamera
         The intrinsics given (the centre of their prior).
     Ts_gripper2base : array_like, shape (n, 4, 4)
@@ -637,6 +684,9 @@ def ba_full(*, corners: list[ArrayLike], board: Checkerboard, camera: PinholeCam
         The touched board origin (mean of ``priors.n_touches`` touches), base frame, mm.
     estimate_intrinsics : bool
         False holds the intrinsics at the given ones whatever their prior.
+    object_points : list of array_like, shape (m_i, 3), optional
+        Each view's own target points (target frame, mm), in the order of its `corners`: views that see
+        different parts of the target (partial ChArUco views, :func:`points_seen_from`).  Replaces `board`.
 
     Raises
     ------
@@ -653,7 +703,14 @@ def ba_full(*, corners: list[ArrayLike], board: Checkerboard, camera: PinholeCam
                          f"{len(corners) if isinstance(corners, (list, tuple)) else type(corners).__name__}")
     if len(Ts) < 2:
         raise DegenerateMotionError(f"`Ts_gripper2base`: expected at least 2 views, got {len(Ts)}")
-    obs = np.stack([check_array(c, f"corners[{i}]", (len(board.corners), 2)) for i, c in enumerate(corners)])
+    seen = None
+    if object_points is not None:
+        pts, obs, seen = points_seen_from(object_points, corners)
+        board = _Points(pts)
+    elif board is None:
+        raise ValueError("`board`: expected a Checkerboard (every view sees its corners), or per-view `object_points`; got neither")
+    else:
+        obs = np.stack([check_array(c, f"corners[{i}]", (len(board.corners), 2)) for i, c in enumerate(corners)])
     X0 = check_transform(T_gripper2cam_init, "T_gripper2cam_init", atol=1e-5)
     B0 = check_transform(T_target2base_init, "T_target2base_init", atol=1e-5)
     touch = check_vector(p_base_touched, "p_base_touched") if (p_base_touched is not None and priors.touch_used) else None
@@ -664,7 +721,7 @@ def ba_full(*, corners: list[ArrayLike], board: Checkerboard, camera: PinholeCam
                                         "origin; give the touched origin (and its σ in the priors) or add rotations")
     if not estimate_intrinsics:
         priors = replace(priors, intrinsics_sigma=(0.0,) * 5)
-    model = _Model(board=board, camera=camera, Ts_gripper2base=Ts, X0=X0, B0=B0, priors=priors, p_touched=touch, corners=obs)
+    model = _Model(board=board, camera=camera, Ts_gripper2base=Ts, X0=X0, B0=B0, priors=priors, p_touched=touch, corners=obs, seen=seen)
     # scipy's least_squares was measured first: its sparse path (jac_sparsity, trust region with LSMR) took 1 600–3 000
     # iterations on this badly scaled problem, its dense LM (MINPACK) 5–7 but a dense QR of (2·n·m) × (17 + 6n) per step
     res = _levenberg_marquardt(model, np.zeros(model.n_free))
@@ -697,4 +754,4 @@ def board_pose_init(*, Ts_gripper2base: Array, Ts_target2cam: Array, T_gripper2c
 
 
 __all__ = ["FullModelFit", "FullModelPriors", "INTRINSICS", "SOURCES", "ba_full", "board_pose_init", "crb_full_model",
-           "default_touches", "full_model_crb", "is_pure_translation", "variance_shares"]
+           "default_touches", "full_model_crb", "is_pure_translation", "points_seen_from", "variance_shares"]
