@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..core.transforms import skew
+from ..core.transforms import invert_transforms, skew
 from ..core.validation import Array, check_transforms
 from .names import SOLVERS, TRANSLATION_METHODS
 
@@ -188,15 +188,6 @@ def orbit_conditioning(motions: ArrayLike) -> tuple[float, Array]:
     return float(np.linalg.norm(M @ y + t) / reference), y
 
 
-def _invert_stack(Ts: Array) -> Array:
-    """Inverses of checked rigid transforms (n, 4, 4): ``Rᵀ``, ``−Rᵀ·t``."""
-    out = np.zeros_like(Ts)
-    Rt = np.transpose(Ts[:, :3, :3], (0, 2, 1))
-    out[:, :3, :3] = Rt
-    out[:, :3, 3] = -np.einsum("nij,nj->ni", Rt, Ts[:, :3, 3])
-    out[:, 3, 3] = 1.0
-    return out
-
 
 def _angles(Rs: Array) -> Array:
     """Rotation angles (rad, in [0, π]) of rotations (k, 3, 3): atan2 of |axis · sin θ| and cos θ, accurate at both ends."""
@@ -218,7 +209,7 @@ def observability_report(*, Ts_gripper2base: ArrayLike) -> ObservabilityReport:
         raise ValueError(f"`Ts_gripper2base`: expected at least 2 poses, got {n}")
     # every pair i < j, in the order (0, 1), (0, 2), …, (1, 2), …: M_gripper = T_gripper2base_j⁻¹ · T_gripper2base_i
     i, j = np.triu_indices(n, 1)
-    motions = _invert_stack(Gs)[j] @ Gs[i]
+    motions = invert_transforms(Gs)[j] @ Gs[i]
     angles = _angles(motions[:, :3, :3])
     # The errors no motion reveals commute with every motion; motions that commute with the motions from pose 0
     # commute with their products, i.e. with every pair motion.  So the n − 1 motions from pose 0 give the same

@@ -35,7 +35,7 @@ from numpy.typing import ArrayLike
 from ..vision import opencv
 from .names import SOLVERS
 from .observability import ObservabilityReport, observability_report
-from ..core.transforms import invert_transform, rotvec_from_matrix
+from ..core.transforms import invert_transform, invert_transforms, rotvec_from_matrix
 from ..core.validation import Array, DegenerateMotionError, check_transform, check_transforms
 
 SETUPS = ("eye_in_hand", "eye_to_hand")
@@ -319,14 +319,6 @@ def _score(mm: float, deg: float, tol_mm: float, tol_deg: float) -> float:
     return max(deg / tol_deg, 0.0 if np.isnan(mm) else mm / tol_mm)
 
 
-def _invert_stack(Ts: Array) -> Array:
-    out = np.zeros_like(Ts)
-    Rt = np.transpose(Ts[:, :3, :3], (0, 2, 1))
-    out[:, :3, :3] = Rt
-    out[:, :3, 3] = -np.einsum("nij,nj->ni", Rt, Ts[:, :3, 3])
-    out[:, 3, 3] = 1.0
-    return out
-
 
 def pose_spread(Ts: Array) -> tuple[float, float]:
     """How much poses that should be one pose disagree: RMS distance and RMS angle to their mean pose.
@@ -402,12 +394,12 @@ def board_on_gripper_consistency(*, Ts_gripper2base: ArrayLike, T_cam2base: Arra
     carried by the gripper); returns ``(spread_mm, spread_deg)`` as :func:`board_consistency`.
     """
     G, W = _checked_lists(Ts_gripper2base, Ts_target2cam)
-    return pose_spread(_invert_stack(G) @ check_transform(T_cam2base, "T_cam2base", atol=1e-5) @ W)
+    return pose_spread(invert_transforms(G) @ check_transform(T_cam2base, "T_cam2base", atol=1e-5) @ W)
 
 
 def _fixed_poses(G: Array, T: Array, W: Array, setup: str) -> Array:
     """The board in the fixed frame per view: base (eye-in-hand) or gripper (eye-to-hand)."""
-    return G @ T @ W if setup == "eye_in_hand" else _invert_stack(G) @ T @ W
+    return G @ T @ W if setup == "eye_in_hand" else invert_transforms(G) @ T @ W
 
 
 def _reading_check(G: Array, W: Array, T: Array, setup: str) -> ConsistencyCheck:
@@ -431,12 +423,12 @@ def _reading_check(G: Array, W: Array, T: Array, setup: str) -> ConsistencyCheck
 
 
 def _readings(G: Array, W: Array) -> dict[str, tuple[Array, Array]]:
-    Gi, Wi = _invert_stack(G), _invert_stack(W)
+    Gi, Wi = invert_transforms(G), invert_transforms(W)
     return {"robot_inverted": (Gi, W), "camera_inverted": (G, Wi), "both_inverted": (Gi, Wi), "swapped": (W, G)}
 
 
 def _try_reading(G: Array, W: Array, setup: str, method: str, rotation_only: bool) -> ConsistencyCheck | None:
-    hand = G if setup == "eye_in_hand" else _invert_stack(G)
+    hand = G if setup == "eye_in_hand" else invert_transforms(G)
     if not observability_report(Ts_gripper2base=hand).support[method][0]:
         return None
     try:

@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..core.metrics import target2cam_from_poses, x_error
+from ..core.numerics import jacobian_from_differences
 from ..core.transforms import invert_transform, matrix_from_rotvec, rotvec_from_matrix, transform_from
 from ..core.validation import Array, DegenerateMotionError, check_rotation, check_transform, check_transforms, check_vector
 from ..world.camera import Checkerboard, PinholeCamera
@@ -83,13 +84,13 @@ def crb_translation_design(*, board: Checkerboard, camera: PinholeCamera, Ts_gri
     def model(p: Array) -> Array:
         return np.concatenate([project(camera, T, board.corners) for T in _translation_model(p, ds_gripper)]).ravel()
 
-    cov_params = sigma_px**2 * _inverse_information(_num_jac(model, params_true))
+    cov_params = sigma_px**2 * _inverse_information(jacobian_from_differences(model, params_true))
 
     def x_of(p: Array) -> Array:
         R = matrix_from_rotvec(p[6:9])
         return x_error(estimate=transform_from(R=R, t=p[3:6] - R @ p_gripper, check=False), truth=X)
 
-    H = _num_jac(x_of, params_true)
+    H = jacobian_from_differences(x_of, params_true)
     return XCovariance(cov=H @ cov_params @ H.T)
 
 
@@ -104,12 +105,12 @@ def crb_rotation_design(*, board: Checkerboard, camera: PinholeCamera, Ts_grippe
     def model(p: Array) -> Array:
         return np.concatenate([project(camera, T, board.corners) for T in _rotation_model(p, Ts)]).ravel()
 
-    cov_params = sigma_px**2 * _inverse_information(_num_jac(model, params_true))
+    cov_params = sigma_px**2 * _inverse_information(jacobian_from_differences(model, params_true))
 
     def x_of(p: Array) -> Array:
         return x_error(estimate=transform_from(R=matrix_from_rotvec(p[:3]), t=p[3:6], check=False), truth=X)
 
-    H = _num_jac(x_of, params_true)
+    H = jacobian_from_differences(x_of, params_true)
     return XCovariance(cov=H @ cov_params @ H.T)
 
 
@@ -122,14 +123,6 @@ def _inverse_information(J: Array) -> Array:
             f"the design does not determine every parameter (condition number {s[0] / max(s[-1], 1e-300):.3g}); no finite bound exists")
     return np.linalg.inv(J.T @ J)
 
-
-def _num_jac(f: Callable[[Array], Array], x: Array, h: float = 1e-6) -> Array:
-    cols = []
-    for k in range(len(x)):
-        e = np.zeros_like(x)
-        e[k] = h
-        cols.append((f(x + e) - f(x - e)) / (2 * h))
-    return np.array(cols).T
 
 
 def random_translation_shifts(*, R_gripper2cam: ArrayLike, p_cam: ArrayLike, p_gripper: ArrayLike, angle_rad: float, trials: int,

@@ -45,6 +45,22 @@ def invert_transform(T: ArrayLike, *, check: bool = True) -> Array:
     return out
 
 
+def invert_transforms(Ts: ArrayLike) -> Array:
+    """Inverses of a stack of rigid transforms, shape (n, 4, 4): ``Rᵀ`` and ``−Rᵀt`` per transform.
+
+    For stacks the caller has already checked (``check_transform_stack``); exact for rotations.
+    """
+    Ts = np.asarray(Ts, dtype=float)
+    if Ts.ndim != 3 or Ts.shape[1:] != (4, 4):
+        raise ValueError(f"`Ts`: expected a stack of shape (n, 4, 4), got shape {Ts.shape}")
+    out = np.zeros_like(Ts)
+    Rt = np.transpose(Ts[:, :3, :3], (0, 2, 1))
+    out[:, :3, :3] = Rt
+    out[:, :3, 3] = -np.einsum("nij,nj->ni", Rt, Ts[:, :3, 3])
+    out[:, 3, 3] = 1.0
+    return out
+
+
 def apply_transform(T: ArrayLike, p: ArrayLike) -> Array:
     """Map point `p` (3,) with `T` (4, 4): ``T[:3, :3] @ p + T[:3, 3]``."""
     T = check_array(T, "T", (4, 4))

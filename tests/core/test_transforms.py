@@ -68,3 +68,21 @@ def test_transform_from_checks_rotation():
         he.transform_from(R=np.ones((3, 3)), t=[0, 0, 0])
     T = he.transform_from(R=np.ones((3, 3)), t=[1, 2, 3], check=False)
     assert T[0, 3] == 1 and T[3, 3] == 1
+
+
+def test_invert_transforms_matches_invert_transform_per_item():
+    from handeye.core.transforms import invert_transform, invert_transforms
+
+    rng = np.random.default_rng(4)
+    Ts = np.stack([random_transform(rng) for _ in range(5)])
+    inv = invert_transforms(Ts)
+    for T, Ti in zip(Ts, inv):
+        np.testing.assert_allclose(Ti, invert_transform(T), atol=1e-12)
+        np.testing.assert_allclose(Ti @ T, np.eye(4), atol=1e-12)
+
+
+def test_invert_transforms_rejects_a_single_matrix():
+    from handeye.core.transforms import invert_transforms
+
+    with pytest.raises(ValueError, match=r"`Ts`: expected a stack of shape \(n, 4, 4\), got shape \(4, 4\)"):
+        invert_transforms(np.eye(4))
