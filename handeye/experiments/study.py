@@ -348,8 +348,9 @@ def load_results(path: str | Path | None = None) -> dict[str, Any]:
 
     p = Path(path) if path is not None else COMMITTED_RESULTS
     if not p.is_file():
-        raise FileNotFoundError(f"`path`: no study results at {str(p)!r}; write them with "
-                                f"`python -m handeye study --full --save-results {p.name}`")
+        raise FileNotFoundError(f"`path`: expected a study results file, got {str(p)!r}, which "
+                                + ("is a folder" if p.is_dir() else "does not exist")
+                                + "; write one with `python -m handeye study --full --save-results results/study_full.json`")
     try:
         data = json.loads(p.read_text(encoding="utf-8"))
     except json.JSONDecodeError as exc:

@@ -204,6 +204,9 @@ def _figures(args: argparse.Namespace) -> int:
 
     if Path(args.outdir).exists() and not Path(args.outdir).is_dir():
         raise ValueError(f"`--outdir`: expected a folder (it is created if missing), got {args.outdir!r}, which is a file")
+    if args.results is not None and not Path(args.results).is_file():
+        raise ValueError(f"`--results`: expected a study results file (written by `study --save-results`), got {args.results!r}, "
+                         f"which {'is a folder' if Path(args.results).is_dir() else 'does not exist'}")
     result = load_results(args.results)  # Figures 5–6 from the study's saved results (default: the committed full study)
     paths = write_figures(args.outdir, study=None)
     for name, quantity in STUDY_FIGURES.items():

@@ -116,6 +116,12 @@ def test_study_cli_refuses_a_results_path_in_a_missing_folder(tmp_path, capsys):
     assert "`--save-results`: expected a file in an existing folder" in capsys.readouterr().err
 
 
+def test_figures_cli_names_a_missing_results_file(tmp_path, capsys):
+    assert main(["figures", "--outdir", str(tmp_path), "--results", str(tmp_path / "none.json")]) == 2
+    assert "`--results`: expected a study results file (written by `study --save-results`)" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []  # nothing drawn
+
+
 def _tiny_result(rms=1.0, half=0.1):
     s = {"median": rms, "median_ci": [rms - half, rms + half], "rms": rms, "rms_ci": [rms - half, rms + half],
          "p95": rms, "p95_ci": [rms - half, rms + half], "n": 30}
@@ -130,8 +136,10 @@ def test_results_file_round_trip_and_bad_files(tmp_path):
     p = study.save_results(r, tmp_path / "r.json")
     assert study.load_results(p) == r
     assert json.loads(p.read_text())["format"] == study.RESULTS_FORMAT
-    with pytest.raises(FileNotFoundError, match="no study results at .*--save-results"):
+    with pytest.raises(FileNotFoundError, match="expected a study results file, got .*missing.json', which does not exist; .*--save-results"):
         study.load_results(tmp_path / "missing.json")
+    with pytest.raises(FileNotFoundError, match="which is a folder"):
+        study.load_results(tmp_path)
     (tmp_path / "other.json").write_text(json.dumps({"format": "something else"}))
     with pytest.raises(ValueError, match="expected a study results file of format 'handeye-study-results/1', got 'something else'"):
         study.load_results(tmp_path / "other.json")
