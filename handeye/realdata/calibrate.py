@@ -14,8 +14,11 @@ The steps, each reported:
    views; the declared reading of the poses is compared with the inverted poses and the other unit, and
    a reading that fits far better stops the run (exit status 2) unless forced;
 6. the observability report, then every applicable method: OpenCV's seven, the paper's method and its
-   generalisations when the views are pure translations with a touch, and a reprojection bundle
-   adjustment with a robust loss;
+   generalisations when the views are pure translations with a touch, a reprojection bundle
+   adjustment with a robust loss, and the full-model bundle adjustment ``ba_full``
+   (:func:`handeye.calibration.full_model.ba_full`: X, the board and a 6-DOF correction of every robot
+   pose under the arm's priors, :func:`full_model_priors`), whose per-view corrections are reported and
+   tested against those priors (:func:`robot_corrections`);
 7. which result to trust, measured on the data: leave-one-view-out cross-validation of every method
    (held-out reprojection RMS and board-pose error) and the board-in-fixed-frame consistency (RMS distance
    and RMS angle of each view's board pose to their mean, :func:`handeye.calibration.solvers.pose_spread`,
@@ -40,7 +43,9 @@ from typing import Any
 
 import numpy as np
 from scipy.spatial.transform import Rotation
+from scipy.stats import chi2 as chi2_distribution
 
+from ..calibration.full_model import FullModelFit, FullModelPriors, ba_full
 from ..calibration.names import SOLVERS, TRANSLATION_METHODS
 from ..calibration.observability import observability_report
 from ..calibration.solvers import CONSISTENCY_ROTATION_DEG, CONSISTENCY_TRANSLATION_MM, calibrate_opencv, pose_spread
@@ -65,6 +70,17 @@ OUTLIER_MADS = 5.0
 #: Robust loss scale of the bundle adjustment, px: residuals beyond ~1 px (a bad view, a wrong point) are
 #: down-weighted (soft L1), below it the loss is quadratic.
 ROBUST_SCALE_PX = 1.0
+#: The full-model bundle adjustment's name among the methods.
+FULL_BA = "ba_full"
+#: ISO 9283's pose repeatability RP is the mean plus 3 standard deviations of the distances of repeated visits
+#: from their mean; for an isotropic Gaussian error of σ per axis the distance has mean 1.596 σ and std 0.673 σ,
+#: so RP = 3.62 σ (the factor :mod:`handeye.experiments.noise` uses for the UR10's ±0.1 mm).
+RP_PER_SIGMA = 3.6
+#: A view's robot-pose correction is flagged when its squared Mahalanobis distance under the prior exceeds the
+#: chi-square quantile of this probability (6 degrees of freedom with both priors).  The correction the fit
+#: infers is the posterior mean, whose covariance (prior − posterior) is below the prior's, so under the model
+#: a view is flagged with probability at most 1 − this: ≤ 0.1 % per view, ≤ 1.5 % for one of 15 views.
+CORRECTION_QUANTILE = 0.999
 
 
 class ConventionError(ValueError):
@@ -84,11 +100,12 @@ class View:
     reprojection_px: float | None = None
     symmetry: str | None = None
     holdout_flag: str | None = None
+    correction_flag: str | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return {"image": self.image, "used": self.used, "reason": self.reason,
                 "reprojection_px": None if self.reprojection_px is None else round(self.reprojection_px, 4),
-                "symmetry": self.symmetry, "flag": self.holdout_flag}
+                "symmetry": self.symmetry, "flag": self.holdout_flag, "robot_correction_flag": self.correction_flag}
 
 
 @dataclass
@@ -111,6 +128,7 @@ class MethodResult:
     consistency_translation_mm: float | None = None
     consistency_rotation_deg: float | None = None
     holdout_per_view_px: list[float] = field(default_factory=list)
+    fit: Any = None
 
     def to_dict(self, setup: str) -> dict[str, Any]:
         key = "T_cam2gripper" if setup == "eye_in_hand" else "T_cam2base"
@@ -152,15 +170,56 @@ def _carriers(setup: str, Ts_gripper2base: Array) -> Array:
     return Ts_gripper2base if setup == "eye_in_hand" else np.stack([invert_transform(T) for T in Ts_gripper2base])
 
 
+def solve_full_model(*, setup: str, Ts_gripper2base: Array, views: list[View], camera: PinholeCamera, priors: FullModelPriors,
+                     p_touch_base_mm: Array | None = None, init: tuple[Array, Array] | None = None) -> tuple[Array, Array, FullModelFit]:
+    """``ba_full`` on the views: ``(T_cam2mount, T_target2holder, fit)``.
+
+    The full model's chain is ``T_target2cam_i = X · C_i⁻¹ · B`` with the carrier ``C_i`` corrected to
+    ``[R_i·exp([δω_i]×), t_i + δp_i]``.  Eye-in-hand, ``C_i = T_gripper2base_i`` and X = ``T_gripper2cam``
+    (the paper's X, the inverse of the ``T_cam2gripper`` returned): δp is the TCP's position error in the
+    base frame and δω its orientation error on the gripper side, as the priors mean them.  Eye-to-hand, the
+    carrier is the inverted pose ``T_base2gripper`` (as :func:`_carriers` gives every method) and X =
+    ``T_base2cam``: δp is then a position error expressed in the gripper frame and δω an orientation error
+    about the base origin, so the TCP moves by ``−R_i δp_i − δω_i × t_i`` in the base frame — the same
+    isotropic σ_rep for the first term, plus σ_jit·|t| (≈ 0.09 mm for 0.005° at 1 m reach) for the second:
+    the priors are the arm's to within that lever-arm term.  The intrinsics are held at the given ones (no
+    calibration covariance is declared); the touch is used eye-in-hand when declared (its σ in `priors`).
+    """
+    carriers = _carriers(setup, Ts_gripper2base)
+    touch = p_touch_base_mm if (setup == "eye_in_hand" and priors.touch_used) else None
+    if touch is None:
+        report = observability_report(Ts_gripper2base=carriers)
+        if not (report.rotation_determined and report.translation_determined):
+            raise DegenerateMotionError(f"{FULL_BA}: {report.summary}")
+    Ws = np.stack([v.T_target2cam for v in views])
+    if init is None:
+        T0 = calibrate_opencv(Ts_gripper2base=Ts_gripper2base, Ts_target2cam=Ws, method="park", setup=setup, diagnose=False).T_cam2mount
+        board0 = mean_transform(target_poses_in_holder(setup=setup, Ts_gripper2base=Ts_gripper2base, T_cam2mount=T0, Ts_target2cam=Ws))
+    else:
+        T0, board0 = init
+    fit = ba_full(corners=[v.image_points for v in views], object_points=[v.object_points for v in views], board=None, camera=camera,
+                  Ts_gripper2base=carriers, priors=priors, T_gripper2cam_init=invert_transform(T0), T_target2base_init=board0,
+                  p_base_touched=touch, estimate_intrinsics=False)
+    return invert_transform(fit.T_gripper2cam), fit.T_target2base, fit
+
+
 def solve(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View], camera: PinholeCamera,
-          p_touch_base_mm: Array | None = None, init: tuple[Array, Array] | None = None) -> tuple[Array, Array]:
+          p_touch_base_mm: Array | None = None, init: tuple[Array, Array] | None = None,
+          priors: FullModelPriors | None = None) -> tuple[Array, Array]:
     """One method on the given views: ``(T_cam2mount, T_target2holder)`` (the board in its holder frame).
 
-    `init` (the bundle adjustment only): a starting ``(T_cam2mount, T_target2holder)``, e.g. the all-views
-    solution when refitting without one view (otherwise OpenCV's Park starts it).
+    `init` (the bundle adjustments only): a starting ``(T_cam2mount, T_target2holder)``, e.g. the all-views
+    solution when refitting without one view (otherwise OpenCV's Park starts it).  `priors`: the full model's
+    (``ba_full`` only, :func:`full_model_priors`).
     Raises DegenerateMotionError (with the reason) when the views cannot determine X for this method.
     """
     Ws = np.stack([v.T_target2cam for v in views])
+    if name == FULL_BA:
+        if priors is None:
+            raise ValueError(f"`priors`: {FULL_BA} needs the full model's priors (full_model_priors), got None")
+        T, board, _ = solve_full_model(setup=setup, Ts_gripper2base=Ts_gripper2base, views=views, camera=camera, priors=priors,
+                                       p_touch_base_mm=p_touch_base_mm, init=init)
+        return T, board
     if name in SOLVERS:
         # consistency is measured by the caller, for every method alike: no diagnosis here
         T = calibrate_opencv(Ts_gripper2base=Ts_gripper2base, Ts_target2cam=Ws, method=name, setup=setup, diagnose=False).T_cam2mount
@@ -190,7 +249,7 @@ def solve(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View], c
                                              T_target2base_init=board0, loss="soft_l1", f_scale_px=ROBUST_SCALE_PX)
         return invert_transform(X), board
     else:
-        raise ValueError(f"`name`: expected one of {', '.join(SOLVERS + TRANSLATION_METHODS + (ROBUST_BA,))}, got {name!r}")
+        raise ValueError(f"`name`: expected one of {', '.join(SOLVERS + TRANSLATION_METHODS + (ROBUST_BA, FULL_BA))}, got {name!r}")
     if not np.all(np.isfinite(T)):
         raise DegenerateMotionError(f"{name}: returned a non-finite result")
     if np.linalg.det(T[:3, :3]) <= 0 or np.abs(T[:3, :3].T @ T[:3, :3] - np.eye(3)).max() > 1e-6:
@@ -248,16 +307,23 @@ def target_points_for(views: list[View]) -> tuple[TargetPoints, list[Array]]:
 
 
 def evaluate(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View], camera: PinholeCamera,
-             p_touch_base_mm: Array | None = None) -> MethodResult:
-    """A method on all views, its board-in-fixed-frame consistency, and its leave-one-view-out errors."""
+             p_touch_base_mm: Array | None = None, priors: FullModelPriors | None = None) -> MethodResult:
+    """A method on all views, its board-in-fixed-frame consistency, and its leave-one-view-out errors.
+
+    ``ba_full`` (with `priors`) also keeps its all-views fit in ``fit`` (the per-view robot-pose corrections).
+    """
     out = MethodResult(name)
-    kw = dict(setup=setup, camera=camera, p_touch_base_mm=p_touch_base_mm)
+    kw = dict(setup=setup, camera=camera, p_touch_base_mm=p_touch_base_mm, priors=priors)
     try:
-        T, board_all = solve(name, Ts_gripper2base=Ts_gripper2base, views=views, **kw)
+        if name == FULL_BA:
+            T, board_all, out.fit = solve_full_model(setup=setup, Ts_gripper2base=Ts_gripper2base, views=views, camera=camera,
+                                                     priors=priors, p_touch_base_mm=p_touch_base_mm)
+        else:
+            T, board_all = solve(name, Ts_gripper2base=Ts_gripper2base, views=views, **kw)
     except (DegenerateMotionError, ValueError, np.linalg.LinAlgError) as exc:
         out.refused = str(exc)
         return out
-    kw["init"] = (T, board_all) if name == ROBUST_BA else None
+    kw["init"] = (T, board_all) if name in (ROBUST_BA, FULL_BA) else None
     out.T_cam2mount, out.T_target2holder = T, board_all
     Ws = np.stack([v.T_target2cam for v in views])
     out.consistency_translation_mm, out.consistency_rotation_deg = pose_spread(
@@ -335,6 +401,91 @@ def recommend(methods: list[MethodResult]) -> tuple[str, str]:
     if len(ranked) > 1:
         why += f"; next {ranked[1].name} {ranked[1].holdout_reprojection_px:.3f} px"
     return best.name, why + ")"
+
+
+# ------------------------------------------------------------------ the full model's priors and corrections
+def pixel_sigma_from_pnp(views: list[View]) -> float:
+    """σ of one corner coordinate, px, from the views' PnP residuals.
+
+    ``σ² = Σ_i m_i·rms_i² / (2·Σ_i m_i − 6·n)``: the squared residuals of every view's PnP fit (``reprojection_px``,
+    the RMS of m_i point distances, so m_i·rms_i² is that view's sum of squares over 2·m_i coordinates) over the
+    degrees of freedom left after the 6 pose parameters of each of the n views.  It holds whatever the images
+    do not fit with the given intrinsics (lens distortion not modelled, a bent board) as well as the detector's
+    noise — the error the full model must treat as pixel noise.
+    """
+    m = np.array([len(v.image_points) for v in views], dtype=float)
+    rms = np.array([v.reprojection_px for v in views], dtype=float)
+    dof = 2 * m.sum() - 6 * len(views)
+    if dof <= 0:
+        raise ValueError(f"`views`: expected more corner coordinates than the 6 pose parameters per view, got {2 * m.sum():.0f} for {len(views)} views")
+    return float(np.sqrt(np.sum(m * rms**2) / dof))
+
+
+def full_model_priors(dataset: Dataset, views: list[View], warn: list[str]) -> FullModelPriors:
+    """The priors of ``ba_full`` on a data set: pixel σ from the PnP residuals, the arm's from ``[robot]``, the touch's.
+
+    ``[robot] repeatability_mm`` is the published ISO 9283 RP (σ per axis = RP / :data:`RP_PER_SIGMA`) and
+    ``jitter_deg`` the 1σ per axis of the orientation error; a figure not declared is the package's nominal arm
+    (:data:`handeye.experiments.noise.NOMINAL`: the UR10's ±0.1 mm, 0.005°), with a warning appended to `warn`.
+    The touch (eye-in-hand, ``[touch]``) enters with its declared ``sigma_mm``, or the nominal 0.5 mm with a warning.
+    """
+    from ..experiments.noise import NOMINAL
+
+    rep = NOMINAL.repeatability_sigma_mm if dataset.repeatability_mm is None else dataset.repeatability_mm / RP_PER_SIGMA
+    jit = NOMINAL.jitter_sigma_rad if dataset.jitter_deg is None else float(np.radians(dataset.jitter_deg))
+    missing = [k for k in ("repeatability_mm", "jitter_deg") if getattr(dataset, k) is None]
+    if missing:
+        warn.append(f"{FULL_BA}: no [robot] {' / '.join(missing)} in dataset.toml: assumed the package's nominal arm "
+                    f"(repeatability RP {NOMINAL.repeatability_sigma_mm * RP_PER_SIGMA:.2g} mm = σ {NOMINAL.repeatability_sigma_mm:.3g} mm "
+                    f"per axis, jitter {NOMINAL.jitter_sigma_deg:.3g}° per axis); declare your arm's published figures")
+    touch = None
+    if dataset.p_touch_base_mm is not None and dataset.setup == "eye_in_hand":
+        touch = dataset.touch_sigma_mm
+        if touch is None:
+            touch = NOMINAL.touch_sigma_mm
+            warn.append(f"{FULL_BA}: the touch has no [touch] sigma_mm: assumed {touch:g} mm per axis")
+    return FullModelPriors(pixel_sigma_px=pixel_sigma_from_pnp(views), repeatability_sigma_mm=float(rep), jitter_sigma_rad=float(jit),
+                           touch_sigma_mm=touch)
+
+
+def robot_corrections(fit: FullModelFit, *, setup: str, Ts_gripper2base: Array, priors: FullModelPriors,
+                      images: list[str]) -> dict[str, Any]:
+    """The robot-pose corrections ``ba_full`` inferred, per view, against what the arm's priors allow.
+
+    Each view's correction is reported as the change of its gripper → base pose: the TCP's position change in
+    the base frame (mm) and its orientation change on the gripper side (deg, rotation vector).  Its squared
+    Mahalanobis distance under the prior is ``d² = |δp|²/σ_rep² + |δω|²/σ_jit²`` in the model's own parameters
+    (:func:`solve_full_model`; a σ of 0 leaves its term out); the view is flagged when d² exceeds the χ² quantile
+    :data:`CORRECTION_QUANTILE` with 3 per free prior degrees of freedom — a false-alarm rate ≤ 0.1 % per view
+    under the model (the fitted correction is the posterior mean, whose covariance is below the prior's).
+    """
+    G = np.asarray(Ts_gripper2base, dtype=float)
+    G_fit = fit.Ts_gripper2base if setup == "eye_in_hand" else np.stack([invert_transform(T) for T in fit.Ts_gripper2base])
+    dp = G_fit[:, :3, 3] - G[:, :3, 3]
+    dw = Rotation.from_matrix(np.transpose(G[:, :3, :3], (0, 2, 1)) @ G_fit[:, :3, :3]).as_rotvec()
+    d2 = np.zeros(len(G))
+    dof = 0
+    if priors.repeatability_sigma_mm > 0:
+        d2 += np.sum(fit.position_corrections_mm**2, axis=1) / priors.repeatability_sigma_mm**2
+        dof += 3
+    if priors.jitter_sigma_rad > 0:
+        d2 += np.sum(fit.rotation_corrections_rad**2, axis=1) / priors.jitter_sigma_rad**2
+        dof += 3
+    limit = float(chi2_distribution.ppf(CORRECTION_QUANTILE, dof)) if dof else None
+    rows = []
+    for k, image in enumerate(images):
+        rows.append({"image": image, "position_mm": np.round(dp[k], 4).tolist(), "rotation_deg": np.round(np.degrees(dw[k]), 5).tolist(),
+                     "position_norm_mm": round(float(np.linalg.norm(dp[k])), 4),
+                     "rotation_norm_deg": round(float(np.degrees(np.linalg.norm(dw[k]))), 5),
+                     "mahalanobis": round(float(np.sqrt(d2[k])), 3) if dof else None,
+                     "flagged": bool(dof and d2[k] > limit)})
+    return {"sigma_position_mm": priors.repeatability_sigma_mm, "sigma_rotation_deg": float(np.degrees(priors.jitter_sigma_rad)),
+            "pixel_sigma_px": round(priors.pixel_sigma_px, 4), "dof": dof,
+            "mahalanobis_limit": None if limit is None else round(float(np.sqrt(limit)), 3),
+            "rule": (f"flagged when the correction's Mahalanobis distance under the prior exceeds {np.sqrt(limit):.2f} "
+                     f"(χ²_{dof} quantile {CORRECTION_QUANTILE}: ≤ {100 * (1 - CORRECTION_QUANTILE):.1f} % false alarms per view)")
+            if limit is not None else "no prior on the corrections (exact arm): nothing to test",
+            "views": rows, "flagged": [r["image"] for r in rows if r["flagged"]]}
 
 
 # ------------------------------------------------------------------ conventions and units
@@ -429,7 +580,7 @@ def uncertainty_from_ba(*, setup: str, Ts_gripper2base: Array, views: list[View]
 def uncertainty_from_bootstrap(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View], camera: PinholeCamera,
                                T_ref: Array, rng: np.random.Generator, resamples: int = 100,
                                p_touch_base_mm: Array | None = None, touch_sigma_mm: float | None = None,
-                               board_ref: Array | None = None) -> dict[str, Any]:
+                               board_ref: Array | None = None, priors: FullModelPriors | None = None) -> dict[str, Any]:
     """1σ of ``T_cam2mount`` per axis from refitting `name` on views resampled with replacement.
 
     For the paper's methods (:data:`~handeye.calibration.names.TRANSLATION_METHODS`), which take the
@@ -453,7 +604,8 @@ def uncertainty_from_bootstrap(name: str, *, setup: str, Ts_gripper2base: Array,
         touch = p_touch_base_mm + touch_sigma_mm * rng.standard_normal(3) if redraw else p_touch_base_mm
         try:
             T, _ = solve(name, setup=setup, Ts_gripper2base=Ts_gripper2base[pick], views=[views[i] for i in pick], camera=camera,
-                         p_touch_base_mm=touch, init=(T_ref, board_ref) if name == ROBUST_BA and board_ref is not None else None)
+                         p_touch_base_mm=touch, priors=priors,
+                         init=(T_ref, board_ref) if name in (ROBUST_BA, FULL_BA) and board_ref is not None else None)
         except (DegenerateMotionError, ValueError, np.linalg.LinAlgError):
             failed += 1
             continue
@@ -488,6 +640,7 @@ class CalibrationResult:
     uncertainty: dict[str, Any]
     warnings: list[str]
     symmetry_summary: str = ""
+    robot_corrections: dict[str, Any] | None = None
 
     @property
     def setup(self) -> str:
@@ -513,6 +666,7 @@ class CalibrationResult:
                            "rms_px": self.intrinsics_rms_px},
             "observability": {"classification": self.observability.classification, "summary": self.observability.summary},
             "conventions": self.conventions,
+            "robot_corrections": self.robot_corrections,
             "warnings": list(self.warnings),
         }
 
@@ -663,15 +817,33 @@ def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = F
     poor = rotation_richness_warning(G, [v.image for v in used])
     if poor:
         warn.append(poor)
-    names = list(SOLVERS) + [ROBUST_BA]
+    names = list(SOLVERS) + [ROBUST_BA, FULL_BA]
     if dataset.p_touch_base_mm is not None and dataset.setup == "eye_in_hand":
         names = list(TRANSLATION_METHODS[:3]) + names
     if method != "auto":
         if method not in names:
             raise ValueError(f"`method`: expected 'auto' or one of {', '.join(names)}, got {method!r}")
         names = [method]
-    results = [evaluate(m, setup=dataset.setup, Ts_gripper2base=G, views=used, camera=camera, p_touch_base_mm=dataset.p_touch_base_mm)
-               for m in names]
+    priors = full_model_priors(dataset, used, warn) if FULL_BA in names else None
+    results = [evaluate(m, setup=dataset.setup, Ts_gripper2base=G, views=used, camera=camera, p_touch_base_mm=dataset.p_touch_base_mm,
+                        priors=priors) for m in names]
+    corrections = None
+    full = next((m for m in results if m.name == FULL_BA and m.fit is not None), None)
+    if full is not None:
+        corrections = robot_corrections(full.fit, setup=dataset.setup, Ts_gripper2base=G, priors=priors, images=[v.image for v in used])
+        many = len(corrections["flagged"]) > len(used) / 2
+        for v, row in zip(used, corrections["views"]):
+            if row["flagged"]:
+                v.correction_flag = (f"{FULL_BA} moves this robot pose by {row['position_norm_mm']:.3f} mm / {row['rotation_norm_deg']:.4f}°, "
+                                     f"Mahalanobis distance {row['mahalanobis']:.1f} under the declared arm (limit {corrections['mahalanobis_limit']:.2f})")
+                if not many:
+                    warn.append(f"view {v.image}: {v.correction_flag}")
+        if many:
+            med = float(np.median([r["mahalanobis"] for r in corrections["views"]]))
+            warn.append(f"{FULL_BA}: {len(corrections['flagged'])} of {len(used)} views need robot-pose corrections beyond what the declared arm "
+                        f"allows (median Mahalanobis distance {med:.1f}, limit {corrections['mahalanobis_limit']:.2f}): not a few bad views but "
+                        "priors that do not fit these data — the arm's figures are optimistic for it, or the camera model (intrinsics, "
+                        "distortion) leaves errors the fit can only put on the poses")
     recommended, why = recommend(results)
     best = next(m for m in results if m.name == recommended)
     for k in outlier_views(best.holdout_per_view_px):
@@ -684,13 +856,14 @@ def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = F
         unc = {"rotation_deg_1sigma": None, "translation_mm_1sigma": None, "source": f"bundle adjustment not possible: {exc}"}
     unc["bootstrap"] = uncertainty_from_bootstrap(recommended, setup=dataset.setup, Ts_gripper2base=G, views=used, camera=camera,
                                                   T_ref=best.T_cam2mount, board_ref=best.T_target2holder, rng=rng, resamples=bootstrap,
-                                                  p_touch_base_mm=dataset.p_touch_base_mm, touch_sigma_mm=dataset.touch_sigma_mm)
+                                                  p_touch_base_mm=dataset.p_touch_base_mm, touch_sigma_mm=dataset.touch_sigma_mm,
+                                                  priors=priors)
     if recommended in TRANSLATION_METHODS and dataset.touch_sigma_mm is None:
         warn.append(f"uncertainty: {recommended} takes X's translation from the touched origin, whose error is not in the bootstrap: "
                     "declare it as [touch] sigma_mm (1σ per axis, mm)")
     return CalibrationResult(dataset=dataset, views=views, camera=camera, intrinsics_source=source, intrinsics_rms_px=rms,
                              observability=report, conventions=conventions, methods=results, recommended=recommended, why=why,
-                             uncertainty=unc, warnings=warn, symmetry_summary=summary)
+                             uncertainty=unc, warnings=warn, symmetry_summary=summary, robot_corrections=corrections)
 
 
 def format_result(result: CalibrationResult) -> str:
@@ -716,6 +889,15 @@ def format_result(result: CalibrationResult) -> str:
     lines += ["", f"recommended: {result.why}", f"{key} (mm):"] + ["    " + " ".join(f"{x + 0.0:10.4f}" for x in row) for row in T]
     lines += [f"1σ rotation (deg, per axis): {fmt3(u['rotation_deg_1sigma'])} (BA) / {fmt3(b['rotation_deg_1sigma'])} (bootstrap)",
               f"1σ translation (mm, per axis): {fmt3(u['translation_mm_1sigma'])} (BA) / {fmt3(b['translation_mm_1sigma'])} (bootstrap)"]
+    rc = result.robot_corrections
+    if rc is not None:
+        lines += ["", f"robot-pose corrections inferred by {FULL_BA} (prior σ {rc['sigma_position_mm']:.3g} mm, {rc['sigma_rotation_deg']:.3g}° "
+                      f"per axis; pixel σ {rc['pixel_sigma_px']:.3g} px from the PnP residuals):",
+                  f"  {'view':24s} {'|δp| mm':>8s} {'|δω| °':>8s} {'Mahalanobis':>11s}"]
+        for row in rc["views"]:
+            lines.append(f"  {row['image'][-24:]:24s} {row['position_norm_mm']:8.3f} {row['rotation_norm_deg']:8.4f} "
+                         f"{f(row['mahalanobis'], 1):>11s}" + ("  flagged" if row["flagged"] else ""))
+        lines.append(f"  {rc['rule']}; {len(rc['flagged'])} of {len(rc['views'])} views flagged")
     skipped = [v for v in result.views if not v.used]
     if skipped:
         lines += ["", "views skipped:"] + [f"  {v.image}: {v.reason}" for v in skipped]
@@ -725,5 +907,6 @@ def format_result(result: CalibrationResult) -> str:
 
 
 __all__ = ["CalibrationResult", "ConventionError", "Measurements", "MethodResult", "View", "measure_views", "calibrate_dataset", "check_conventions", "evaluate",
+           "full_model_priors", "pixel_sigma_from_pnp", "robot_corrections", "solve_full_model",
            "target_poses_in_holder", "format_result", "mean_transform", "pose_readings", "predicted_target2cam", "recommend", "solve",
            "TargetPoints", "target_points_for"]

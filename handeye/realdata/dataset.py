@@ -36,6 +36,12 @@
                                      # arm accuracy); the bootstrap of the paper's methods resamples it. Without
                                      # it their uncertainty leaves the touch out (a warning says so)
 
+    [robot]                          # optional: the arm's published figures, the priors of method ba_full
+    repeatability_mm = 0.1           # ISO 9283 pose repeatability RP (the data sheet's ±), mm; 1σ per axis = RP / 3.6
+    jitter_deg = 0.005               # 1σ per axis of the orientation error of a reported pose, degrees (rarely
+                                     # published: an assumption). Without the table ba_full takes the package's
+                                     # nominal arm (handeye.experiments.noise.NOMINAL) and a warning says so
+
 The pose file's lines: a header row, then one row per view; blank lines and lines starting with ``#`` are
 skipped; row numbers in messages count data rows from 1, line numbers count every line of the file.
 
@@ -143,6 +149,10 @@ class Dataset:
     touch_sigma_mm : float or None
         ``[touch] sigma_mm``: the declared 1σ error per axis of `p_touch_base_mm`, mm (None: not declared).
     description : str
+    repeatability_mm : float or None
+        ``[robot] repeatability_mm``: the arm's published ISO 9283 repeatability RP, mm (None: not declared).
+    jitter_deg : float or None
+        ``[robot] jitter_deg``: 1σ per axis of a reported pose's orientation error, degrees (None: not declared).
     """
 
     root: Path
@@ -155,6 +165,8 @@ class Dataset:
     p_touch_base_mm: Array | None = None
     description: str = ""
     touch_sigma_mm: float | None = None
+    repeatability_mm: float | None = None
+    jitter_deg: float | None = None
 
     @property
     def n_views(self) -> int:
@@ -458,7 +470,7 @@ def load_dataset(folder: str | os.PathLike) -> Dataset:
     except tomllib.TOMLDecodeError as exc:
         raise DatasetError(f"{toml_path}: not valid TOML: {exc}") from None
     top = _Table(doc, toml_path, None)
-    top.check_keys(("setup", "description", "target", "camera", "poses", "touch"), ("setup", "target", "poses"))
+    top.check_keys(("setup", "description", "target", "camera", "poses", "touch", "robot"), ("setup", "target", "poses"))
     setup = top.enum("setup", SETUPS)
     description = top.string("description", "")
     target = _target_from_table(top.table("target"))
@@ -475,7 +487,18 @@ def load_dataset(folder: str | os.PathLike) -> Dataset:
             touch_sigma = touch.number("sigma_mm")
             if touch_sigma < 0:
                 raise DatasetError(f"{touch.where('sigma_mm')}: expected a non-negative number (1σ per axis, mm), {touch._got(touch_sigma)}")
+    robot = top.table("robot")
+    arm: dict[str, float | None] = {"repeatability_mm": None, "jitter_deg": None}
+    if robot is not None:
+        robot.check_keys(tuple(arm), ())
+        for key in arm:
+            if key in robot.doc:
+                arm[key] = robot.number(key)
+                if arm[key] < 0:
+                    raise DatasetError(f"{robot.where(key)}: expected a non-negative number "
+                                       f"({'the ISO 9283 repeatability, mm' if key == 'repeatability_mm' else '1σ per axis, degrees'}), "
+                                       f"{robot._got(arm[key])}")
     Ts_gripper2base.setflags(write=False)
     return Dataset(root=root, setup=setup, target=target, camera=camera, images=tuple(images),
                    Ts_gripper2base=Ts_gripper2base, declared=declared, p_touch_base_mm=p_touch, description=description,
-                   touch_sigma_mm=touch_sigma)
+                   touch_sigma_mm=touch_sigma, **arm)
