@@ -448,44 +448,92 @@ def full_model_priors(dataset: Dataset, views: list[View], warn: list[str]) -> F
                            touch_sigma_mm=touch)
 
 
-def robot_corrections(fit: FullModelFit, *, setup: str, Ts_gripper2base: Array, priors: FullModelPriors,
-                      images: list[str]) -> dict[str, Any]:
-    """The robot-pose corrections ``ba_full`` inferred, per view, against what the arm's priors allow.
+def _corrections_d2(dp: Array, dw: Array, priors: FullModelPriors) -> tuple[Array, int]:
+    """Squared Mahalanobis distances of corrections (δp (n, 3) mm, δω (n, 3) rad) under the priors, and their degrees of freedom."""
+    d2, dof = np.zeros(len(dp)), 0
+    if priors.repeatability_sigma_mm > 0:
+        d2, dof = d2 + np.sum(dp**2, axis=1) / priors.repeatability_sigma_mm**2, dof + 3
+    if priors.jitter_sigma_rad > 0:
+        d2, dof = d2 + np.sum(dw**2, axis=1) / priors.jitter_sigma_rad**2, dof + 3
+    return d2, dof
 
-    Each view's correction is reported as the change of its gripper → base pose: the TCP's position change in
-    the base frame (mm) and its orientation change on the gripper side (deg, rotation vector).  Its squared
-    Mahalanobis distance under the prior is ``d² = |δp|²/σ_rep² + |δω|²/σ_jit²`` in the model's own parameters
-    (:func:`solve_full_model`; a σ of 0 leaves its term out); the view is flagged when d² exceeds the χ² quantile
-    :data:`CORRECTION_QUANTILE` with 3 per free prior degrees of freedom — a false-alarm rate ≤ 0.1 % per view
-    under the model (the fitted correction is the posterior mean, whose covariance is below the prior's).
+
+def robot_corrections(fit: FullModelFit, *, setup: str, Ts_gripper2base: Array, views: list[View], camera: PinholeCamera,
+                      priors: FullModelPriors, p_touch_base_mm: Array | None = None) -> dict[str, Any]:
+    """The robot-pose corrections ``ba_full`` infers, per view, against what the arm's priors allow; bad views flagged.
+
+    A correction is the change of a view's gripper → base pose: the TCP's position change in the base frame (mm)
+    and its orientation change on the gripper side (deg, rotation vector).  Its squared Mahalanobis distance under
+    the prior is ``d² = |δp|²/σ_rep² + |δω|²/σ_jit²`` in the model's own parameters (:func:`solve_full_model`; a σ
+    of 0 leaves its term out).  A Gaussian prior spreads one bad pose over all the others (five 0.6 mm corrections
+    cost less than one of 5 mm), so the views are tested one at a time, as in Baarda's data snooping: the view of
+    largest d² above the χ² quantile :data:`CORRECTION_QUANTILE` (3 degrees of freedom per free prior) is flagged
+    and the fit repeated without it, until no view is above or half the views are flagged.  A flagged view's
+    correction is then the one its own image asks for: the carrier pose ``B·W⁻¹·X`` its PnP pose W implies under
+    the final fit's X and board B.  Under the model a good view is flagged in the first round with probability
+    ≤ 0.1 % (the fitted correction is the posterior mean, whose covariance is below the prior's).  When half the
+    views are flagged and others are still above the limit, the priors (or the camera model) do not fit the data
+    at all: the snooping is abandoned and the all-views fit's corrections are reported, every view above the limit
+    flagged (``"abandoned"`` in the rule).
     """
     G = np.asarray(Ts_gripper2base, dtype=float)
-    G_fit = fit.Ts_gripper2base if setup == "eye_in_hand" else np.stack([invert_transform(T) for T in fit.Ts_gripper2base])
-    dp = G_fit[:, :3, 3] - G[:, :3, 3]
-    dw = Rotation.from_matrix(np.transpose(G[:, :3, :3], (0, 2, 1)) @ G_fit[:, :3, :3]).as_rotvec()
-    d2 = np.zeros(len(G))
-    dof = 0
-    if priors.repeatability_sigma_mm > 0:
-        d2 += np.sum(fit.position_corrections_mm**2, axis=1) / priors.repeatability_sigma_mm**2
-        dof += 3
-    if priors.jitter_sigma_rad > 0:
-        d2 += np.sum(fit.rotation_corrections_rad**2, axis=1) / priors.jitter_sigma_rad**2
-        dof += 3
+    n = len(G)
+    C = _carriers(setup, G)
+    keep, flagged = list(range(n)), []
+    dp, dw = fit.position_corrections_mm.copy(), fit.rotation_corrections_rad.copy()
+    C_fit = np.array(fit.Ts_gripper2base, dtype=float)
+    d2, dof = _corrections_d2(dp, dw, priors)
+    first = (dp.copy(), dw.copy(), C_fit.copy(), d2.copy())
     limit = float(chi2_distribution.ppf(CORRECTION_QUANTILE, dof)) if dof else None
+    while limit is not None and len(flagged) < n // 2:
+        worst = max(keep, key=lambda k: d2[k])
+        if d2[worst] <= limit:
+            break
+        flagged.append(worst)
+        keep = [k for k in range(n) if k not in flagged]
+        try:
+            _, _, sub = solve_full_model(setup=setup, Ts_gripper2base=G[keep], views=[views[k] for k in keep], camera=camera,
+                                         priors=priors, p_touch_base_mm=p_touch_base_mm,
+                                         init=(invert_transform(fit.T_gripper2cam), fit.T_target2base))
+        except (DegenerateMotionError, ValueError, np.linalg.LinAlgError):
+            break  # the remaining views cannot be fitted alone: keep the last fit's corrections
+        dp[keep], dw[keep], C_fit[keep] = sub.position_corrections_mm, sub.rotation_corrections_rad, sub.Ts_gripper2base
+        X, B = sub.T_gripper2cam, sub.T_target2base
+        for k in flagged:  # the carrier pose the view's own image implies: W = X·C⁻¹·B, so C = B·W⁻¹·X
+            C_fit[k] = B @ invert_transform(views[k].T_target2cam) @ X
+            dp[k] = C_fit[k][:3, 3] - C[k][:3, 3]
+            dw[k] = Rotation.from_matrix(C[k][:3, :3].T @ C_fit[k][:3, :3]).as_rotvec()
+        d2, _ = _corrections_d2(dp, dw, priors)
+    abandoned = limit is not None and any(d2[k] > limit for k in keep)
+    if abandoned:  # half the views flagged and more still above: the priors do not fit these data, one view at a time means
+        # nothing, and poses implied by a fit to the rest extrapolate — report the all-views fit, every view above the limit flagged
+        dp, dw, C_fit, d2 = first
+        flagged = [k for k in range(n) if d2[k] > limit]
+    G_fit = C_fit if setup == "eye_in_hand" else np.stack([invert_transform(T) for T in C_fit])
+    dpos = G_fit[:, :3, 3] - G[:, :3, 3]
+    drot = Rotation.from_matrix(np.transpose(G[:, :3, :3], (0, 2, 1)) @ G_fit[:, :3, :3]).as_rotvec()
     rows = []
-    for k, image in enumerate(images):
-        rows.append({"image": image, "position_mm": np.round(dp[k], 4).tolist(), "rotation_deg": np.round(np.degrees(dw[k]), 5).tolist(),
-                     "position_norm_mm": round(float(np.linalg.norm(dp[k])), 4),
-                     "rotation_norm_deg": round(float(np.degrees(np.linalg.norm(dw[k]))), 5),
+    for k, v in enumerate(views):
+        rows.append({"image": v.image, "position_mm": np.round(dpos[k], 4).tolist(), "rotation_deg": np.round(np.degrees(drot[k]), 5).tolist(),
+                     "position_norm_mm": round(float(np.linalg.norm(dpos[k])), 4),
+                     "rotation_norm_deg": round(float(np.degrees(np.linalg.norm(drot[k]))), 5),
                      "mahalanobis": round(float(np.sqrt(d2[k])), 3) if dof else None,
-                     "flagged": bool(dof and d2[k] > limit)})
+                     "flagged": k in flagged, "from": "its own image" if (k in flagged and not abandoned) else "the fit"})
+    # the whole fit against the model: rᵀr of the whitened residuals is χ² with (corner coordinates + touch rows − the 12
+    # parameters of X and the board) degrees of freedom (each pose correction brings one prior row per parameter)
+    n_coords = int(sum(2 * len(v.image_points) for v in views))
+    fit_dof = n_coords - 12 + (3 if (setup == "eye_in_hand" and priors.touch_used and p_touch_base_mm is not None) else 0)
+    fit_limit = float(chi2_distribution.ppf(CORRECTION_QUANTILE, fit_dof))
     return {"sigma_position_mm": priors.repeatability_sigma_mm, "sigma_rotation_deg": float(np.degrees(priors.jitter_sigma_rad)),
             "pixel_sigma_px": round(priors.pixel_sigma_px, 4), "dof": dof,
+            "chi2": round(float(fit.chi2), 2), "chi2_dof": fit_dof, "chi2_limit": round(fit_limit, 2), "fit_ok": bool(fit.chi2 <= fit_limit),
             "mahalanobis_limit": None if limit is None else round(float(np.sqrt(limit)), 3),
-            "rule": (f"flagged when the correction's Mahalanobis distance under the prior exceeds {np.sqrt(limit):.2f} "
-                     f"(χ²_{dof} quantile {CORRECTION_QUANTILE}: ≤ {100 * (1 - CORRECTION_QUANTILE):.1f} % false alarms per view)")
+            "rule": (f"flagged one at a time while the largest Mahalanobis distance under the prior exceeds {np.sqrt(limit):.2f} "
+                     f"(χ²_{dof} quantile {CORRECTION_QUANTILE}: ≤ {100 * (1 - CORRECTION_QUANTILE):.1f} % false alarms per view), "
+                     "refitting without the flagged views" + ("; abandoned: more than half the views are above the limit, so the "
+                                                              "all-views fit's corrections are shown" if abandoned else ""))
             if limit is not None else "no prior on the corrections (exact arm): nothing to test",
-            "views": rows, "flagged": [r["image"] for r in rows if r["flagged"]]}
+            "views": rows, "flagged": [views[k].image for k in sorted(flagged)]}
 
 
 # ------------------------------------------------------------------ conventions and units
@@ -830,7 +878,8 @@ def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = F
     corrections = None
     full = next((m for m in results if m.name == FULL_BA and m.fit is not None), None)
     if full is not None:
-        corrections = robot_corrections(full.fit, setup=dataset.setup, Ts_gripper2base=G, priors=priors, images=[v.image for v in used])
+        corrections = robot_corrections(full.fit, setup=dataset.setup, Ts_gripper2base=G, views=used, camera=camera, priors=priors,
+                                        p_touch_base_mm=dataset.p_touch_base_mm)
         many = len(corrections["flagged"]) > len(used) / 2
         for v, row in zip(used, corrections["views"]):
             if row["flagged"]:
@@ -838,6 +887,10 @@ def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = F
                                      f"Mahalanobis distance {row['mahalanobis']:.1f} under the declared arm (limit {corrections['mahalanobis_limit']:.2f})")
                 if not many:
                     warn.append(f"view {v.image}: {v.correction_flag}")
+        if not corrections["fit_ok"]:
+            warn.append(f"{FULL_BA}: its whitened residuals sum to χ² = {corrections['chi2']:.0f} where {corrections['chi2_dof']} degrees of "
+                        f"freedom allow ≤ {corrections['chi2_limit']:.0f} (99.9 %): the pixel σ and the arm's priors together do not explain "
+                        "the data — priors too tight (the corrections are then held small, not flagged) or a camera model that leaves errors")
         if many:
             med = float(np.median([r["mahalanobis"] for r in corrections["views"]]))
             warn.append(f"{FULL_BA}: {len(corrections['flagged'])} of {len(used)} views need robot-pose corrections beyond what the declared arm "

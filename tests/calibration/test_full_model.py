@@ -199,3 +199,30 @@ def test_the_fits_posterior_is_the_bound_evaluated_at_the_estimate(both, name):
     held = fm.ba_full(**kw, estimate_intrinsics=False)
     assert held.camera == m.camera
     assert held.x_covariance.rotation_std_deg < fit.x_covariance.rotation_std_deg  # claiming exact intrinsics claims more
+
+
+def test_ba_full_on_partial_views_is_exact_and_uses_only_the_points_seen(both):
+    """Per-view object points (a partial ChArUco view): each view a different subset, in its own order."""
+    d = both["rotations"]
+    rng = np.random.default_rng(5)
+    m = len(d.board.corners)
+    picks = [rng.permutation(m)[: m - 7 * k] for k in range(len(d.Ts_target2cam))]  # view k misses 7k points, shuffled
+    corners = [project_points(d.camera, T, d.board.corners[p]) for T, p in zip(d.Ts_target2cam, picks)]
+    priors = fm.FullModelPriors.from_noise(REALISTIC, camera=d.camera, n_touches=0)
+    X0 = d.T_gripper2cam.copy()
+    X0[:3, 3] += 2.0  # start 3.5 mm off
+    kw = dict(corners=corners, board=None, camera=d.camera, Ts_gripper2base=d.Ts_gripper2base, priors=priors,
+              T_gripper2cam_init=X0, T_target2base_init=d.T_target2base)
+    fit = fm.ba_full(**kw, object_points=[d.board.corners[p] for p in picks])
+    np.testing.assert_allclose(fit.T_gripper2cam, d.T_gripper2cam, atol=1e-7)  # exact data: LM's 1e-10 relative tolerances
+    # a wrong measurement of a point the view does not list must not matter; one it lists must
+    pts, obs, seen = fm.points_seen_from([d.board.corners[p] for p in picks], corners)
+    assert seen.sum() == sum(len(p) for p in picks) and seen[0].all() and not seen[-1].all()
+    assert pts.shape == (m, 3)
+    with pytest.raises(ValueError, match=r"`object_points`: expected one \(m_i, 3\) array per view \(4\), got 3"):
+        fm.ba_full(**kw, object_points=[d.board.corners[p] for p in picks][:3])
+    with pytest.raises(ValueError, match=r"`object_points\[0\]`: expected distinct target points"):
+        fm.ba_full(**{**kw, "corners": [np.vstack([corners[0], corners[0][:1]])] + corners[1:]},
+                   object_points=[np.vstack([d.board.corners[picks[0]], d.board.corners[picks[0][:1]]])] + [d.board.corners[p] for p in picks[1:]])
+    with pytest.raises(ValueError, match="`board`: expected a Checkerboard"):
+        fm.ba_full(**kw)

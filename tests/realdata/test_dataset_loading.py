@@ -177,8 +177,8 @@ BAD = {
     # the folder and its TOML
     "no dataset.toml": (no_toml, r"expected a data set folder holding dataset.toml, found no .*dataset\.toml"),
     "TOML syntax": (lambda r: edit_toml(r, "square_mm = 30.0", "square_mm = = 30"), r"dataset\.toml: not valid TOML: .*line 6"),
-    "unknown top-level key": (lambda r: edit_toml(r, 'setup = "eye_in_hand"', 'setup = "eye_in_hand"\nrobot = "ur5"'),
-                              r"dataset\.toml: unknown key 'robot'; known keys: setup, description, target"),
+    "unknown top-level key": (lambda r: edit_toml(r, 'setup = "eye_in_hand"', 'setup = "eye_in_hand"\narm = "ur5"'),
+                              r"dataset\.toml: unknown key 'arm'; known keys: setup, description, target"),
     "unknown key in [poses]": (lambda r: edit_toml(r, 'unit = "m"', 'unit = "m"\nunits = "m"'),
                                r"\[poses\] unknown key 'units' \(did you mean 'unit'\?\)"),
     "unknown key in [camera]": (lambda r: edit_toml(r, "fx = 1333.3", "fx = 1333.3\nk1 = 0.1"), r"\[camera\] unknown key 'k1'"),
