@@ -56,7 +56,7 @@ from ..vision import opencv
 from ..vision.targets import Target, resolve_symmetries, target_symmetries
 from ..world.camera import PinholeCamera
 from .bundle import ba_reprojection_stacked
-from .dataset import Dataset
+from .dataset import RP_PER_SIGMA, Dataset
 
 #: The robust bundle adjustment's name among the methods.
 ROBUST_BA = "ba_reprojection"
@@ -72,10 +72,6 @@ OUTLIER_MADS = 5.0
 ROBUST_SCALE_PX = 1.0
 #: The full-model bundle adjustment's name among the methods.
 FULL_BA = "ba_full"
-#: ISO 9283's pose repeatability RP is the mean plus 3 standard deviations of the distances of repeated visits
-#: from their mean; for an isotropic Gaussian error of σ per axis the distance has mean 1.596 σ and std 0.673 σ,
-#: so RP = 3.62 σ (the factor :mod:`handeye.experiments.noise` uses for the UR10's ±0.1 mm).
-RP_PER_SIGMA = 3.6
 #: A view's robot-pose correction is flagged when its squared Mahalanobis distance under the prior exceeds the
 #: chi-square quantile of this probability (6 degrees of freedom with both priors).  The correction the fit
 #: infers is the posterior mean, whose covariance (prior − posterior) is below the prior's, so under the model

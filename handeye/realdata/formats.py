@@ -331,14 +331,16 @@ def toml_from_dict(doc: Mapping) -> str:
 
 def write_dataset(out_dir: str | os.PathLike, *, setup: str, target: Mapping, poses: Mapping,
                   rows: Sequence[tuple[str, Sequence[float]]], camera: Mapping | None = None,
-                  touch: Mapping | None = None, description: str | None = None, overwrite: bool = False) -> Path:
+                  touch: Mapping | None = None, description: str | None = None, overwrite: bool = False,
+                  robot: Mapping | None = None) -> Path:
     """Write ``dataset.toml`` and the pose file into `out_dir`; return `out_dir`.
 
     Parameters
     ----------
     setup : {"eye_in_hand", "eye_to_hand"}
-    target, camera, touch : mapping
-        The ``[target]``, ``[camera]`` (None: omitted, the intrinsics are calibrated) and ``[touch]`` tables.
+    target, camera, touch, robot : mapping
+        The ``[target]``, ``[camera]`` (None: omitted, the intrinsics are calibrated), ``[touch]`` and ``[robot]``
+        (the arm's figures: ``repeatability_mm``, ``jitter_deg``) tables.
     poses : mapping
         The ``[poses]`` table without ``file`` (``format``, ``unit``, ``frame``, ``angles``, ``euler``);
         ``file`` defaults to ``"poses.csv"``.
@@ -364,6 +366,8 @@ def write_dataset(out_dir: str | os.PathLike, *, setup: str, target: Mapping, po
     doc["poses"] = poses
     if touch is not None:
         doc["touch"] = dict(touch)
+    if robot is not None:
+        doc["robot"] = dict(robot)
     with open(out_dir / poses["file"], "w", newline="", encoding="utf-8") as f:
         writer = csv.writer(f, lineterminator="\n")
         writer.writerow(["image", *POSE_COLUMNS.get(poses.get("format"), ())])

@@ -31,6 +31,9 @@ The world (seed-independent, :func:`simulated_design`):
 * ``design="translations"`` (eye-in-hand only): the paper's — :func:`handeye.experiments.designs.translation_design`
   from position A (37 mm along base y, 55 mm along base x, …) and the touched target origin in ``[touch]``.
 
+``[robot]`` holds the simulated arm's figures as a data sheet gives them (``repeatability_mm`` = RP =
+:data:`~handeye.realdata.dataset.RP_PER_SIGMA` × σ, ``jitter_deg``), the priors of ``ba_full``.
+
 Every commanded pose is checked against the UR10's inverse kinematics (the arm reaches it within its joint limits).
 
 The measurement chain, per view (the arm errors of :mod:`handeye.experiments.noise`): the arm reaches the
@@ -68,7 +71,7 @@ from ..vision.targets import Target
 from ..world.camera import BoardOutOfViewError, PinholeCamera, project_points
 from ..world.robot import UnreachablePoseError, inverse_kinematics
 from ..world.scene import paper_scene
-from .dataset import FRAMES, SETUPS
+from .dataset import FRAMES, RP_PER_SIGMA, SETUPS
 from .formats import ANGLE_FORMATS, POSE_FORMATS, check_pose_options, row_from_transform, write_dataset
 
 __all__ = ["DESIGNS", "INTRINSICS", "SimulatedDesign", "TARGETS", "read_truth", "simulated_design", "write_simulated_dataset"]
@@ -527,7 +530,8 @@ def write_simulated_dataset(out_dir: str | os.PathLike, *, rng: np.random.Genera
             opencv.write_image(tmp / name, _render(picture, A, d.camera, W, sensor_noise, rng))
         write_dataset(tmp, setup=d.setup, target=_target_table(d.target), poses=poses, rows=rows, camera=camera,
                       touch=None if touch is None else {"origin_base_mm": [float(x) for x in touch], "sigma_mm": float(noise.touch_sigma_mm)},
-                      description=_description(d, intrinsics, noise, sensor_noise))
+                      description=_description(d, intrinsics, noise, sensor_noise),
+                      robot={"repeatability_mm": float(noise.repeatability_sigma_mm * RP_PER_SIGMA), "jitter_deg": float(noise.jitter_sigma_deg)})
         (tmp / "truth.json").write_text(_dumps(truth), encoding="utf-8")
         _move_into_place(tmp, path)
     except BaseException:

@@ -17,12 +17,19 @@ CASES = {"eye_in_hand-chessboard": dict(setup="eye_in_hand", target="chessboard"
          "eye_to_hand-charuco": dict(setup="eye_to_hand", target="charuco", frame="base2gripper")}
 
 
-def _write(folder, robot=ROBOT, **kwargs):
+def _write(folder, robot=None, **kwargs):
+    """A simulated data set; `robot`: its [robot] table replaced by this text ("" = none), None = as written."""
     write_simulated_dataset(folder, rng=np.random.default_rng(20261213), n_views=8, **kwargs)
-    if robot:
-        with open(folder / "dataset.toml", "a", encoding="utf-8") as f:
-            f.write(robot)
+    if robot is not None:
+        toml = (folder / "dataset.toml").read_text(encoding="utf-8")
+        assert toml.count("\n[robot]\n") == 1 and toml.rstrip().endswith(f"jitter_deg = {DEFAULT_NOISE.jitter_sigma_deg!r}")  # the last table
+        (folder / "dataset.toml").write_text(toml[:toml.index("\n[robot]\n")] + "\n" + robot, encoding="utf-8")
     return folder
+
+
+def test_the_simulator_writes_its_arm_as_a_data_sheet_would(tmp_path):
+    toml = _write(tmp_path / "sheet").joinpath("dataset.toml").read_text(encoding="utf-8")
+    assert toml.endswith(ROBOT.lstrip("\n"))
 
 
 @pytest.fixture(scope="module", params=list(CASES))
