@@ -891,8 +891,8 @@ def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = F
             med = float(np.median([r["mahalanobis"] for r in corrections["views"]]))
             warn.append(f"{FULL_BA}: {len(corrections['flagged'])} of {len(used)} views need robot-pose corrections beyond what the declared arm "
                         f"allows (median Mahalanobis distance {med:.1f}, limit {corrections['mahalanobis_limit']:.2f}): not a few bad views but "
-                        "priors that do not fit these data — the arm's figures are optimistic for it, or the camera model (intrinsics, "
-                        "distortion) leaves errors the fit can only put on the poses")
+                        "priors that do not fit these data — the declared arm figures are optimistic, or the camera model (intrinsics, "
+                        "distortion) leaves errors that the fit can only put on the poses")
     recommended, why = recommend(results)
     best = next(m for m in results if m.name == recommended)
     for k in outlier_views(best.holdout_per_view_px):
