@@ -149,3 +149,21 @@ def test_consistent_priors_pass_the_fits_chi_square(fitted):
                                      priors=priors)
     assert rc["fit_ok"], (rc["chi2"], rc["chi2_limit"])
     assert rc["chi2_dof"] == sum(2 * len(v.image_points) for v in m.used) - 12
+
+
+@pytest.mark.slow
+def test_on_the_real_data_set_ba_full_beats_opencv_and_its_corrections_indict_the_model():
+    """ROS-Industrial's Kinect set under the nominal arm (its arm is not named): ba_full's held-out error is below every
+    OpenCV solver's, every view needs a correction beyond the prior and the fit fails its χ² test (notebook 10)."""
+    from pathlib import Path
+
+    real = load_dataset(Path(__file__).resolve().parents[2] / "datasets" / "ros-industrial-test_set_10x10")
+    res = calibrate.calibrate_dataset(real, rng=np.random.default_rng(0), bootstrap=5)
+    by_name = {m.name: m for m in res.methods}
+    full = by_name[calibrate.FULL_BA]
+    assert full.refused is None
+    assert full.holdout_reprojection_px < min(by_name[n].holdout_reprojection_px for n in calibrate.SOLVERS)
+    rc = res.robot_corrections
+    assert any("no [robot]" in w for w in res.warnings)
+    assert not rc["fit_ok"] and "abandoned" in rc["rule"] and len(rc["flagged"]) > len(rc["views"]) / 2
+    assert sum("priors that do not fit these data" in w for w in res.warnings) == 1
