@@ -947,6 +947,8 @@ def format_result(result: CalibrationResult) -> str:
             lines.append(f"  {row['image'][-24:]:24s} {row['position_norm_mm']:8.3f} {row['rotation_norm_deg']:8.4f} "
                          f"{f(row['mahalanobis'], 1):>11s}" + ("  flagged" if row["flagged"] else ""))
         lines.append(f"  {rc['rule']}; {len(rc['flagged'])} of {len(rc['views'])} views flagged")
+        lines.append(f"  whole fit: χ² = {rc['chi2']:.0f} for {rc['chi2_dof']} degrees of freedom (99.9 % limit {rc['chi2_limit']:.0f}): "
+                     + ("passes" if rc["fit_ok"] else "fails"))
     skipped = [v for v in result.views if not v.used]
     if skipped:
         lines += ["", "views skipped:"] + [f"  {v.image}: {v.reason}" for v in skipped]

@@ -105,6 +105,7 @@ def test_a_robot_pose_off_by_5_mm_is_flagged(case, tmp_path):
     assert d["robot_corrections"]["views"][3]["flagged"] and d["views"][3]["robot_correction_flag"]
     text = calibrate.format_result(res)
     assert "robot-pose corrections inferred by ba_full" in text and "1 of 8 views flagged" in text
+    assert "whole fit: χ² = " in text
 
 
 def test_missing_priors_warn_and_take_the_nominal_arm(tmp_path):
