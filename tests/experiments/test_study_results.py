@@ -17,14 +17,14 @@ Criterion, and why it neither flakes nor always passes:
   move together — one quick sample of 30 trials that is 1σ off for one method puts most of that
   method's 47 levels outside at once.  There are only 18 such groups (6 methods × 3 quantities), and
   bootstrap intervals from 30 trials of skewed errors are a little narrow, so the fraction outside is
-  lumpy: at the committed state 17.8 % of the 545 points are outside (centroid and ba_reprojection
-  account for most), the median ratio is 0.50 (0.34 for exact intervals).  At most
+  lumpy: at the committed state 21.8 % of the 545 points are outside (centroid and ba_reprojection
+  account for nearly all), the median ratio is 0.59 (0.34 for exact intervals).  At most
   :data:`MAX_FRACTION_OUTSIDE` = 30 % may be outside: five of the 18 groups wholly outside;
 * no point may exceed :data:`MAX_RATIO` = 2.5, ≈ 4.9σ of the difference: by chance ≈ 1e-6 per point,
   so, whatever the correlations, at most 545 × 1e-6 ≈ 5e-4 for any of them (the union bound; at
-  the committed state the largest ratio is 1.88).  A change of one method's RMS by more than ≈ 2.5
-  combined half-widths (≈ 40 % of the value for the quick run's ± 13 % and a 100-trial full run's
-  ± 9 %; less where the errors scatter little) at any point fails;
+  the committed state the largest ratio is 1.95).  A change of one method's RMS by more than ≈ 2.5
+  combined half-widths (≈ 35 % of the value for the quick run's ± 13 % and the full run's ± 5 %;
+  less where the errors scatter little) at any point fails;
 * :func:`test_the_check_catches_a_drift` shows that it does: the committed result with one method's
   errors scaled by 1.3, or every method's by 1.15, fails the criterion.
 """
@@ -45,7 +45,7 @@ def full():
 
 
 def test_committed_full_results_are_complete(full):
-    assert full["preset"] == "full" and full["trials"] >= 100 and full["seed"] != 0  # independent of the quick run's seed 0
+    assert full["preset"] == "full" and full["trials"] == study.PRESETS["full"][1] and full["seed"] != 0  # independent of the quick run's seed 0
     assert full["skipped"] == []  # every level of every factor, the 800 mm board included
     methods = list(full["methods"])
     for factor, levels in study.SWEEPS_FULL.items():
