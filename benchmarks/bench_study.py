@@ -25,6 +25,8 @@ def main() -> None:
     n_images = sorted({c.n_images for p in study.PRESETS for c in study.cells_of(p)})
     print(f"methods: {', '.join(study.STUDY_METHODS)}; {args.workers} process(es); {args.trials} trials per measured cell")
     with worker_pool(args.workers) as pool:
+        # warm-up, not timed: the workers' start and imports would otherwise be charged to the first cell
+        study.run_cell(study.NOMINAL_CELL, trials=2 * args.workers * 8, seed=1, scene=scene, pool=pool, task_points=points)
         for n in n_images:
             cell = study.NOMINAL_CELL.with_factor("n_images", n)
             t0 = time.perf_counter()
