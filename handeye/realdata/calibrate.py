@@ -385,17 +385,33 @@ def rotation_richness_warning(Ts_gripper2base: Array, images: list[str]) -> str 
             f"views turned about different axes by 20–90° to determine X better")
 
 
+#: Held-out reprojection RMS values within this fraction of the lowest are a tie (far below the sampling
+#: uncertainty of a leave-one-out estimate over a few views; without it, rounding could decide the choice).
+TIE_FRACTION = 1e-3
+
+
 def recommend(methods: list[MethodResult]) -> tuple[str, str]:
-    """The method with the lowest held-out reprojection RMS, and why (against the runner-up)."""
-    ranked = sorted((m for m in methods if m.refused is None and m.holdout_reprojection_px is not None),
-                    key=lambda m: m.holdout_reprojection_px)
-    if not ranked:
+    """The method with the lowest held-out reprojection RMS, and why (against the runner-up).
+
+    Methods within :data:`TIE_FRACTION` of the lowest RMS are tied; a tie goes to the method listed
+    first in `methods` (the order ``calibrate`` runs them in), so the choice does not hang on the last
+    digits of a floating-point sum.
+    """
+    candidates = [m for m in methods if m.refused is None and m.holdout_reprojection_px is not None]
+    if not candidates:
         raise DegenerateMotionError("no method could be cross-validated on these views: " + "; ".join(
             f"{m.name}: {m.refused or 'every refit without one view failed (too few views left to determine X)'}" for m in methods))
-    best = ranked[0]
+    lowest = min(m.holdout_reprojection_px for m in candidates)
+    tied = [m for m in candidates if m.holdout_reprojection_px <= lowest * (1 + TIE_FRACTION)]
+    best = tied[0]
     why = f"{best.name}: lowest held-out reprojection error ({best.holdout_reprojection_px:.3f} px RMS over the left-out views"
-    if len(ranked) > 1:
-        why += f"; next {ranked[1].name} {ranked[1].holdout_reprojection_px:.3f} px"
+    if len(tied) > 1:
+        others = ", ".join(m.name for m in tied[1:])
+        why += f"; tied within {TIE_FRACTION:.1%} with {others}, chosen as listed first"
+    else:
+        ranked = sorted(candidates, key=lambda m: m.holdout_reprojection_px)
+        if len(ranked) > 1:
+            why += f"; next {ranked[1].name} {ranked[1].holdout_reprojection_px:.3f} px"
     return best.name, why + ")"
 
 

@@ -167,3 +167,17 @@ def test_detection_on_two_threads_gives_what_one_gives():
     for a, b in zip(one, two):
         np.testing.assert_array_equal(a.image_points, b.image_points)
         np.testing.assert_array_equal(a.object_points, b.object_points)
+
+
+def test_recommend_breaks_a_near_tie_by_the_listed_order_and_says_so():
+    from handeye.realdata.calibrate import TIE_FRACTION, MethodResult, recommend
+
+    a = MethodResult(name="shah", holdout_reprojection_px=1.0000007)
+    b = MethodResult(name="ba_full", holdout_reprojection_px=1.0)
+    c = MethodResult(name="park", holdout_reprojection_px=1.5)
+    name, why = recommend([a, b, c])
+    assert name == "shah" and "tied within 0.1% with ba_full" in why
+    # beyond the tie fraction the lower one wins, with the runner-up named
+    b_far = MethodResult(name="ba_full", holdout_reprojection_px=1.0000007 / (1 + 3 * TIE_FRACTION))
+    name, why = recommend([a, b_far, c])
+    assert name == "ba_full" and "next shah" in why
