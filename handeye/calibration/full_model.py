@@ -449,14 +449,6 @@ def _skew(v: Array) -> Array:
     return S
 
 
-def _numerical_jacobian(f, x: Array, h: float = 1e-6) -> Array:
-    cols = []
-    for k in range(len(x)):
-        e = np.zeros_like(x)
-        e[k] = h
-        cols.append((f(x + e) - f(x - e)) / (2 * h))
-    return np.array(cols).T
-
 
 def _truth_model(*, board: Checkerboard, camera: PinholeCamera, Ts_gripper2base: ArrayLike, T_gripper2cam: ArrayLike,
                  T_target2base: ArrayLike, priors: FullModelPriors, information: bool = True) -> Any:

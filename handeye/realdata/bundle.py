@@ -27,7 +27,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.optimize import OptimizeResult
 
-from ..core.transforms import matrix_from_rotvec, rotvec_from_matrix, transform_from
+from ..core.transforms import invert_transforms, matrix_from_rotvec, rotvec_from_matrix, transform_from
 from ..core.validation import Array, check_array, check_transform, check_transforms
 from ..world.camera import PinholeCamera
 
@@ -57,14 +57,6 @@ def left_jacobian(rotvec: ArrayLike) -> Array:
     return np.eye(3) + a * K + b * (K @ K)
 
 
-def _invert_stack(Ts: Array) -> Array:
-    out = np.zeros_like(Ts)
-    Rt = np.transpose(Ts[:, :3, :3], (0, 2, 1))
-    out[:, :3, :3] = Rt
-    out[:, :3, 3] = -np.einsum("nij,nj->ni", Rt, Ts[:, :3, 3])
-    out[:, 3, 3] = 1.0
-    return out
-
 
 class StackedViews:
     """Every view's points in one array, with the index of each point's view and the views' fixed carrier poses.
@@ -82,7 +74,7 @@ class StackedViews:
     def __init__(self, object_points: list[Array], image_points: list[Array], Ts_carrier2holder: Array) -> None:
         counts = [len(o) for o in object_points]
         self.view = np.repeat(np.arange(len(counts)), counts)  # (N,)
-        Ts_holder2carrier = _invert_stack(Ts_carrier2holder)
+        Ts_holder2carrier = invert_transforms(Ts_carrier2holder)
         self.points = np.concatenate(object_points)  # (N, 3), target frame
         self.observed = np.concatenate(image_points).ravel()  # (2N,), u0, v0, u1, v1, …
         self.Rs_holder2carrier = Ts_holder2carrier[:, :3, :3]  # (n, 3, 3), per view

@@ -6,6 +6,7 @@ import pytest
 from handeye.calibration import full_model as fm
 from handeye.calibration.methods import estimate_x
 from handeye.calibration.uncertainty import crb_rotation_design, crb_translation_design
+from handeye.core.numerics import jacobian_from_differences
 from handeye.core.validation import DegenerateMotionError
 from handeye.experiments import designs
 from handeye.experiments.noise import NOMINAL, REALISTIC, NoiseModel, random_measurements
@@ -49,7 +50,7 @@ def test_the_analytic_jacobian_is_the_derivative_of_the_residuals(both, name):
     model = fm._Model(board=d.board, camera=m.camera, Ts_gripper2base=d.Ts_gripper2base, X0=d.T_gripper2cam, B0=d.T_target2base,
                       priors=priors, p_touched=m.p_base_touched, corners=np.stack(m.corners))
     x = np.zeros(model.n_free)
-    J, Jn = model.jacobian(x), fm._numerical_jacobian(model.residuals, x)
+    J, Jn = model.jacobian(x), jacobian_from_differences(model.residuals, x)
     assert J.shape == (2 * len(d.Ts_gripper2base) * len(d.board.corners) + 3 + 6 * len(d.Ts_gripper2base) + 5, 12 + 6 * len(d.Ts_gripper2base) + 5)
     # central differences with h = 1e-6 on residuals of size ~1e4: truncation and rounding ≲ 1e-6 absolute
     np.testing.assert_allclose(J, Jn, atol=1e-5 * max(1.0, np.abs(Jn).max() * 1e-3))
