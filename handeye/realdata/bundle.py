@@ -202,25 +202,10 @@ def ba_reprojection_stacked(*, image_points: list[ArrayLike], object_points: lis
                             loss: str = "linear", f_scale_px: float = 1.0) -> tuple[Array, Array, object]:
     """The bundle adjustment of :func:`handeye.calibration.estimators.ba_reprojection_points`, faster (module docstring).
 
-    Parameters
-    ----------
-    image_points, object_points : list of array_like, shapes (m_i, 2) and (m_i, 3)
-        Per view, the detected points (px) and the target points they image (target frame, mm).
-    camera : PinholeCamera
-    Ts_gripper2base : array_like, shape (n, 4, 4)
-        The camera's carrier per view (gripper → base for eye-in-hand; for eye-to-hand pass
-        ``T_base2gripper``: then "gripper2cam" is base → camera and "target2base" target → gripper).
-    T_gripper2cam_init, T_target2base_init : array_like, shape (4, 4)
-        Starting values.
-    loss : {"linear", "soft_l1", "huber", "cauchy"}
-        scipy's loss; anything but ``linear`` down-weights residuals beyond `f_scale_px` (a bad view).
-
-    Returns
-    -------
-    T_gripper2cam, T_target2base : ndarray, shape (4, 4)
-    result : scipy OptimizeResult
-        With ``jac`` (the analytic Jacobian, 2N × 12, px per unit of the rotation vectors and per mm) and
-        ``fun`` (residuals, px) for the covariance.
+    Takes the same arguments and returns the same ``(T_gripper2cam, T_target2base, result)``; `result` is a scipy
+    ``OptimizeResult`` whose ``jac`` is the analytic Jacobian (2N × 12, px per unit of the rotation vectors and
+    per mm, weighted by the robust loss) and ``fun`` the residuals (px), for the covariance.  The scipy version
+    stays as the reference this one is tested against (``tests/realdata/test_bundle.py``).
     """
     Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
     if len(image_points) != len(Ts) or len(object_points) != len(Ts):
