@@ -8,6 +8,13 @@ design), plus a joint "realistic" cell (:data:`~handeye.experiments.noise.REALIS
 
 A factor is either a field of the :class:`~handeye.experiments.noise.NoiseModel` (in its unit:
 px, mm, rad, relative) or a design setting of :class:`StudyCell`.
+
+The two headline cells, nominal and realistic, also run ``ba_full`` (the estimator of the full
+model) on both designs, on the same measurements as the other methods, next to each design's
+full-model Cramér–Rao bound (:func:`~handeye.experiments.noise.full_model_bound`):
+:data:`HEADLINE_METHOD`, the ``"headline"`` rows of a result.  The sweeps do not run it: at
+≈ 0.1 s per call it would multiply the cost of every sweep point (ba_full: headline cells only,
+its cost per trial).
 """
 
 from __future__ import annotations
@@ -27,7 +34,7 @@ from ..paper.data import load_paper
 from ..world.camera import BoardOutOfViewError
 from ..world.scene import Scene, paper_scene, true_extrinsics
 from .designs import Design, rotation_design, run_method, translation_design
-from .noise import NOMINAL, REALISTIC, NoiseModel, pixel_only_bound, random_measurements
+from .noise import NOMINAL, REALISTIC, NoiseModel, full_model_bound, pixel_only_bound, random_measurements
 from .trials import rms, run_trials, summarise_errors, worker_pool
 
 #: The paper's board distance at position A (W1's tz, corrected), mm.
@@ -90,6 +97,11 @@ SWEEPS_QUICK = {
     "n_images": [3, 6],
 }
 PRESETS = {"quick": (SWEEPS_QUICK, 30), "full": (SWEEPS_FULL, 400)}
+
+#: The method the headline cells (nominal, realistic) add, on both designs, against the full-model bound.
+HEADLINE_METHOD = "ba_full"
+#: The headline cells, by name.
+HEADLINE_CELLS = {"nominal": NOMINAL_CELL, "realistic": REALISTIC_CELL}
 
 
 def display_value(factor: str, value: float) -> float:
@@ -177,54 +189,113 @@ def task_error_mm(estimate: Array, truth: Array, points_cam: Array) -> float:
     return float(np.linalg.norm(points_cam @ D[:3, :3].T + D[:3, 3], axis=1).mean())
 
 
+def _errors(method: str, design: Design, m, task_points: Array) -> tuple[float, ...]:
+    """(rotation rad, about the optical axis, across it, translation mm, task mm) of one method on one trial; NaNs if it fails."""
+    if m.Ts_target2cam is None:
+        return (np.nan,) * 5
+    try:
+        X = run_method(method, design=design, measurements=m)
+    except (ValueError, np.linalg.LinAlgError):
+        return (np.nan,) * 5
+    e = x_error(estimate=X, truth=design.T_gripper2cam)
+    return (float(np.linalg.norm(e[:3])), float(abs(e[2])), float(np.linalg.norm(e[:2])), float(np.linalg.norm(e[3:])),
+            task_error_mm(X, design.T_gripper2cam, task_points))
+
+
 def _trial(args: tuple) -> dict[str, Any]:
-    """One trial of one cell: errors of every method (common random numbers across methods and levels)."""
-    designs, cell, seed, trial, task_points = args
+    """One trial of one cell: errors of every method (common random numbers across methods and levels).
+
+    With `headline` true, also :data:`HEADLINE_METHOD` on each design, keyed ``(method, design)``,
+    on the same measurements (it draws nothing, so the other methods' numbers do not change).
+    """
+    designs, cell, seed, trial, task_points, *rest = args
+    headline = bool(rest and rest[0])
     rng = np.random.default_rng([seed, trial])  # the same draws at every level of every factor
-    out: dict[str, Any] = {}
+    out: dict[Any, Any] = {}
     for design_name, design in designs.items():
         m = random_measurements(design, cell.noise, rng=rng)
         for method, d in STUDY_METHODS.items():
-            if d != design_name:
-                continue
-            out[method] = (np.nan,) * 5
-            if m.Ts_target2cam is None:
-                continue
-            try:
-                X = run_method(method, design=design, measurements=m)
-            except (ValueError, np.linalg.LinAlgError):
-                continue
-            e = x_error(estimate=X, truth=design.T_gripper2cam)
-            out[method] = (float(np.linalg.norm(e[:3])), float(abs(e[2])), float(np.linalg.norm(e[:2])), float(np.linalg.norm(e[3:])),
-                           task_error_mm(X, design.T_gripper2cam, task_points))
+            if d == design_name:
+                out[method] = _errors(method, design, m, task_points)
+        if headline:
+            out[(HEADLINE_METHOD, design_name)] = _errors(HEADLINE_METHOD, design, m, task_points)
     return out
+
+
+def _row(method: str, design: Design, arr: Array, boot: np.random.Generator) -> dict[str, Any]:
+    """The summary row of one method's errors over the trials (`arr` shape (trials, 5), :func:`_errors`)."""
+    rot = summarise_errors(np.degrees(arr[:, 0]), rng=boot)
+    finite = np.isfinite(arr[:, 0])
+    return {
+        "method": method, "design": design.name,
+        "rotation_deg": rot,
+        "rotation_about_axis_rms_deg": float(np.degrees(rms(arr[finite, 1]))) if finite.any() else None,
+        "rotation_across_axis_rms_deg": float(np.degrees(rms(arr[finite, 2]))) if finite.any() else None,
+        "translation_mm": summarise_errors(arr[:, 3], rng=boot),
+        "task_mm": summarise_errors(arr[:, 4], rng=boot),
+        "failures": int(np.sum(~finite)), "failure_rate": float(np.mean(~finite)),
+    }
+
+
+def _over_bound(summary: dict[str, Any], bound: float | None) -> dict[str, Any]:
+    """RMS / bound with its bootstrap 95 % interval (the bound is exact, so the interval is the RMS's, scaled)."""
+    if not bound or summary["rms"] is None:
+        return {"value": None, "ci": None}
+    ci = summary["rms_ci"]
+    return {"value": summary["rms"] / bound, "ci": None if ci is None else [ci[0] / bound, ci[1] / bound]}
+
+
+def _runs(cell: StudyCell, *, trials: int, seed: int, scene: Scene, pool, task_points: Array | None, headline: bool):
+    designs = designs_for(scene, cell)
+    pts = task_points if task_points is not None else held_out_points(scene)
+    return designs, run_trials(_trial, [(designs, cell, seed, k, pts, headline) for k in range(trials)], pool=pool)
+
+
+def _cell_rows(designs: dict[str, Design], cell: StudyCell, results: list[dict[str, Any]], seed: int) -> list[dict[str, Any]]:
+    boot = np.random.default_rng([seed, 99])
+    rows = []
+    for method, d in STUDY_METHODS.items():
+        row = _row(method, designs[d], np.array([r[method] for r in results], dtype=float), boot)
+        crb_deg, crb_mm = pixel_only_bound(designs[d], cell.noise)
+        rows.append({**row, "rotation_crb_deg": crb_deg, "translation_crb_mm": crb_mm,
+                     "efficiency": (row["rotation_deg"]["rms"] / crb_deg) if (crb_deg and row["rotation_deg"]["rms"] is not None) else None,
+                     "moves_mm": moves_from_design(designs[d]) if d == "translations" else None})
+    return rows
+
+
+def _headline_rows(designs: dict[str, Design], cell: StudyCell, results: list[dict[str, Any]], seed: int) -> list[dict[str, Any]]:
+    boot = np.random.default_rng([seed, 97])  # its own stream: the other rows' intervals stay as they were
+    rows = []
+    for d, design in designs.items():
+        row = _row(HEADLINE_METHOD, design, np.array([r[(HEADLINE_METHOD, d)] for r in results], dtype=float), boot)
+        bound_deg, bound_mm = full_model_bound(design, cell.noise)
+        rows.append({**row, "rotation_bound_deg": bound_deg, "translation_bound_mm": bound_mm,
+                     "rotation_rms_over_bound": _over_bound(row["rotation_deg"], bound_deg),
+                     "translation_rms_over_bound": _over_bound(row["translation_mm"], bound_mm)})
+    return rows
 
 
 def run_cell(cell: StudyCell, *, trials: int, seed: int, scene: Scene, pool=None, task_points: Array | None = None) -> list[dict[str, Any]]:
     """Every method in one cell; one row per method."""
-    designs = designs_for(scene, cell)
-    pts = task_points if task_points is not None else held_out_points(scene)
-    results = run_trials(_trial, [(designs, cell, seed, k, pts) for k in range(trials)], pool=pool)
-    boot = np.random.default_rng([seed, 99])
-    rows = []
-    for method, d in STUDY_METHODS.items():
-        arr = np.array([r[method] for r in results], dtype=float)
-        crb_deg, crb_mm = pixel_only_bound(designs[d], cell.noise)
-        rot = summarise_errors(np.degrees(arr[:, 0]), rng=boot)
-        finite = np.isfinite(arr[:, 0])
-        rows.append({
-            "method": method, "design": d,
-            "rotation_deg": rot,
-            "rotation_about_axis_rms_deg": float(np.degrees(rms(arr[finite, 1]))) if finite.any() else None,
-            "rotation_across_axis_rms_deg": float(np.degrees(rms(arr[finite, 2]))) if finite.any() else None,
-            "translation_mm": summarise_errors(arr[:, 3], rng=boot),
-            "task_mm": summarise_errors(arr[:, 4], rng=boot),
-            "failures": int(np.sum(~finite)), "failure_rate": float(np.mean(~finite)),
-            "rotation_crb_deg": crb_deg, "translation_crb_mm": crb_mm,
-            "efficiency": (rot["rms"] / crb_deg) if (crb_deg and rot["rms"] is not None) else None,
-            "moves_mm": moves_from_design(designs[d]) if d == "translations" else None,
-        })
-    return rows
+    designs, results = _runs(cell, trials=trials, seed=seed, scene=scene, pool=pool, task_points=task_points, headline=False)
+    return _cell_rows(designs, cell, results, seed)
+
+
+def run_headline_cell(cell: StudyCell, *, trials: int, seed: int, scene: Scene, pool=None,
+                      task_points: Array | None = None) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    """A headline cell: the rows of :func:`run_cell` (the same numbers) and the :data:`HEADLINE_METHOD` rows.
+
+    The headline rows, one per design (translations, with the touch; rotations): the summary of
+    :func:`run_cell`'s rows, the design's full-model bound (``rotation_bound_deg``,
+    ``translation_bound_mm``; :func:`~handeye.experiments.noise.full_model_bound`, None where it
+    does not apply) and ``rotation_rms_over_bound`` / ``translation_rms_over_bound``
+    (``{"value", "ci"}``, the RMS's bootstrap 95 % interval over the bound).  The study's
+    intrinsics errors are those of the noise model in every trial (one calibration: a bias
+    common to all trials), while the bound treats them as random, so RMS / bound can exceed 1
+    where those errors matter.
+    """
+    designs, results = _runs(cell, trials=trials, seed=seed, scene=scene, pool=pool, task_points=task_points, headline=True)
+    return _cell_rows(designs, cell, results, seed), _headline_rows(designs, cell, results, seed)
 
 
 def _cell_dict(cell: StudyCell) -> dict[str, Any]:
@@ -242,6 +313,9 @@ def cells_of(preset: str) -> list[StudyCell]:
 
 def run_study(preset: str = "quick", *, seed: int = 0, workers: int = 2, progress: bool = True, trials: int | None = None) -> dict[str, Any]:
     """The whole study: one-factor sweeps around the nominal cell, the realistic cell, and the Table 1 emulation.
+
+    The nominal and realistic cells also run :data:`HEADLINE_METHOD` against the full-model bound
+    (:func:`run_headline_cell`; ``result["headline"]``); the sweeps do not (its cost per trial).
 
     A cell that several sweeps share (each factor's nominal level is the nominal cell) is run once:
     with common random numbers it would give the same numbers every time.  The result carries its
@@ -263,18 +337,25 @@ def run_study(preset: str = "quick", *, seed: int = 0, workers: int = 2, progres
     from tqdm import tqdm
 
     done: dict[StudyCell, list[dict[str, Any]]] = {}
+    headline: dict[str, list[dict[str, Any]]] = {}
     with worker_pool(workers) as pool:
         for factor, value in tqdm(cells, desc="study", unit="cell", disable=not progress, leave=False):
             cell = NOMINAL_CELL.with_factor(factor, value)
             try:
-                if cell not in done:
+                if cell not in done and cell == NOMINAL_CELL:
+                    done[cell], headline["nominal"] = run_headline_cell(cell, trials=n_trials, seed=seed, scene=scene, pool=pool, task_points=pts)
+                elif cell not in done:
                     done[cell] = run_cell(cell, trials=n_trials, seed=seed, scene=scene, pool=pool, task_points=pts)
             except BoardOutOfViewError as exc:
                 out["skipped"].append({"factor": factor, "value": value, "display_value": display_value(factor, value), "reason": str(exc)})
                 continue
             for r in done[cell]:
                 out["sweeps"].append({"factor": factor, "value": value, "display_value": display_value(factor, value), **r})
-        out["realistic"] = run_cell(REALISTIC_CELL, trials=n_trials, seed=seed, scene=scene, pool=pool, task_points=pts)
+        out["realistic"], headline["realistic"] = run_headline_cell(REALISTIC_CELL, trials=n_trials, seed=seed, scene=scene, pool=pool,
+                                                                    task_points=pts)
+        if "nominal" not in headline:  # no sweep has a level at the nominal cell
+            _, headline["nominal"] = run_headline_cell(NOMINAL_CELL, trials=n_trials, seed=seed, scene=scene, pool=pool, task_points=pts)
+    out["headline"] = {"method": HEADLINE_METHOD, "nominal": headline["nominal"], "realistic": headline["realistic"]}
     out["table1"] = table1_emulation(scene, REALISTIC, trials=n_trials, seed=seed)
     out["seconds"] = time.perf_counter() - t0
     out["cells_run"] = len(done) + 1
@@ -393,7 +474,8 @@ def agreement(result: dict[str, Any], reference: dict[str, Any]) -> list[dict[st
 
     A point is one statistic with its bootstrap 95 % interval: the RMS of each of
     :data:`AGREEMENT_QUANTITIES` per sweep level and method and in the realistic cell, and the
-    medians of the Table 1 emulation.  For each: the difference and ``ratio`` = |difference| /
+    medians of the Table 1 emulation, and the same RMS of the headline rows (:func:`run_headline_cell`)
+    where both results have them.  For each: the difference and ``ratio`` = |difference| /
     root-sum-square of the two intervals' half-widths — at most 1 when the two agree within their
     combined 95 % interval (for independent estimates, ≈ 5 % of points exceed 1 by chance).
     Points missing from `reference` (a level it does not have) are skipped; a point with no
@@ -406,6 +488,10 @@ def agreement(result: dict[str, Any], reference: dict[str, Any]) -> list[dict[st
     pairs = [(f"{r['factor']}={r['display_value']:g} {r['method']}", r, ref_rows[key(r)]) for r in result["sweeps"] if key(r) in ref_rows]
     ref_real = {r["method"]: r for r in reference["realistic"]}
     pairs += [(f"realistic {r['method']}", r, ref_real[r["method"]]) for r in result["realistic"] if r["method"] in ref_real]
+    for cell in HEADLINE_CELLS:  # results written before the headline rows have none
+        ref_head = {(r["method"], r["design"]): r for r in reference.get("headline", {}).get(cell, [])}
+        pairs += [(f"{cell} {r['method']} {r['design']}", r, ref_head[(r["method"], r["design"])])
+                  for r in result.get("headline", {}).get(cell, []) if (r["method"], r["design"]) in ref_head]
     points = [(where, q, "rms", a[q], b[q]) for where, a, b in pairs for q in AGREEMENT_QUANTITIES]
     points += [("table1", q, "median", result["table1"][q], reference["table1"][q]) for q in result["table1"]
                if isinstance(result["table1"][q], dict) and "median" in result["table1"][q] and q in reference["table1"]]
@@ -483,6 +569,18 @@ def format_study(result: dict[str, Any]) -> str:
         lines.append(f"{label(s['factor']):26s} {s['display_value']:8g} skipped: {s['reason'][:80]}")
     lines += ["", "realistic cell (every source at once): " + ", ".join(
         f"{r['method']} {r['rotation_deg']['rms']:.3f}° / {r['translation_mm']['rms']:.2f} mm" for r in result["realistic"])]
+    head = result.get("headline")
+    if head:
+        lines += ["", f"{head['method']} against the full-model bound (RMS / bound, bootstrap 95 % interval; "
+                  f"{head['method']}: headline cells only, its cost per trial):"]
+        ratio = lambda q: "—" if q["value"] is None else f"{q['value']:.2f} [{q['ci'][0]:.2f}, {q['ci'][1]:.2f}]"  # noqa: E731
+        num = lambda x, f: "—" if x is None else format(x, f)  # noqa: E731
+        for cell in HEADLINE_CELLS:
+            for r in head.get(cell, []):
+                lines.append(f"  {cell:9s} {r['design']:12s} rotation {num(r['rotation_deg']['rms'], '.4f')}° (bound {num(r['rotation_bound_deg'], '.4f')}°, "
+                             f"{ratio(r['rotation_rms_over_bound'])}), translation {num(r['translation_mm']['rms'], '.2f')} mm "
+                             f"(bound {num(r['translation_bound_mm'], '.2f')} mm, {ratio(r['translation_rms_over_bound'])})"
+                             + (f", {r['failures']} failed" if r["failures"] else ""))
     t = result["table1"]
     lines += ["", "Table 1 emulated (the paper's check on the paper's design, realistic noise):",
               f"  largest |rotation entry| of err: median {t['check_max_rotation_entry']['median']:.4f} (paper prints {t['paper_printed']['max_rotation_entry']})",
