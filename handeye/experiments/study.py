@@ -333,6 +333,7 @@ def run_study(preset: str = "quick", *, seed: int = 0, workers: int = 2, progres
     out: dict[str, Any] = {"preset": preset, "trials": n_trials, "seed": seed, "methods": dict(STUDY_METHODS),
                            "nominal": _cell_dict(NOMINAL_CELL), "realistic_setting": _cell_dict(REALISTIC_CELL),
                            "sweeps": [], "skipped": []}
+    origin = provenance()  # the code as this run loaded it (in a shared tree HEAD may move while it runs)
     t0 = time.perf_counter()
     from tqdm import tqdm
 
@@ -353,13 +354,14 @@ def run_study(preset: str = "quick", *, seed: int = 0, workers: int = 2, progres
                 out["sweeps"].append({"factor": factor, "value": value, "display_value": display_value(factor, value), **r})
         out["realistic"], headline["realistic"] = run_headline_cell(REALISTIC_CELL, trials=n_trials, seed=seed, scene=scene, pool=pool,
                                                                     task_points=pts)
-        if "nominal" not in headline:  # no sweep has a level at the nominal cell
+        extra = "nominal" not in headline  # no sweep has a level at the nominal cell: run it for the headline rows
+        if extra:
             _, headline["nominal"] = run_headline_cell(NOMINAL_CELL, trials=n_trials, seed=seed, scene=scene, pool=pool, task_points=pts)
     out["headline"] = {"method": HEADLINE_METHOD, "nominal": headline["nominal"], "realistic": headline["realistic"]}
     out["table1"] = table1_emulation(scene, REALISTIC, trials=n_trials, seed=seed)
     out["seconds"] = time.perf_counter() - t0
-    out["cells_run"] = len(done) + 1
-    out["provenance"] = provenance()
+    out["cells_run"] = len(done) + 1 + extra
+    out["provenance"] = origin
     return out
 
 

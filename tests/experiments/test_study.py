@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from handeye.experiments import study
-from handeye.experiments.noise import NoiseModel
+from handeye.experiments.noise import NOMINAL, NoiseModel, full_model_bound
 from handeye.output.cli import main
 from handeye.world.scene import paper_scene
 
@@ -69,6 +69,21 @@ def test_cell_rows_and_common_random_numbers(scene):
         assert r["rotation_about_axis_rms_deg"] <= r["rotation_deg"]["rms"] + 1e-12
 
 
+def test_headline_cell_adds_ba_full_against_the_full_model_bound(scene):
+    rows, head = study.run_headline_cell(study.NOMINAL_CELL, trials=4, seed=1, scene=scene)
+    assert rows == study.run_cell(study.NOMINAL_CELL, trials=4, seed=1, scene=scene)  # ba_full draws nothing: the other rows unchanged
+    assert [(r["method"], r["design"]) for r in head] == [("ba_full", "translations"), ("ba_full", "rotations")]
+    designs = study.designs_for(scene, study.NOMINAL_CELL)
+    for r in head:
+        assert (r["rotation_bound_deg"], r["translation_bound_mm"]) == full_model_bound(designs[r["design"]], NOMINAL)
+        assert r["failures"] == 0 and r["rotation_deg"]["n"] == 4
+        for q, bound, ratio in (("rotation_deg", "rotation_bound_deg", "rotation_rms_over_bound"),
+                                ("translation_mm", "translation_bound_mm", "translation_rms_over_bound")):
+            assert r[bound] > 0 and r[ratio]["value"] == pytest.approx(r[q]["rms"] / r[bound])
+            lo, hi = r[ratio]["ci"]
+            assert lo == pytest.approx(r[q]["rms_ci"][0] / r[bound]) and lo <= r[ratio]["value"] <= hi
+
+
 def test_noise_free_cell_is_exact(scene):
     quiet = study.StudyCell(noise=NoiseModel())
     for r in study.run_cell(quiet, trials=2, seed=0, scene=scene):
@@ -104,8 +119,12 @@ def test_study_cli(tmp_path, monkeypatch, capsys):
     assert {"sweeps", "realistic", "table1", "nominal", "provenance"} <= set(data)
     assert {r["method"] for r in data["sweeps"]} == set(study.STUDY_METHODS)
     assert data["cells_run"] == 3  # pixel 0.1 is the nominal cell, run once for both sweeps; + jitter 0; + realistic
+    assert data["headline"]["method"] == "ba_full"
+    for cell in ("nominal", "realistic"):  # the headline cells run ba_full on both designs
+        assert [r["design"] for r in data["headline"][cell]] == ["translations", "rotations"]
     out = capsys.readouterr().out
     assert "Table 1 emulated" in out and "jitter_sigma_deg" in out  # the jitter is shown in degrees
+    assert "ba_full: headline cells only, its cost per trial" in out and "realistic rotations" in out
     assert f"results written to {saved}" in out
     loaded = study.load_results(saved)
     assert loaded["sweeps"] == data["sweeps"] and loaded["seed"] == 0 and loaded["preset"] == "quick"
@@ -153,6 +172,12 @@ def test_results_file_round_trip_and_bad_files(tmp_path):
 def test_agreement_ratio_is_the_difference_over_the_combined_half_widths():
     same = study.agreement(_tiny_result(), _tiny_result())
     assert len(same) == 2 * len(study.AGREEMENT_QUANTITIES) + 1 and all(p["ratio"] == 0 for p in same)
+    headed = _tiny_result()
+    headed["headline"] = {"method": "ba_full", "nominal": [dict(headed["realistic"][0], method="ba_full")], "realistic": []}
+    points = study.agreement(headed, headed)
+    assert len(points) == len(same) + len(study.AGREEMENT_QUANTITIES)  # the headline row's RMS too
+    assert {p["where"] for p in points} >= {"nominal ba_full translations"}
+    assert len(study.agreement(headed, _tiny_result())) == len(same)  # a reference without headline rows: skipped
     off = study.agreement(_tiny_result(rms=1.3, half=0.3), _tiny_result(rms=1.0, half=0.4))
     for p in off:
         assert p["allowed"] == pytest.approx(0.5) and p["ratio"] == pytest.approx(0.6)  # |0.3| / hypot(0.3, 0.4)
