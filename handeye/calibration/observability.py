@@ -281,7 +281,7 @@ def _support(report: ObservabilityReport, angles: Array) -> dict[str, tuple[bool
     full = report.rotation_determined and report.translation_determined and report.classification in ("healthy", "small_rotations")
     for s in SOLVERS:
         if s == "andreff" and report.classification == "pure_translations":
-            out[s] = (False, "pure translations: Andreff's linear system recovers R (its translation rows reduce to R·b = a) "
+            out[s] = (False, "pure translations: Andreff's linear system recovers R (with no rotation its translation rows reduce to R_cam2gripper · t(M_cam) = t(M_gripper)) "
                              "but not t; ask for the rotation only")
         elif not full:
             out[s] = (False, report.summary)
