@@ -61,6 +61,19 @@ def test_committed_full_results_are_complete(full):
     assert len(p["git_commit"]) == 40 and p["uncommitted_package_files"] == []  # run from a clean checkout of one commit
 
 
+def test_committed_full_results_have_ba_full_against_the_bound_in_the_headline_cells(full):
+    head = full["headline"]  # load_results accepted the file (the fixture); the headline cells carry ba_full
+    assert head["method"] == "ba_full"
+    for cell in ("nominal", "realistic"):
+        assert [(r["method"], r["design"]) for r in head[cell]] == [("ba_full", "translations"), ("ba_full", "rotations")], cell
+        for r in head[cell]:
+            for q, bound, ratio in (("rotation_deg", "rotation_bound_deg", "rotation_rms_over_bound"),
+                                    ("translation_mm", "translation_bound_mm", "translation_rms_over_bound")):
+                assert r[q]["n"] + r["failures"] == full["trials"] and r[bound] > 0, (cell, r["design"], q)
+                v, (lo, hi) = r[ratio]["value"], r[ratio]["ci"]
+                assert 0 < lo <= v <= hi < float("inf") and v == pytest.approx(r[q]["rms"] / r[bound]), (cell, r["design"], q)
+
+
 def _outside(points):
     return [p for p in points if p["ratio"] > 1]
 
