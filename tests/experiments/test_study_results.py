@@ -4,7 +4,8 @@ The drift check runs the quick preset (30 trials per point, its default seed 0) 
 with the committed full result (every level; seed 1, so that the two share no random draws) by
 :func:`handeye.experiments.study.agreement`: ``ratio = |quick − full| / hypot(h_quick, h_full)``, h the
 half-widths of the two bootstrap 95 % intervals.  A point is one RMS (rotation, translation, task error)
-of one method at one sweep level or in the realistic cell, or a median of the Table 1 emulation.
+of one method at one sweep level or in the realistic cell, or of ``ba_full`` on one design in a headline cell
+(nominal, realistic), or a median of the Table 1 emulation.
 
 Criterion, and why it neither flakes nor always passes:
 
@@ -15,13 +16,14 @@ Criterion, and why it neither flakes nor always passes:
   intervals 5 % would exceed it by chance.  Here the points are not independent: every level of a
   factor reuses the same draws (common random numbers), so all the levels of one method and quantity
   move together — one quick sample of 30 trials that is 1σ off for one method puts most of that
-  method's 47 levels outside at once.  There are only 18 such groups (6 methods × 3 quantities), and
-  bootstrap intervals from 30 trials of skewed errors are a little narrow, so the fraction outside is
-  lumpy: at the committed state 21.8 % of the 545 points are outside (centroid and ba_reprojection
-  account for nearly all), the median ratio is 0.59 (0.34 for exact intervals).  At most
-  :data:`MAX_FRACTION_OUTSIDE` = 30 % may be outside: five of the 18 groups wholly outside;
+  method's 47 levels outside at once.  There are only 24 such groups (6 methods × 3 quantities, and
+  ``ba_full``'s 2 designs × 3 quantities in the two headline cells), and bootstrap intervals from 30
+  trials of skewed errors are a little narrow, so the fraction outside is lumpy: at the committed
+  state 22.4 % of the 557 points are outside (centroid and ba_reprojection account for 116 of the
+  125, ba_full's headline points for 6), the median ratio is 0.59 (0.34 for exact intervals).  At most
+  :data:`MAX_FRACTION_OUTSIDE` = 30 % may be outside: five of the 18 sweep groups wholly outside;
 * no point may exceed :data:`MAX_RATIO` = 2.5, ≈ 4.9σ of the difference: by chance ≈ 1e-6 per point,
-  so, whatever the correlations, at most 545 × 1e-6 ≈ 5e-4 for any of them (the union bound; at
+  so, whatever the correlations, at most 557 × 1e-6 ≈ 6e-4 for any of them (the union bound; at
   the committed state the largest ratio is 1.95).  A change of one method's RMS by more than ≈ 2.5
   combined half-widths (≈ 35 % of the value for the quick run's ± 13 % and the full run's ± 5 %;
   less where the errors scatter little) at any point fails;
