@@ -12,9 +12,9 @@ px, mm, rad, relative) or a design setting of :class:`StudyCell`.
 The two headline cells, nominal and realistic, also run ``ba_full`` (the estimator of the full
 model) on both designs, on the same measurements as the other methods, next to each design's
 full-model Cramér–Rao bound (:func:`~handeye.experiments.noise.full_model_bound`):
-:data:`HEADLINE_METHOD`, the ``"headline"`` rows of a result.  The sweeps do not run it: at
-≈ 0.1 s per call it would multiply the cost of every sweep point (ba_full: headline cells only,
-its cost per trial).
+:data:`HEADLINE_METHOD`, the ``"headline"`` rows of a result.  The sweeps do not run it (ba_full:
+headline cells only, its cost per trial: in these cells it adds about half to a trial's time,
+≈ 0.01 s per design measured on the shared 2-core machine).
 """
 
 from __future__ import annotations
