@@ -214,15 +214,16 @@ def _reference_view(target: Target) -> Array:
     return _facing(target, np.radians([15.0, 12.0, 5.0]), np.array([0.0, 0.0, DISTANCE_MM]))
 
 
-def _rotation_views(target: Target, camera: PinholeCamera, n: int, reachable) -> list[Array]:
-    """`n` target → camera poses of the rotation design (see the module docstring) that `reachable` accepts."""
+def _rotation_views(target: Target, camera: PinholeCamera, n: int, reachable, first_view: int = 0) -> list[Array]:
+    """`n` target → camera poses of the rotation design (see the module docstring) that `reachable` accepts,
+    taken along the golden-angle sequence from its term `first_view` on."""
     golden = math.pi * (3 - math.sqrt(5))
     sx, sy, sz = SPREAD_MM
     views: list[Array] = []
-    k = -1
+    k = first_view - 1
     while len(views) < n:
         k += 1
-        if k > 40 * n + 40:
+        if k - first_view > 40 * n + 40:
             raise ValueError(f"`n_views`: could place only {len(views)} views of the {target.size[0]} × {target.size[1]} "
                              f"{target.type} of {target.pitch_mm:g} mm in the image, got n_views = {n}; use fewer views or a smaller target")
         phi = golden * k
@@ -294,8 +295,11 @@ def _translation_poses(target: Target, camera: PinholeCamera, T_target2base: Arr
 
 
 def simulated_design(*, setup: str = "eye_in_hand", target: str | Target = "chessboard", design: str = "rotations",
-                     n_views: int = 10, camera: PinholeCamera | None = None) -> SimulatedDesign:
+                     n_views: int = 10, camera: PinholeCamera | None = None, first_view: int = 0) -> SimulatedDesign:
     """The world and the commanded poses of a simulated data set (no randomness; see the module docstring).
+
+    `first_view` (rotation design only) starts the design's golden-angle sequence of views at that term, so that
+    different values give different, equally rich sets of views (a study over designs; 0 is the default set).
 
     `camera` (default the paper's, :func:`handeye.world.camera.paper_camera`) only decides which views are in
     the image: the target is placed the same way in the camera frame whatever the camera.
@@ -314,6 +318,11 @@ def simulated_design(*, setup: str = "eye_in_hand", target: str | Target = "ches
                          f"got it with setup = {setup!r}; use design = 'rotations'")
     n = _check_n_views(n_views, design)
     cam = _check_camera(camera)
+    if isinstance(first_view, bool) or not isinstance(first_view, (int, np.integer)) or not 0 <= first_view <= 1000:
+        raise ValueError(f"`first_view`: expected a whole number in [0, 1000], got {first_view!r}")
+    if first_view and design != "rotations":
+        raise ValueError(f"`first_view`: only the rotation design has a sequence of views to start elsewhere, got "
+                         f"first_view = {first_view} with design = {design!r}")
     T_cam2mount, T_target2holder, gripper, q_start = _world(setup, tgt)
     if design == "translations":
         Gs, qs = _translation_poses(tgt, cam, T_target2holder, n, q_start)
@@ -326,7 +335,7 @@ def simulated_design(*, setup: str = "eye_in_hand", target: str | Target = "ches
                 qs.append(q)
             return q is not None
 
-        Gs = np.stack([gripper(T) for T in _rotation_views(tgt, cam, n, reachable)])
+        Gs = np.stack([gripper(T) for T in _rotation_views(tgt, cam, n, reachable, int(first_view))])
     arrays = [np.array(a, dtype=float) for a in (T_cam2mount, T_target2holder, Gs, qs)]
     for a in arrays:
         a.setflags(write=False)
@@ -431,7 +440,8 @@ def write_simulated_dataset(out_dir: str | os.PathLike, *, rng: np.random.Genera
                             target: str | Target = "chessboard", design: str = "rotations", n_views: int = 10,
                             pose_format: str = "xyz_rotvec", unit: str = "m", angles: str = "rad", euler: str | None = None,
                             frame: str = "gripper2base", intrinsics: str = "given", noise: NoiseModel | None = None,
-                            sensor_noise: float = 2.0, overwrite: bool = False, camera: PinholeCamera | None = None) -> Path:
+                            sensor_noise: float = 2.0, overwrite: bool = False, camera: PinholeCamera | None = None,
+                            first_view: int = 0) -> Path:
     """Write a simulated data set with its ground truth into `out_dir`; return `out_dir`.
 
     The folder is the one :func:`handeye.realdata.dataset.load_dataset` reads (``dataset.toml``, ``poses.csv``,
@@ -475,6 +485,8 @@ def write_simulated_dataset(out_dir: str | os.PathLike, *, rng: np.random.Genera
         1920 × 1200 px camera with f = 1800 px sees 960 × 600 mm at 0.9 m, and a chessboard of 24 × 17 inner
         corners of 20 mm (520 × 380 mm printed) fills about 1040 × 760 px of it, its corners ≥ 30 px apart
         (``benchmarks/bench_calibrate.py``).
+    first_view : int
+        Rotation design only: start its sequence of views at this term (:func:`simulated_design`); 0 by default.
 
     Returns
     -------
@@ -497,7 +509,7 @@ def write_simulated_dataset(out_dir: str | os.PathLike, *, rng: np.random.Genera
                          "the focal length undetermined); use intrinsics = 'given' or design = 'rotations'")
     noise = _check_noise(noise)
     sensor_noise = _check_sensor_noise(sensor_noise)
-    d = simulated_design(setup=setup, target=target, design=design, n_views=n_views, camera=camera)
+    d = simulated_design(setup=setup, target=target, design=design, n_views=n_views, camera=camera, first_view=first_view)
     path = _check_out_dir(out_dir, overwrite)
     n = len(d.Ts_gripper2base)
     errors = MeasurementErrors(position_mm=noise.repeatability_sigma_mm * rng.standard_normal((n, 3)),

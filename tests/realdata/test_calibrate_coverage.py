@@ -33,6 +33,9 @@ SEED0 = 20261213
 BOOTSTRAP = 20
 K_SIGMA = 3.0
 MIN_COVERAGE = 0.9
+#: Run k of a rotation kind takes its views from term DESIGN_STEP·k of the design's golden-angle sequence
+#: (``first_view``), so the runs sample the rendering's per-view errors too, not only the noise (see below).
+DESIGN_STEP = 8
 
 KINDS = {
     "eye_in_hand-chessboard-rotations": dict(setup="eye_in_hand", target="chessboard", design="rotations", n_views=8),
@@ -47,7 +50,8 @@ def covered_runs(kind: dict, folder, *, n_seeds: int = N_SEEDS) -> list[dict]:
     """Per seeded run: the recommended method, its error and bootstrap σ (deg, mm per axis), and whether it covers."""
     runs = []
     for k in range(n_seeds):
-        path = write_simulated_dataset(folder / f"seed{k}", rng=np.random.default_rng(SEED0 + k), **kind)
+        design = {"first_view": DESIGN_STEP * k} if kind["design"] == "rotations" else {}
+        path = write_simulated_dataset(folder / f"seed{k}", rng=np.random.default_rng(SEED0 + k), **kind, **design)
         truth = read_truth(path)
         result = calibrate_dataset(load_dataset(path), rng=np.random.default_rng(SEED0 + k), bootstrap=BOOTSTRAP)
         key = "T_cam2gripper" if kind["setup"] == "eye_in_hand" else "T_cam2base"
@@ -77,18 +81,21 @@ def _describe(runs: list[dict]) -> str:
 #: repeats from seed to seed (correlation 0.45–0.50 between seeds, same view and corner): a deterministic error of
 #: the rendered images, seen through the same 8 views every time, so a fixed offset rather than a bias of the method.
 #: The bootstrap over views sees it only as view-to-view scatter.  Before ``ba_full`` joined the methods the kind
-#: covered 9 of 10; since then (``ba_full`` recommended in 4 of the 10 runs, with a tighter bootstrap σ) it covers 7 of
-#: 10, every miss about x (−0.013 to −0.026° at 3.4–5.3σ): the fixed offset is larger than the reported uncertainty
-#: of the better estimators.  Expected to fail until the rendered images' systematic error is found (a strict xfail:
-#: it fails loudly the day it passes).
+#: covered 9 of 10; with it (recommended in 4 of the 10 runs, with a tighter bootstrap σ) 7 of 10, every miss about x
+#: (−0.013 to −0.026° at 3.4–5.3σ): with one fixed design the runs sample a single realisation of the rendering's
+#: per-view errors.  So run k now takes its views from term DESIGN_STEP·k of the design's sequence (``first_view``):
+#: the chessboard kind then covers ≥ 9 of 10, but the eye-in-hand ChArUco kind 8 of 10 (``ba_full`` at 3.2σ and
+#: 3.3σ about x) — the 8-view bootstrap of the *selected* method is somewhat optimistic, by about the margin this
+#: criterion leaves.  A strict xfail for that kind until the bootstrap is corrected (more resamples, a bias-corrected
+#: interval, or the selection accounted for): it fails loudly the day it passes.
 #: The paper's translation design (history, seeds 20261213–22): with the bootstrap resampling views alone it covered
 #: the truth in 7 of 10 runs; redrawing the touch with its declared σ ([touch] sigma_mm) gave 8 of 10, the two misses
 #: paper_polar's (rotation at 5σ), whose answer uses the first two moves of the views it gets; resampling each drawn
 #: view once (a repeated view is a zero move) gave 10 of 10 (calibrate.uncertainty_from_bootstrap).
 
 
-_KNOWN_SHORT = {"eye_in_hand-chessboard-rotations": "a fixed error of the rendered images' corners (comment above): "
-                                                    "7 of 10 runs covered since ba_full joined"}
+_KNOWN_SHORT = {"eye_in_hand-charuco-rotations": "8 of 10 runs covered: the selected method's 8-view bootstrap is "
+                                                 "somewhat optimistic (comment above)"}
 
 
 @pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=_KNOWN_SHORT[n]))

@@ -317,3 +317,17 @@ def test_keyword_only_arguments():
         sim.write_simulated_dataset("x", np.random.default_rng(1))  # type: ignore[misc]
     with pytest.raises(TypeError, match="rng"):
         sim.write_simulated_dataset("x")  # type: ignore[call-arg]
+
+
+def test_first_view_gives_another_rich_design_and_is_checked():
+    base = sim.simulated_design(setup="eye_in_hand", target="chessboard", design="rotations", n_views=6)
+    other = sim.simulated_design(setup="eye_in_hand", target="chessboard", design="rotations", n_views=6, first_view=3)
+    assert len(other.Ts_gripper2base) == 6
+    assert not np.allclose(base.Ts_gripper2base, other.Ts_gripper2base)
+    # the default is the old design: first_view=0 is the same set
+    again = sim.simulated_design(setup="eye_in_hand", target="chessboard", design="rotations", n_views=6, first_view=0)
+    np.testing.assert_array_equal(base.Ts_gripper2base, again.Ts_gripper2base)
+    with pytest.raises(ValueError, match="`first_view`: expected a whole number in \\[0, 1000\\], got -1"):
+        sim.simulated_design(first_view=-1)
+    with pytest.raises(ValueError, match="`first_view`: only the rotation design"):
+        sim.simulated_design(design="translations", n_views=4, first_view=2)
