@@ -129,7 +129,15 @@ def camera_with_errors(camera: PinholeCamera, errors: ArrayLike) -> PinholeCamer
 
 
 #: The nominal setting (sources in the module docstring).
-NOMINAL = NoiseModel(pixel_sigma_px=0.1, touch_sigma_mm=0.5, repeatability_sigma_mm=0.028, jitter_sigma_rad=float(np.radians(0.005)))
+#: ISO 9283's pose repeatability RP is the mean plus 3 standard deviations of the distances of repeated visits
+#: from their mean; for an isotropic Gaussian error of σ per axis the distance has mean 1.596 σ and std 0.673 σ,
+#: so RP = 3.62 σ, rounded to the factor used throughout (the data sheet's ± → σ per axis).
+RP_PER_SIGMA = 3.6
+#: The UR10's published pose repeatability, ±0.1 mm (ISO 9283 RP).
+UR10_RP_MM = 0.1
+
+NOMINAL = NoiseModel(pixel_sigma_px=0.1, touch_sigma_mm=0.5, repeatability_sigma_mm=round(UR10_RP_MM / RP_PER_SIGMA, 3),
+                     jitter_sigma_rad=float(np.radians(0.005)))
 
 #: Every error source at once, each at a value a careful lab reaches.
 REALISTIC = replace(NOMINAL, pixel_sigma_px=0.2, jitter_sigma_rad=float(np.radians(0.01)), focal_error=0.002,

@@ -232,6 +232,8 @@ def _book(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from ..experiments.noise import NOMINAL
+
     parser = argparse.ArgumentParser(prog="python -m handeye", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     rep = sub.add_parser("reproduce", help="recompute every number the paper prints and audit its errata")
@@ -246,7 +248,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--pixel-noise", type=float, default=0.0, metavar="PX", help="std of noise added to each corner coordinate, px")
     sim.add_argument("--sensor-noise", type=float, default=2.0, metavar="GRAY", help="std of image noise when rendering, gray levels")
     sim.add_argument("--touch-noise-mm", type=float, default=0.5, metavar="MM", help="std per axis of the touch error, mm")
-    sim.add_argument("--repeatability-mm", type=float, default=0.028, metavar="MM",
+    sim.add_argument("--repeatability-mm", type=float, default=NOMINAL.repeatability_sigma_mm, metavar="MM",
                      help="std per axis of the arm's position error, mm (default 0.028: the UR10's ±0.1 mm ≈ 3.6 σ)")
     sim.add_argument("--jitter-deg", type=float, default=0.005, metavar="DEG", help="std per axis of the arm's orientation error, degrees")
     sim.add_argument("--corners", choices=("rendered", "projected"), default="rendered",

@@ -56,7 +56,8 @@ from ..vision import opencv
 from ..vision.targets import Target, resolve_symmetries, target_symmetries
 from ..world.camera import PinholeCamera
 from .bundle import ba_reprojection_stacked
-from .dataset import RP_PER_SIGMA, Dataset
+from ..experiments.noise import RP_PER_SIGMA
+from .dataset import Dataset
 
 #: The robust bundle adjustment's name among the methods.
 ROBUST_BA = "ba_reprojection"

@@ -73,10 +73,6 @@ from .formats import (ANGLE_FORMATS, ANGLE_UNITS, POSE_COLUMNS, POSE_FORMATS, UN
 __all__ = ["ARUCO_DICTIONARY_SIZES", "CameraSpec", "Dataset", "DatasetError", "TargetSpec", "load_dataset"]
 
 SETUPS = ("eye_in_hand", "eye_to_hand")
-#: ISO 9283's pose repeatability RP is the mean plus 3 standard deviations of the distances of repeated visits
-#: from their mean; for an isotropic Gaussian error of σ per axis the distance has mean 1.596 σ and std 0.673 σ,
-#: so RP = 3.62 σ (the factor :mod:`handeye.experiments.noise` uses for the UR10's ±0.1 mm).
-RP_PER_SIGMA = 3.6
 FRAMES = ("gripper2base", "base2gripper")
 #: Keys of ``[target]`` per type (besides ``type``), in the order messages list them.
 TARGET_KEYS = {"chessboard": ("inner_corners", "square_mm"),

@@ -32,7 +32,7 @@ The world (seed-independent, :func:`simulated_design`):
   from position A (37 mm along base y, 55 mm along base x, …) and the touched target origin in ``[touch]``.
 
 ``[robot]`` holds the simulated arm's figures as a data sheet gives them (``repeatability_mm`` = RP =
-:data:`~handeye.realdata.dataset.RP_PER_SIGMA` × σ, ``jitter_deg``), the priors of ``ba_full``.
+:data:`~handeye.experiments.noise.RP_PER_SIGMA` × σ, ``jitter_deg``), the priors of ``ba_full``.
 
 Every commanded pose is checked against the UR10's inverse kinematics (the arm reaches it within its joint limits).
 
@@ -65,13 +65,13 @@ import numpy as np
 from ..core.transforms import invert_transform, matrix_from_rotvec, transform_from
 from ..core.validation import Array
 from ..experiments.designs import translation_design
-from ..experiments.noise import NOMINAL, MeasurementErrors, NoiseModel, actual_poses
+from ..experiments.noise import NOMINAL, RP_PER_SIGMA, MeasurementErrors, NoiseModel, actual_poses
 from ..vision import opencv
 from ..vision.targets import Target
 from ..world.camera import BoardOutOfViewError, PinholeCamera, project_points
 from ..world.robot import UnreachablePoseError, inverse_kinematics
 from ..world.scene import paper_scene
-from .dataset import FRAMES, RP_PER_SIGMA, SETUPS
+from .dataset import FRAMES, SETUPS
 from .formats import ANGLE_FORMATS, POSE_FORMATS, check_pose_options, row_from_transform, write_dataset
 
 __all__ = ["DESIGNS", "INTRINSICS", "SimulatedDesign", "TARGETS", "read_truth", "simulated_design", "write_simulated_dataset"]
