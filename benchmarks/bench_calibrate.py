@@ -10,7 +10,7 @@ The data set is written in a child process (outside the timing, and outside the 
 1920 × 1200 image at 4× supersampling takes ~200 MB), so the peak RSS printed is the calibrating process's.
 Stages are timed in CPU seconds (``time.process_time``: every thread of the process, so the figures do not
 depend on what else the machine runs; the total is printed as wall time too, with the machine's load) by wrapping the pipeline's steps (``detect_views``, ``intrinsics_for``, ``check_conventions``,
-``evaluate`` — one method on all views plus its cross-validation —, ``uncertainty_from_ba``,
+``evaluate`` — one method on all views plus its cross-validation —, ``model_uncertainty``,
 ``uncertainty_from_bootstrap``) where :func:`~handeye.realdata.calibrate.calibrate_dataset` looks them up;
 the rest (PnP per view, symmetry resolution, observability) is "other".
 
@@ -86,7 +86,7 @@ def calibrate(folder: Path, seed: int, bootstrap: int) -> dict[str, float]:
 
     seconds: dict[str, float] = defaultdict(float)
     per_method: dict[str, float] = {}
-    for name in ("detect_views", "intrinsics_for", "check_conventions", "uncertainty_from_ba", "uncertainty_from_bootstrap"):
+    for name in ("detect_views", "intrinsics_for", "check_conventions", "model_uncertainty", "uncertainty_from_bootstrap"):
         _timed(cal, name, seconds)
     evaluate = cal.evaluate
 

@@ -4,7 +4,8 @@
   of :func:`~handeye.calibration.estimators.ba_translation` and
   :func:`~handeye.calibration.estimators.ba_reprojection` at the truth — the Cramér–Rao bound under
   i.i.d. pixel noise, J the Jacobian of the projected corners with respect to the parameters;
-* :func:`propagated_covariance`: first-order covariance of any estimator, by finite differences.
+* :func:`propagated_covariance`: first-order covariance of any estimator, by finite differences;
+* :func:`covariance_of_inverse`: a transform's error covariance carried to its inverse's.
 
 These bounds assume a perfect arm and exact intrinsics; the bound under every source of the
 noise model at once (arm position and orientation errors, the touch, the intrinsics) is
@@ -23,8 +24,8 @@ from numpy.typing import ArrayLike
 
 from ..core.metrics import target2cam_from_poses, x_error
 from ..core.numerics import jacobian_from_differences
-from ..core.transforms import invert_transform, matrix_from_rotvec, rotvec_from_matrix, transform_from
-from ..core.validation import Array, DegenerateMotionError, check_rotation, check_transform, check_transforms, check_vector
+from ..core.transforms import invert_transform, matrix_from_rotvec, rotvec_from_matrix, skew, transform_from
+from ..core.validation import Array, DegenerateMotionError, check_array, check_rotation, check_transform, check_transforms, check_vector
 from ..world.camera import Checkerboard, PinholeCamera
 from .estimators import _rotation_model, _translation_model, gripper_shifts, project
 
@@ -44,6 +45,35 @@ class XCovariance:
     @property
     def translation_std_mm(self) -> float:
         return float(np.sqrt(np.trace(self.cov[3:, 3:])))
+
+
+def covariance_of_inverse(covariance: ArrayLike, *, T: ArrayLike) -> Array:
+    """First-order covariance of the error of ``T⁻¹``, given that of ``T`` (both in :func:`~handeye.core.metrics.x_error`'s terms).
+
+    With ``T' = [exp([δθ]×)·R, t + δt]`` the inverse is ``T'⁻¹ = [exp([δθ']×)·Rᵀ, −Rᵀt + δt']`` with, to first order,
+    ``δθ' = −Rᵀ·δθ`` and ``δt' = −Rᵀ·δt − Rᵀ·[t]×·δθ``: ``Σ' = M Σ Mᵀ``.  E.g. X = ``T_gripper2cam``'s covariance
+    (:class:`XCovariance`, the full model's posterior) to that of ``T_cam2gripper``, the transform ``calibrate`` reports.
+
+    Parameters
+    ----------
+    covariance : array_like, shape (6, 6)
+        Covariance of ``T``'s error (δθ in rad, δt in the units of ``T``'s translation).
+    T : array_like, shape (4, 4)
+        The transform the covariance belongs to (only its rotation and translation enter ``M``).
+
+    Returns
+    -------
+    ndarray, shape (6, 6)
+        Covariance of ``T⁻¹``'s error, same units.
+    """
+    C = check_array(covariance, "covariance", (6, 6))
+    T = check_transform(T, "T", atol=1e-5)
+    Rt = T[:3, :3].T
+    M = np.zeros((6, 6))
+    M[:3, :3] = -Rt
+    M[3:, :3] = -Rt @ skew(T[:3, 3])
+    M[3:, 3:] = -Rt
+    return M @ C @ M.T
 
 
 def propagated_covariance(estimate: Callable[[list[Array]], Array], corners: list[ArrayLike], sigma_px: float, *, step: float = 1e-4) -> XCovariance:

@@ -24,8 +24,10 @@ The steps, each reported:
    and RMS angle of each view's board pose to their mean, :func:`handeye.calibration.solvers.pose_spread`,
    the one definition the solvers' checks use too);
    ``auto`` recommends the lowest held-out error; outlying views are flagged;
-8. the uncertainty of the answer: from the bundle adjustment's Jacobian scaled by its residuals, and
-   from a bootstrap over views.
+8. the uncertainty of the answer: from the full model's posterior (``ba_full``'s Jacobian, scaled by its
+   residuals when they exceed the model), and from a bootstrap over views of the recommended method; each
+   with the multiplier of its σ for a 99.73 % interval per axis (Student's t for the degrees of freedom its
+   σ is estimated with), and the wider of the two intervals reported as the answer's.
 
 Frames: eye-in-hand, the answer is ``T_cam2gripper`` (OpenCV's convention; the paper's X is its inverse,
 ``T_gripper2cam``) and the board is fixed in the base; eye-to-hand, the answer is ``T_cam2base`` and the
@@ -44,10 +46,12 @@ from typing import Any
 import numpy as np
 from scipy.spatial.transform import Rotation
 from scipy.stats import chi2 as chi2_distribution
+from scipy.stats import t as t_distribution
 
-from ..calibration.full_model import FullModelFit, FullModelPriors, ba_full
+from ..calibration.full_model import FullModelFit, FullModelPriors, ba_full, is_pure_translation
 from ..calibration.names import SOLVERS, TRANSLATION_METHODS
 from ..calibration.observability import observability_report
+from ..calibration.uncertainty import covariance_of_inverse
 from ..calibration.solvers import CONSISTENCY_ROTATION_DEG, CONSISTENCY_TRANSLATION_MM, calibrate_opencv, pose_spread
 from ..core.metrics import x_error
 from ..core.transforms import invert_transform
@@ -78,6 +82,8 @@ FULL_BA = "ba_full"
 #: infers is the posterior mean, whose covariance (prior − posterior) is below the prior's, so under the model
 #: a view is flagged with probability at most 1 − this: ≤ 0.1 % per view, ≤ 1.5 % for one of 15 views.
 CORRECTION_QUANTILE = 0.999
+#: Probability of the per-axis intervals ``calibrate`` reports: that of ±3σ for a Gaussian with a known σ.
+INTERVAL_PROBABILITY = 0.9973
 
 
 class ConventionError(ValueError):
@@ -181,6 +187,8 @@ def solve_full_model(*, setup: str, Ts_gripper2base: Array, views: list[View], c
     isotropic σ_rep for the first term, plus σ_jit·|t| (≈ 0.09 mm for 0.005° at 1 m reach) for the second:
     the priors are the arm's to within that lever-arm term.  The intrinsics are held at the given ones (no
     calibration covariance is declared); the touch is used eye-in-hand when declared (its σ in `priors`).
+    Without `init` it starts from OpenCV's Park, or on pure translations with the touch (the paper's protocol,
+    which Park cannot solve) from the ``centroid`` estimator, as :func:`handeye.calibration.methods.estimate_x` does.
     """
     carriers = _carriers(setup, Ts_gripper2base)
     touch = p_touch_base_mm if (setup == "eye_in_hand" and priors.touch_used) else None
@@ -189,7 +197,9 @@ def solve_full_model(*, setup: str, Ts_gripper2base: Array, views: list[View], c
         if not (report.rotation_determined and report.translation_determined):
             raise DegenerateMotionError(f"{FULL_BA}: {report.summary}")
     Ws = np.stack([v.T_target2cam for v in views])
-    if init is None:
+    if init is None and touch is not None and is_pure_translation(carriers):  # Park cannot start it: the paper's protocol can
+        T0, board0 = solve("centroid", setup=setup, Ts_gripper2base=Ts_gripper2base, views=views, camera=camera, p_touch_base_mm=touch)
+    elif init is None:
         T0 = calibrate_opencv(Ts_gripper2base=Ts_gripper2base, Ts_target2cam=Ws, method="park", setup=setup, diagnose=False).T_cam2mount
         board0 = mean_transform(target_poses_in_holder(setup=setup, Ts_gripper2base=Ts_gripper2base, T_cam2mount=T0, Ts_target2cam=Ws))
     else:
@@ -471,6 +481,16 @@ def _corrections_d2(dp: Array, dw: Array, priors: FullModelPriors) -> tuple[Arra
     return d2, dof
 
 
+def full_fit_dof(views: list[View], *, setup: str, priors: FullModelPriors, p_touch_base_mm: Array | None = None) -> int:
+    """Degrees of freedom of ``ba_full``'s χ² (rᵀr of its whitened residuals) on `views`.
+
+    The corner coordinates and the touch's 3 rows (eye-in-hand, when used), less the 12 parameters of X and the
+    board: each robot-pose correction brings one prior row per parameter, so they cancel.
+    """
+    n_coords = int(sum(2 * len(v.image_points) for v in views))
+    return n_coords - 12 + (3 if (setup == "eye_in_hand" and priors.touch_used and p_touch_base_mm is not None) else 0)
+
+
 def robot_corrections(fit: FullModelFit, *, setup: str, Ts_gripper2base: Array, views: list[View], camera: PinholeCamera,
                       priors: FullModelPriors, p_touch_base_mm: Array | None = None) -> dict[str, Any]:
     """The robot-pose corrections ``ba_full`` infers, per view, against what the arm's priors allow; bad views flagged.
@@ -532,10 +552,7 @@ def robot_corrections(fit: FullModelFit, *, setup: str, Ts_gripper2base: Array, 
                      "rotation_norm_deg": round(float(np.degrees(np.linalg.norm(drot[k]))), 5),
                      "mahalanobis": round(float(np.sqrt(d2[k])), 3) if dof else None,
                      "flagged": k in flagged, "from": "its own image" if (k in flagged and not abandoned) else "the fit"})
-    # the whole fit against the model: rᵀr of the whitened residuals is χ² with (corner coordinates + touch rows − the 12
-    # parameters of X and the board) degrees of freedom (each pose correction brings one prior row per parameter)
-    n_coords = int(sum(2 * len(v.image_points) for v in views))
-    fit_dof = n_coords - 12 + (3 if (setup == "eye_in_hand" and priors.touch_used and p_touch_base_mm is not None) else 0)
+    fit_dof = full_fit_dof(views, setup=setup, priors=priors, p_touch_base_mm=p_touch_base_mm)
     fit_limit = float(chi2_distribution.ppf(CORRECTION_QUANTILE, fit_dof))
     return {"sigma_position_mm": priors.repeatability_sigma_mm, "sigma_rotation_deg": float(np.degrees(priors.jitter_sigma_rad)),
             "pixel_sigma_px": round(priors.pixel_sigma_px, 4), "dof": dof,
@@ -608,34 +625,72 @@ def convention_message(conventions: dict[str, Any], dataset: Dataset) -> str:
 
 
 # ------------------------------------------------------------------ uncertainty
-def uncertainty_from_ba(*, setup: str, Ts_gripper2base: Array, views: list[View], camera: PinholeCamera,
-                        rng: np.random.Generator, samples: int = 2000) -> dict[str, Any]:
-    """1σ of ``T_cam2mount`` per axis from the robust BA's Jacobian scaled by its residuals.
+def sigma_multiplier(dof: float) -> float:
+    """Half-width, in estimated σ, of a per-axis interval of probability :data:`INTERVAL_PROBABILITY`.
 
-    ``Σ = s² (JᵀJ)⁻¹`` with ``s² = Σ r² / (N − p)``, mapped to the rotation (deg, per axis, fixed frame)
-    and translation (mm, per axis) of ``T_cam2mount`` by sampling the Gaussian (the map is nonlinear).
+    A σ estimated with ν degrees of freedom is itself uncertain: ``error / σ̂`` follows Student's t with ν
+    degrees of freedom, not a Gaussian, so ±3σ̂ holds 99.73 % only for ν → ∞.  With 8 views (ν ≈ 5 for a
+    20-resample bootstrap, :func:`bootstrap_dof`) ±3σ̂ holds about 97 % per axis and 83 % on all six axes at
+    once; the t quantile (5.5 at ν = 5, 4.1 at ν = 9, 3.5 at ν = 19, 3.08 at ν = 100) keeps 99.73 %.
     """
-    carriers = _carriers(setup, Ts_gripper2base)
-    Ws = np.stack([v.T_target2cam for v in views])
-    init = calibrate_opencv(Ts_gripper2base=Ts_gripper2base, Ts_target2cam=Ws, method="park", setup=setup, diagnose=False).T_cam2mount
-    board0 = mean_transform(target_poses_in_holder(setup=setup, Ts_gripper2base=Ts_gripper2base, T_cam2mount=init, Ts_target2cam=Ws))
-    X, _, res = ba_reprojection_stacked(image_points=[v.image_points for v in views], object_points=[v.object_points for v in views],
-                                       camera=camera, Ts_gripper2base=carriers, T_gripper2cam_init=invert_transform(init),
-                                       T_target2base_init=board0, loss="soft_l1", f_scale_px=ROBUST_SCALE_PX)
-    J, r = res.jac, res.fun
-    dof = max(1, len(r) - J.shape[1])
-    cov = float(np.sum(r**2) / dof) * np.linalg.pinv(J.T @ J)
-    draws = rng.multivariate_normal(res.x, cov, size=samples)
-    T_ref = invert_transform(X)
-    errs = []
-    for p in draws:
-        Xi = np.eye(4)
-        Xi[:3, :3] = Rotation.from_rotvec(p[:3]).as_matrix()
-        Xi[:3, 3] = p[3:6]
-        errs.append(x_error(estimate=invert_transform(Xi), truth=T_ref))
-    errs = np.array(errs)
-    return {"rotation_deg_1sigma": np.degrees(errs[:, :3].std(axis=0)).tolist(), "translation_mm_1sigma": errs[:, 3:].std(axis=0).tolist(),
-            "source": f"robust bundle adjustment's Jacobian, scaled by its residual RMS ({np.sqrt(np.sum(r**2) / dof):.3f} px)"}
+    if not np.isfinite(dof) or dof < 1:
+        raise ValueError(f"`dof`: expected at least 1 degree of freedom, got {dof!r}")
+    return float(t_distribution.ppf(0.5 + INTERVAL_PROBABILITY / 2, dof))
+
+
+def bootstrap_dof(n_views: int, resamples: int) -> float:
+    """Degrees of freedom of a bootstrap σ from `resamples` refits over `n_views` views.
+
+    Two independent errors: the views are one sample of n (the bootstrap's σ² scatters like a sample variance,
+    ν = n − 1) and B resamples estimate its σ² with the scatter of ν = B − 1.  Their relative variances add,
+    2/ν = 2/(n − 1) + 2/(B − 1) (Satterthwaite, first order).  On the simulated data sets the bootstrap σ of one
+    axis varied by 35 % (coefficient of variation) over ten seeded 8-view runs, 20 resamples each: ν ≈ 4 against
+    the 5.1 this gives (tests/realdata/test_calibrate_coverage.py).
+    """
+    if n_views < 2 or resamples < 2:
+        raise ValueError(f"`n_views`, `resamples`: expected at least 2 of each, got {n_views!r} and {resamples!r}")
+    return 1.0 / (1.0 / (n_views - 1) + 1.0 / (resamples - 1))
+
+
+def uncertainty_from_full_model(fit: FullModelFit, *, dof: int) -> dict[str, Any]:
+    """1σ of ``T_cam2mount`` per axis from ``ba_full``'s posterior, scaled by its residuals when they exceed the model.
+
+    The posterior covariance of X (the Jacobian of the whitened model, :attr:`FullModelFit.x_covariance`) is
+    multiplied by ``max(1, χ²/dof)`` — the Birge ratio: a fit whose whitened residuals are larger than the declared
+    pixel σ and arm priors allow has errors the model leaves out, and the covariance grows with them — and carried
+    to ``T_cam2mount = X⁻¹`` (:func:`~handeye.calibration.uncertainty.covariance_of_inverse`).  This σ models
+    every view's arm error, which a bundle adjustment that takes the arm as exact does not: on a simulated arm
+    of 0.005° jitter that one's Jacobian claimed 0.017° about the optical axis where its error was 0.3°.
+    """
+    ratio = float(fit.chi2) / dof
+    scale = max(1.0, ratio)
+    cov = covariance_of_inverse(scale * fit.x_covariance.cov, T=fit.T_gripper2cam)
+    sd = np.sqrt(np.diag(cov))
+    scaled = (f", scaled by χ²/dof = {ratio:.3g} (the residuals exceed the declared pixel σ and arm priors)" if ratio > 1
+              else f" (χ²/dof = {ratio:.3g}: the residuals are within the model, no scaling)")
+    return {"rotation_deg_1sigma": np.degrees(sd[:3]).tolist(), "translation_mm_1sigma": sd[3:].tolist(),
+            "source": f"{FULL_BA}'s posterior covariance{scaled}", "dof": int(dof), "k_sigma": sigma_multiplier(dof)}
+
+
+def interval_from(model: dict[str, Any], bootstrap: dict[str, Any]) -> dict[str, Any]:
+    """The answer's per-axis half-widths of probability :data:`INTERVAL_PROBABILITY`: the wider of the two estimates'.
+
+    Each estimate gives ``k_sigma · σ`` per axis (:func:`sigma_multiplier`); an estimate without σ is left out.
+    The two fail in different ways — the model's when the data hold errors it does not describe, the bootstrap's
+    when the views are few — so the interval takes the wider per axis.  None when neither has a σ.
+    """
+    parts, names = [], []
+    for name, u in (("full model", model), ("bootstrap", bootstrap)):
+        if u.get("rotation_deg_1sigma") is None:
+            continue
+        k = u["k_sigma"]
+        parts.append(k * np.concatenate([u["rotation_deg_1sigma"], u["translation_mm_1sigma"]]))
+        names.append(f"{name} ±{k:.2f}σ")
+    if not parts:
+        return {"rotation_deg": None, "translation_mm": None, "probability": INTERVAL_PROBABILITY, "source": "no σ to give an interval"}
+    w = np.max(parts, axis=0)
+    return {"rotation_deg": w[:3].tolist(), "translation_mm": w[3:].tolist(), "probability": INTERVAL_PROBABILITY,
+            "source": "the wider per axis of " + " and ".join(names) if len(names) > 1 else names[0]}
 
 
 def uncertainty_from_bootstrap(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View], camera: PinholeCamera,
@@ -674,13 +729,33 @@ def uncertainty_from_bootstrap(name: str, *, setup: str, Ts_gripper2base: Array,
     if len(errs) < 2:
         return {"rotation_deg_1sigma": None, "translation_mm_1sigma": None, "source": f"bootstrap over views: {failed} of {resamples} failed"}
     errs = np.array(errs)
+    dof = bootstrap_dof(n, len(errs))
     touch_note = ""
     if uses_touch:
         touch_note = (f"; the touched origin redrawn with its declared σ = {touch_sigma_mm:g} mm per axis" if redraw else
                       "; the touched origin kept fixed (no [touch] sigma_mm declared): its error is not included")
     return {"rotation_deg_1sigma": np.degrees(errs[:, :3].std(axis=0, ddof=1)).tolist(),
             "translation_mm_1sigma": errs[:, 3:].std(axis=0, ddof=1).tolist(),
-            "source": f"bootstrap over views ({len(errs)} resamples of {n} views with {name}; {failed} degenerate resamples dropped{touch_note})"}
+            "source": f"bootstrap over views ({len(errs)} resamples of {n} views with {name}; {failed} degenerate resamples dropped{touch_note})",
+            "dof": round(dof, 2), "k_sigma": sigma_multiplier(dof)}
+
+
+def model_uncertainty(dataset: Dataset, used: list[View], Ts_gripper2base: Array, camera: PinholeCamera, priors: FullModelPriors,
+                      full: MethodResult | None) -> dict[str, Any]:
+    """The full model's σ (:func:`uncertainty_from_full_model`) from ``ba_full``'s result among the methods, fitting it when absent."""
+    no = lambda why: {"rotation_deg_1sigma": None, "translation_mm_1sigma": None, "source": why}  # noqa: E731
+    if full is not None and full.fit is None:
+        return no(f"full model not possible: {full.refused}")
+    if full is not None:
+        fit = full.fit
+    else:  # one other method was asked for: the full model is fitted for the uncertainty alone
+        try:
+            _, _, fit = solve_full_model(setup=dataset.setup, Ts_gripper2base=Ts_gripper2base, views=used, camera=camera, priors=priors,
+                                         p_touch_base_mm=dataset.p_touch_base_mm)
+        except (DegenerateMotionError, ValueError, np.linalg.LinAlgError) as exc:
+            return no(f"full model not possible: {exc}")
+    dof = full_fit_dof(used, setup=dataset.setup, priors=priors, p_touch_base_mm=dataset.p_touch_base_mm)
+    return uncertainty_from_full_model(fit, dof=dof)
 
 
 # ------------------------------------------------------------------ the pipeline
@@ -885,7 +960,7 @@ def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = F
         if method not in names:
             raise ValueError(f"`method`: expected 'auto' or one of {', '.join(names)}, got {method!r}")
         names = [method]
-    priors = full_model_priors(dataset, used, warn) if FULL_BA in names else None
+    priors = full_model_priors(dataset, used, warn)  # ba_full's, and the full model's uncertainty whatever the method
     results = [evaluate(m, setup=dataset.setup, Ts_gripper2base=G, views=used, camera=camera, p_touch_base_mm=dataset.p_touch_base_mm,
                         priors=priors) for m in names]
     corrections = None
@@ -915,15 +990,12 @@ def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = F
     for k in outlier_views(best.holdout_per_view_px):
         used[k].holdout_flag = f"held-out error {best.holdout_per_view_px[k]:.2f} px is an outlier (median {np.nanmedian(best.holdout_per_view_px):.2f} px)"
         warn.append(f"view {used[k].image}: {used[k].holdout_flag}")
-    unc: dict[str, Any]
-    try:
-        unc = uncertainty_from_ba(setup=dataset.setup, Ts_gripper2base=G, views=used, camera=camera, rng=rng)
-    except (DegenerateMotionError, ValueError, np.linalg.LinAlgError) as exc:
-        unc = {"rotation_deg_1sigma": None, "translation_mm_1sigma": None, "source": f"bundle adjustment not possible: {exc}"}
+    unc = model_uncertainty(dataset, used, G, camera, priors, full=next((m for m in results if m.name == FULL_BA), None))
     unc["bootstrap"] = uncertainty_from_bootstrap(recommended, setup=dataset.setup, Ts_gripper2base=G, views=used, camera=camera,
                                                   T_ref=best.T_cam2mount, board_ref=best.T_target2holder, rng=rng, resamples=bootstrap,
                                                   p_touch_base_mm=dataset.p_touch_base_mm, touch_sigma_mm=dataset.touch_sigma_mm,
                                                   priors=priors)
+    unc["interval_99_7"] = interval_from(unc, unc["bootstrap"])
     if recommended in TRANSLATION_METHODS and dataset.touch_sigma_mm is None:
         warn.append(f"uncertainty: {recommended} takes X's translation from the touched origin, whose error is not in the bootstrap: "
                     "declare it as [touch] sigma_mm (1σ per axis, mm)")
@@ -953,8 +1025,11 @@ def format_result(result: CalibrationResult) -> str:
     u, b = d["uncertainty"], d["uncertainty"]["bootstrap"]
     fmt3 = lambda v: "—" if v is None else "[" + ", ".join(f"{x:.3g}" for x in v) + "]"  # noqa: E731
     lines += ["", f"recommended: {result.why}", f"{key} (mm):"] + ["    " + " ".join(f"{x + 0.0:10.4f}" for x in row) for row in T]
-    lines += [f"1σ rotation (deg, per axis): {fmt3(u['rotation_deg_1sigma'])} (BA) / {fmt3(b['rotation_deg_1sigma'])} (bootstrap)",
-              f"1σ translation (mm, per axis): {fmt3(u['translation_mm_1sigma'])} (BA) / {fmt3(b['translation_mm_1sigma'])} (bootstrap)"]
+    iv = u["interval_99_7"]
+    lines += [f"1σ rotation (deg, per axis): {fmt3(u['rotation_deg_1sigma'])} (full model) / {fmt3(b['rotation_deg_1sigma'])} (bootstrap)",
+              f"1σ translation (mm, per axis): {fmt3(u['translation_mm_1sigma'])} (full model) / {fmt3(b['translation_mm_1sigma'])} (bootstrap)",
+              f"{100 * iv['probability']:.2f} % per axis: rotation ±{fmt3(iv['rotation_deg'])}°, translation ±{fmt3(iv['translation_mm'])} mm "
+              f"({iv['source']}" + (f"; the bootstrap's σ has {b['dof']:.1f} degrees of freedom" if b.get("dof") is not None else "") + ")"]
     rc = result.robot_corrections
     if rc is not None:
         lines += ["", f"robot-pose corrections inferred by {FULL_BA} (prior σ {rc['sigma_position_mm']:.3g} mm, {rc['sigma_rotation_deg']:.3g}° "
@@ -975,6 +1050,7 @@ def format_result(result: CalibrationResult) -> str:
 
 
 __all__ = ["CalibrationResult", "ConventionError", "Measurements", "MethodResult", "View", "measure_views", "calibrate_dataset", "check_conventions", "evaluate",
-           "full_model_priors", "pixel_sigma_from_pnp", "robot_corrections", "solve_full_model",
+           "full_model_priors", "full_fit_dof", "interval_from", "model_uncertainty", "pixel_sigma_from_pnp", "bootstrap_dof", "sigma_multiplier",
+           "uncertainty_from_bootstrap", "uncertainty_from_full_model", "robot_corrections", "solve_full_model",
            "target_poses_in_holder", "format_result", "mean_transform", "pose_readings", "predicted_target2cam", "recommend", "solve",
            "TargetPoints", "target_points_for"]

@@ -38,3 +38,35 @@ def test_crb_refuses_a_design_that_cannot_determine_x(scene):
     with pytest.raises(he.DegenerateMotionError, match="does not determine every parameter"):
         uncertainty.crb_rotation_design(board=d.board, camera=d.camera, Ts_gripper2base=d.Ts_gripper2base,
                                        T_gripper2cam=d.T_gripper2cam, T_target2base=d.T_target2base, sigma_px=0.1)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_covariance_of_inverse_matches_sampled_inverses(seed):
+    """First order: the covariance carried to T⁻¹ equals that of sampled inverses (small errors; 20,000 draws estimate a σ to 0.5 %, judged at ±2 %)."""
+    from handeye.calibration.uncertainty import covariance_of_inverse
+    from handeye.core.transforms import invert_transform, matrix_from_rotvec
+
+    rng = np.random.default_rng(seed)
+    T = np.eye(4)
+    T[:3, :3] = matrix_from_rotvec(rng.normal(size=3))
+    T[:3, 3] = rng.uniform(-300, 300, 3)
+    A = rng.normal(size=(6, 6)) * np.r_[1e-4, 1e-4, 1e-4, 0.1, 0.1, 0.1][:, None]
+    C = A @ A.T
+    errs = []
+    for d in rng.multivariate_normal(np.zeros(6), C, 20000):
+        Ti = T.copy()
+        Ti[:3, :3] = matrix_from_rotvec(d[:3]) @ T[:3, :3]
+        Ti[:3, 3] += d[3:]
+        errs.append(he.x_error(estimate=invert_transform(Ti), truth=invert_transform(T)))
+    sampled = np.cov(np.array(errs).T)
+    carried = covariance_of_inverse(C, T=T)
+    np.testing.assert_allclose(np.sqrt(np.diag(carried)), np.sqrt(np.diag(sampled)), rtol=0.02)
+    # and the map is its own inverse: carrying twice gives the covariance back
+    np.testing.assert_allclose(covariance_of_inverse(carried, T=invert_transform(T)), C, rtol=1e-9, atol=1e-15)
+
+
+def test_covariance_of_inverse_names_a_bad_argument():
+    from handeye.calibration.uncertainty import covariance_of_inverse
+
+    with pytest.raises(ValueError, match="covariance"):
+        covariance_of_inverse(np.eye(5), T=np.eye(4))

@@ -43,20 +43,70 @@ def test_every_step_against_the_truth(simulated, result):
 
 
 def test_the_reported_uncertainty_covers_the_error(simulated, result):
-    """A 3σ band of the bootstrap (and of the BA's Jacobian, the tighter one) holds the true error, axis by axis."""
+    """The reported 99.73 % interval holds the true error, axis by axis, and is the wider of the two k·σ per axis."""
     truth = read_truth(simulated)
     e = he.x_error(estimate=result.best.T_cam2mount, truth=truth["T_cam2gripper"])
-    boot = result.uncertainty["bootstrap"]
-    assert np.all(np.abs(np.degrees(e[:3])) <= 3 * np.array(boot["rotation_deg_1sigma"]) + 1e-3)
-    assert np.all(np.abs(e[3:]) <= 3 * np.array(boot["translation_mm_1sigma"]) + 1e-2)
-    assert all(s > 0 for s in result.uncertainty["rotation_deg_1sigma"])
+    u, boot, iv = result.uncertainty, result.uncertainty["bootstrap"], result.uncertainty["interval_99_7"]
+    assert np.all(np.abs(np.degrees(e[:3])) <= np.array(iv["rotation_deg"]))
+    assert np.all(np.abs(e[3:]) <= np.array(iv["translation_mm"]))
+    assert all(s > 0 for s in u["rotation_deg_1sigma"]) and u["source"].startswith("ba_full's posterior")
+    for key, part in (("rotation_deg", "rotation_deg_1sigma"), ("translation_mm", "translation_mm_1sigma")):
+        np.testing.assert_allclose(iv[key], np.maximum(u["k_sigma"] * np.array(u[part]), boot["k_sigma"] * np.array(boot[part])))
+    # 6 views and 20 resamples: the bootstrap's σ has 1 / (1/5 + 1/19) = 3.96 degrees of freedom, so k is far above 3
+    assert boot["dof"] == pytest.approx(3.96, abs=0.01) and boot["k_sigma"] == pytest.approx(calibrate.sigma_multiplier(3.958), abs=0.01)
+    assert boot["k_sigma"] > 6 and 3.0 < u["k_sigma"] < 3.05
+
+
+def test_sigma_multiplier_is_students_t_quantile():
+    assert calibrate.sigma_multiplier(1e9) == pytest.approx(3.0, abs=1e-3)  # a known σ: ±3σ is 99.73 %
+    assert calibrate.sigma_multiplier(7) == pytest.approx(4.53, abs=0.01)
+    assert calibrate.sigma_multiplier(5) > calibrate.sigma_multiplier(7) > calibrate.sigma_multiplier(100)
+    with pytest.raises(ValueError, match=r"`dof`: expected at least 1 degree of freedom, got 0"):
+        calibrate.sigma_multiplier(0)
+
+
+def test_bootstrap_dof_adds_the_views_and_the_resamples_scatter():
+    assert calibrate.bootstrap_dof(8, 20) == pytest.approx(1 / (1 / 7 + 1 / 19))
+    assert calibrate.bootstrap_dof(8, 10**9) == pytest.approx(7, rel=1e-6)  # infinitely many resamples: n − 1
+    with pytest.raises(ValueError, match=r"expected at least 2 of each, got 1 and 20"):
+        calibrate.bootstrap_dof(1, 20)
+
+
+def test_interval_takes_the_wider_per_axis_and_skips_a_missing_sigma():
+    model = {"rotation_deg_1sigma": [0.01, 0.02, 0.03], "translation_mm_1sigma": [1.0, 1.0, 1.0], "k_sigma": 3.0}
+    boot = {"rotation_deg_1sigma": [0.02, 0.005, 0.01], "translation_mm_1sigma": [0.1, 2.0, 0.5], "k_sigma": 5.0}
+    iv = calibrate.interval_from(model, boot)
+    np.testing.assert_allclose(iv["rotation_deg"], [0.1, 0.06, 0.09])
+    np.testing.assert_allclose(iv["translation_mm"], [3.0, 10.0, 3.0])
+    assert iv["source"] == "the wider per axis of full model ±3.00σ and bootstrap ±5.00σ"
+    missing = {"rotation_deg_1sigma": None, "translation_mm_1sigma": None, "source": "x"}
+    np.testing.assert_allclose(calibrate.interval_from(missing, boot)["rotation_deg"], [0.1, 0.025, 0.05])
+    assert calibrate.interval_from(missing, missing)["rotation_deg"] is None
+
+
+def test_the_full_model_sigma_grows_with_an_excess_chi2(result):
+    """Scaled by χ²/dof when the residuals exceed the model (Birge ratio), untouched when they do not."""
+    fit = next(m for m in result.methods if m.name == "ba_full").fit
+    base = calibrate.uncertainty_from_full_model(fit, dof=int(fit.chi2 * 2))  # χ²/dof = 0.5: no scaling
+    four = calibrate.uncertainty_from_full_model(fit, dof=max(1, int(round(fit.chi2 / 4))))  # χ²/dof ≈ 4: σ doubles
+    ratio = fit.chi2 / max(1, int(round(fit.chi2 / 4)))
+    np.testing.assert_allclose(four["rotation_deg_1sigma"], np.sqrt(ratio) * np.array(base["rotation_deg_1sigma"]), rtol=1e-9)
+    assert "no scaling" in base["source"] and "scaled by χ²/dof = 4" in four["source"]
+
+
+def test_a_single_method_still_gets_the_full_model_sigma(simulated):
+    one = calibrate.calibrate_dataset(load_dataset(simulated), method="tsai", rng=np.random.default_rng(0), bootstrap=5)
+    assert [m.name for m in one.methods] == ["tsai"]
+    assert one.uncertainty["rotation_deg_1sigma"] is not None and one.uncertainty["source"].startswith("ba_full's posterior")
+    assert "tsai" in one.uncertainty["bootstrap"]["source"]
 
 
 def test_the_json_has_the_documented_fields(result):
     d = result.to_dict()
     assert {"setup", "recommended", "T_cam2gripper", "T_gripper2cam", "quaternion_xyzw", "translation_m", "uncertainty", "methods",
             "views", "intrinsics", "observability", "warnings"} <= set(d)
-    assert {"rotation_deg_1sigma", "translation_mm_1sigma", "source"} <= set(d["uncertainty"])
+    assert {"rotation_deg_1sigma", "translation_mm_1sigma", "source", "bootstrap", "interval_99_7"} <= set(d["uncertainty"])
+    assert {"rotation_deg", "translation_mm", "probability", "source"} <= set(d["uncertainty"]["interval_99_7"])
     for m in d["methods"]:
         assert {"name", "T_cam2gripper", "holdout_reprojection_px", "holdout_translation_mm", "holdout_rotation_deg",
                 "consistency_translation_mm", "consistency_rotation_deg", "refused"} <= set(m)

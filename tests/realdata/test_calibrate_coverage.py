@@ -2,16 +2,24 @@
 
 For every kind of simulated data set (eye-in-hand and eye-to-hand × chessboard and ChArUco, rotation design, and
 the paper's eye-in-hand translations with the touched origin), :data:`N_SEEDS` data sets are written with seeds
-``SEED0 + k`` and calibrated (``method="auto"``; the simulated sets declare their touch error, ``[touch] sigma_mm``); a run *covers* the truth when the recommended answer's error
-(:func:`handeye.core.metrics.x_error` of ``T_cam2mount`` against the true ``T_cam2gripper`` / ``T_cam2base``:
-rotation per axis in degrees, translation per axis in mm) is within :data:`K_SIGMA` times the bootstrap's 1σ
-(``result.uncertainty["bootstrap"]``) on every one of the six axes.
+``SEED0 + k`` and calibrated (``method="auto"``; the simulated sets declare their touch error, ``[touch] sigma_mm``).
+A run *covers* the truth when the recommended answer's error (:func:`handeye.core.metrics.x_error` of
+``T_cam2mount`` against the true ``T_cam2gripper`` / ``T_cam2base``: rotation per axis in degrees, translation per
+axis in mm) is within the interval ``calibrate`` reports, ``result.uncertainty["interval_99_7"]``, on every one of
+the six axes: per axis the wider of the full model's ±k·σ and the bootstrap's ±k·σ, each k Student's t quantile of
+99.73 % for the degrees of freedom its σ is estimated with (:func:`handeye.realdata.calibrate.sigma_multiplier`).
 
-Why 3σ per axis: for a Gaussian error whose σ the bootstrap estimates correctly, one axis lies within 3σ with
-probability 99.73 %, all six (at worst independent) with 0.9973⁶ ≈ 98.4 %; a run fails only when the reported σ
-is too small (or the error is not Gaussian), so ≥ 90 % of runs leaves room for the bootstrap's own scatter (20
-resamples of 6–8 views) but not for an uncertainty that is off by a factor of ~2 (0.9545⁶ ≈ 76 % at 2σ).
-A run whose bootstrap failed (no σ) counts as not covered.
+Why ≥ 90 % of runs: a per-axis interval of 99.73 % that is right holds on all six axes (at worst independent) with
+0.9973⁶ ≈ 98.4 %; a run fails only when the reported σ is too small (or the error is not Gaussian), so ≥ 90 % of 10
+runs leaves room for one unlucky run but not for an uncertainty that is off by a factor of ~1.5.
+
+Why not ±3σ of the bootstrap, as this module first asked: a σ from 8 views and 20 resamples has ~5 degrees of
+freedom (:func:`~handeye.realdata.calibrate.bootstrap_dof`), so ``error / σ̂`` is Student's t, not Gaussian, and
+±3σ̂ holds 97 % per axis and 83 % on six axes *even when the bootstrap is unbiased*: the criterion itself expected
+to fail about one run in six.  It did — the eye-in-hand ChArUco kind covered 8 of 10 (``ba_full`` at 3.1σ and 3.3σ
+about x, below).  An interval of the right width must not be bought with an inflated σ:
+:func:`test_reported_sigmas_are_not_inflated` asks the RMS of error/σ over the runs and axes to be ≥ 0.5 for both
+σ (a σ twice too large gives ~0.5; a right one ~1).
 """
 
 from __future__ import annotations
@@ -29,10 +37,10 @@ pytestmark = pytest.mark.slow
 #: Seeded runs per kind; the module takes ~3 min on 2 cores.
 N_SEEDS = 10
 SEED0 = 20261213
-#: Bootstrap resamples per run, and the bound in bootstrap σ per axis (module docstring).
+#: Bootstrap resamples per run; the share of runs the interval must cover; the least RMS of error/σ (module docstring).
 BOOTSTRAP = 20
-K_SIGMA = 3.0
 MIN_COVERAGE = 0.9
+MIN_Z_RMS = 0.5
 #: Run k of a rotation kind takes its views from term DESIGN_STEP·k of the design's golden-angle sequence
 #: (``first_view``), so the runs sample the rendering's per-view errors too, not only the noise (see below).
 DESIGN_STEP = 8
@@ -47,29 +55,46 @@ KINDS = {
 
 
 def covered_runs(kind: dict, folder, *, n_seeds: int = N_SEEDS) -> list[dict]:
-    """Per seeded run: the recommended method, its error and bootstrap σ (deg, mm per axis), and whether it covers."""
+    """Per seeded run: the recommended method, its error, the interval and both σ (deg, mm per axis), whether it covers."""
     runs = []
+    join = lambda u, a, b: None if u.get(a) is None else np.concatenate([u[a], u[b]])  # noqa: E731
     for k in range(n_seeds):
         design = {"first_view": DESIGN_STEP * k} if kind["design"] == "rotations" else {}
         path = write_simulated_dataset(folder / f"seed{k}", rng=np.random.default_rng(SEED0 + k), **kind, **design)
         truth = read_truth(path)
         result = calibrate_dataset(load_dataset(path), rng=np.random.default_rng(SEED0 + k), bootstrap=BOOTSTRAP)
         key = "T_cam2gripper" if kind["setup"] == "eye_in_hand" else "T_cam2base"
-        e = he.x_error(estimate=result.best.T_cam2mount, truth=truth[key])
-        error = np.concatenate([np.degrees(e[:3]), e[3:]])
-        b = result.uncertainty["bootstrap"]
-        if b["rotation_deg_1sigma"] is None:
-            sigma, ok = None, False
-        else:
-            sigma = np.concatenate([b["rotation_deg_1sigma"], b["translation_mm_1sigma"]])
-            ok = bool(np.all(np.abs(error) <= K_SIGMA * sigma))
-        runs.append({"seed": SEED0 + k, "method": result.recommended, "error": error, "sigma": sigma, "covered": ok})
+
+        def error_of(T):
+            e = he.x_error(estimate=T, truth=truth[key])
+            return np.concatenate([np.degrees(e[:3]), e[3:]])
+
+        u = result.uncertainty
+        full = next(m for m in result.methods if m.name == "ba_full")
+        error = error_of(result.best.T_cam2mount)
+        interval = join(u["interval_99_7"], "rotation_deg", "translation_mm")
+        runs.append({"seed": SEED0 + k, "method": result.recommended, "error": error, "interval": interval,
+                     "sigma_bootstrap": join(u["bootstrap"], "rotation_deg_1sigma", "translation_mm_1sigma"),
+                     "sigma_model": join(u, "rotation_deg_1sigma", "translation_mm_1sigma"),
+                     "error_ba_full": None if full.T_cam2mount is None else error_of(full.T_cam2mount),
+                     "covered": interval is not None and bool(np.all(np.abs(error) <= interval))})
     return runs
+
+
+_RUNS: dict[str, list[dict]] = {}
+
+
+def runs_of(name: str, tmp_path_factory) -> list[dict]:
+    """The kind's runs, computed once for both tests."""
+    if name not in _RUNS:
+        _RUNS[name] = covered_runs(KINDS[name], tmp_path_factory.mktemp(name))
+    return _RUNS[name]
 
 
 def _describe(runs: list[dict]) -> str:
     f = lambda v: "—" if v is None else "[" + ", ".join(f"{x:.3g}" for x in v) + "]"  # noqa: E731
-    return "\n".join(f"seed {r['seed']} {r['method']}: error {f(r['error'])}, σ {f(r['sigma'])}"
+    return "\n".join(f"seed {r['seed']} {r['method']}: error {f(r['error'])}, interval ±{f(r['interval'])}, "
+                     f"σ bootstrap {f(r['sigma_bootstrap'])}, σ full model {f(r['sigma_model'])}"
                      + ("" if r["covered"] else "  NOT COVERED") for r in runs)
 
 
@@ -84,24 +109,37 @@ def _describe(runs: list[dict]) -> str:
 #: covered 9 of 10; with it (recommended in 4 of the 10 runs, with a tighter bootstrap σ) 7 of 10, every miss about x
 #: (−0.013 to −0.026° at 3.4–5.3σ): with one fixed design the runs sample a single realisation of the rendering's
 #: per-view errors.  So run k now takes its views from term DESIGN_STEP·k of the design's sequence (``first_view``):
-#: the chessboard kind then covers ≥ 9 of 10, but the eye-in-hand ChArUco kind 8 of 10 (``ba_full`` at 3.2σ and
-#: 3.3σ about x) — the 8-view bootstrap of the *selected* method is somewhat optimistic, by about the margin this
-#: criterion leaves.  A strict xfail for that kind until the bootstrap is corrected (more resamples, a bias-corrected
-#: interval, or the selection accounted for): it fails loudly the day it passes.
+#: the chessboard kind then covers ≥ 9 of 10, but the eye-in-hand ChArUco kind 8 of 10 (``ba_full`` at 3.1σ and
+#: 3.3σ about x).  Measured there (seeds 20261213–22): the PnP poses scatter as i.i.d. corner noise predicts (RMS of
+#: error/predicted σ 0.91–1.05 on the six axes), the per-corner errors carry a board-fixed part of only ~0.005 mm,
+#: and the bootstrap σ of one axis varied by 35 % between runs — about what ~5 degrees of freedom give.  So the
+#: misses are the ±3σ̂ criterion's own, which expected ~83 % coverage (module docstring); with the t quantile
+#: (±5.5σ̂ at 5.1 degrees of freedom) and the full model's ±3σ beside it, the interval covers.  Left: about x and
+#: along y, eye-in-hand, ``ba_full``'s error is 1.2–1.6× its posterior σ over these runs (RMS of error/σ 1.36 and 1.76
+#: about x on the chessboard and ChArUco kinds; ~1 elsewhere) — within what ten runs can tell for the chessboard, not
+#: quite for ChArUco; the interval's bootstrap part covers it.
 #: The paper's translation design (history, seeds 20261213–22): with the bootstrap resampling views alone it covered
 #: the truth in 7 of 10 runs; redrawing the touch with its declared σ ([touch] sigma_mm) gave 8 of 10, the two misses
 #: paper_polar's (rotation at 5σ), whose answer uses the first two moves of the views it gets; resampling each drawn
 #: view once (a repeated view is a zero move) gave 10 of 10 (calibrate.uncertainty_from_bootstrap).
 
 
-_KNOWN_SHORT = {"eye_in_hand-charuco-rotations": "8 of 10 runs covered: the selected method's 8-view bootstrap is "
-                                                 "somewhat optimistic (comment above)"}
-
-
-@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=_KNOWN_SHORT[n]))
-                                  if n in _KNOWN_SHORT else n for n in KINDS])
-def test_truth_within_3_sigma_of_the_bootstrap_in_90_percent_of_runs(name, tmp_path):
-    runs = covered_runs(KINDS[name], tmp_path)
+@pytest.mark.parametrize("name", list(KINDS))
+def test_truth_within_the_reported_interval_in_90_percent_of_runs(name, tmp_path_factory):
+    runs = runs_of(name, tmp_path_factory)
     coverage = np.mean([r["covered"] for r in runs])
-    assert coverage >= MIN_COVERAGE, (f"{name}: the truth is within {K_SIGMA:g}σ (bootstrap) on every axis in "
+    assert coverage >= MIN_COVERAGE, (f"{name}: the truth is within the reported 99.73 % interval on every axis in "
                                       f"{coverage:.0%} of {len(runs)} runs, expected ≥ {MIN_COVERAGE:.0%}\n{_describe(runs)}")
+
+
+@pytest.mark.parametrize("name", list(KINDS))
+def test_reported_sigmas_are_not_inflated(name, tmp_path_factory):
+    """RMS over runs and axes of error/σ ≥ :data:`MIN_Z_RMS`: the bootstrap's σ against the recommended answer's error,
+    the full model's against ``ba_full``'s (the answer it describes)."""
+    runs = runs_of(name, tmp_path_factory)
+    for label, sigma, error in (("bootstrap", "sigma_bootstrap", "error"), ("full model", "sigma_model", "error_ba_full")):
+        z = [r[error] / r[sigma] for r in runs if r[sigma] is not None and r[error] is not None]
+        assert len(z) >= MIN_COVERAGE * len(runs), f"{name}: {label} σ missing in {len(runs) - len(z)} of {len(runs)} runs"
+        rms = float(np.sqrt(np.mean(np.square(z))))
+        assert rms >= MIN_Z_RMS, (f"{name}: RMS of error / σ ({label}) over {len(z)} runs × 6 axes is {rms:.2f}, expected ≥ "
+                                  f"{MIN_Z_RMS} (a σ twice too large gives ~0.5)\n{_describe(runs)}")
