@@ -666,8 +666,8 @@ def uncertainty_from_full_model(fit: FullModelFit, *, dof: int) -> dict[str, Any
     scale = max(1.0, ratio)
     cov = covariance_of_inverse(scale * fit.x_covariance.cov, T=fit.T_gripper2cam)
     sd = np.sqrt(np.diag(cov))
-    scaled = (f", scaled by χ²/dof = {ratio:.3g} (the residuals exceed the declared pixel σ and arm priors)" if ratio > 1
-              else f" (χ²/dof = {ratio:.3g}: the residuals are within the model, no scaling)")
+    scaled = (f", scaled by χ²/dof = {ratio:.2f} (the residuals exceed the declared pixel σ and arm priors)" if ratio > 1
+              else f" (χ²/dof = {ratio:.2f}: the residuals are within the model, no scaling)")
     return {"rotation_deg_1sigma": np.degrees(sd[:3]).tolist(), "translation_mm_1sigma": sd[3:].tolist(),
             "source": f"{FULL_BA}'s posterior covariance{scaled}", "dof": int(dof), "k_sigma": sigma_multiplier(dof)}
 
@@ -738,6 +738,31 @@ def uncertainty_from_bootstrap(name: str, *, setup: str, Ts_gripper2base: Array,
             "translation_mm_1sigma": errs[:, 3:].std(axis=0, ddof=1).tolist(),
             "source": f"bootstrap over views ({len(errs)} resamples of {n} views with {name}; {failed} degenerate resamples dropped{touch_note})",
             "dof": round(dof, 2), "k_sigma": sigma_multiplier(dof)}
+
+
+def sigma_disagreement(model: dict[str, Any], bootstrap: dict[str, Any], *, probability: float = CORRECTION_QUANTILE) -> str | None:
+    """A warning when one estimator's bootstrap σ exceeds its full-model σ by more than the bootstrap's scatter allows, else None.
+
+    Both σ describe ``ba_full``'s answer (call it only when ``ba_full`` is recommended: another method's bootstrap is
+    larger by its efficiency, not by a model error).  A bootstrap σ with ν degrees of freedom (:func:`bootstrap_dof`)
+    scatters about the true σ as ``√(χ²_ν/ν)``, so a ratio above ``√(χ²_ν(p)/ν)`` on any axis (p = `probability`, per
+    axis) means the views differ from one another by more than the model's pixel σ and arm priors explain.
+    """
+    if model.get("rotation_deg_1sigma") is None or bootstrap.get("rotation_deg_1sigma") is None:
+        return None
+    sm = np.concatenate([model["rotation_deg_1sigma"], model["translation_mm_1sigma"]])
+    sb = np.concatenate([bootstrap["rotation_deg_1sigma"], bootstrap["translation_mm_1sigma"]])
+    nu = float(bootstrap["dof"])
+    limit = float(np.sqrt(chi2_distribution.ppf(probability, nu) / nu))
+    ratio = sb / sm
+    k = int(np.argmax(ratio))
+    if ratio[k] <= limit:
+        return None
+    axis = ["rotation about x", "rotation about y", "rotation about z", "translation in x", "translation in y", "translation in z"][k]
+    return (f"uncertainty: the bootstrap's σ of {FULL_BA} is {ratio[k]:.1f}× its posterior σ ({axis}), more than the {limit:.2f}× the "
+            f"bootstrap's own scatter allows ({100 * probability:g} %, {nu:.1f} degrees of freedom): the views differ by more than the "
+            "pixel σ and the arm's priors explain — the interval takes the bootstrap's width; check the intrinsics, the distortion "
+            "model and the [robot] figures")
 
 
 def model_uncertainty(dataset: Dataset, used: list[View], Ts_gripper2base: Array, camera: PinholeCamera, priors: FullModelPriors,
@@ -996,6 +1021,10 @@ def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = F
                                                   p_touch_base_mm=dataset.p_touch_base_mm, touch_sigma_mm=dataset.touch_sigma_mm,
                                                   priors=priors)
     unc["interval_99_7"] = interval_from(unc, unc["bootstrap"])
+    if recommended == FULL_BA:
+        disagreement = sigma_disagreement(unc, unc["bootstrap"])
+        if disagreement:
+            warn.append(disagreement)
     if recommended in TRANSLATION_METHODS and dataset.touch_sigma_mm is None:
         warn.append(f"uncertainty: {recommended} takes X's translation from the touched origin, whose error is not in the bootstrap: "
                     "declare it as [touch] sigma_mm (1σ per axis, mm)")
@@ -1050,7 +1079,7 @@ def format_result(result: CalibrationResult) -> str:
 
 
 __all__ = ["CalibrationResult", "ConventionError", "Measurements", "MethodResult", "View", "measure_views", "calibrate_dataset", "check_conventions", "evaluate",
-           "full_model_priors", "full_fit_dof", "interval_from", "model_uncertainty", "pixel_sigma_from_pnp", "bootstrap_dof", "sigma_multiplier",
+           "full_model_priors", "full_fit_dof", "interval_from", "sigma_disagreement", "model_uncertainty", "pixel_sigma_from_pnp", "bootstrap_dof", "sigma_multiplier",
            "uncertainty_from_bootstrap", "uncertainty_from_full_model", "robot_corrections", "solve_full_model",
            "target_poses_in_holder", "format_result", "mean_transform", "pose_readings", "predicted_target2cam", "recommend", "solve",
            "TargetPoints", "target_points_for"]

@@ -91,7 +91,7 @@ def test_the_full_model_sigma_grows_with_an_excess_chi2(result):
     four = calibrate.uncertainty_from_full_model(fit, dof=max(1, int(round(fit.chi2 / 4))))  # χ²/dof ≈ 4: σ doubles
     ratio = fit.chi2 / max(1, int(round(fit.chi2 / 4)))
     np.testing.assert_allclose(four["rotation_deg_1sigma"], np.sqrt(ratio) * np.array(base["rotation_deg_1sigma"]), rtol=1e-9)
-    assert "no scaling" in base["source"] and "scaled by χ²/dof = 4" in four["source"]
+    assert "no scaling" in base["source"] and f"scaled by χ²/dof = {ratio:.2f}" in four["source"]
 
 
 def test_a_single_method_still_gets_the_full_model_sigma(simulated):
@@ -231,3 +231,15 @@ def test_recommend_breaks_a_near_tie_by_the_listed_order_and_says_so():
     b_far = MethodResult(name="ba_full", holdout_reprojection_px=1.0000007 / (1 + 3 * TIE_FRACTION))
     name, why = recommend([a, b_far, c])
     assert name == "ba_full" and "next shah" in why
+
+
+def test_a_bootstrap_far_above_the_model_is_reported():
+    """The bootstrap σ of a 15-view, 100-resample fit (12.3 degrees of freedom) may exceed the model's by up to 1.65× by chance (99.9 %)."""
+    model = {"rotation_deg_1sigma": [0.01, 0.01, 0.01], "translation_mm_1sigma": [0.1, 0.1, 0.1]}
+    nu = calibrate.bootstrap_dof(15, 100)
+    near = {"rotation_deg_1sigma": [0.015, 0.01, 0.01], "translation_mm_1sigma": [0.12, 0.1, 0.1], "dof": nu}
+    far = {"rotation_deg_1sigma": [0.01, 0.01, 0.01], "translation_mm_1sigma": [0.1, 0.5, 0.1], "dof": nu}
+    assert calibrate.sigma_disagreement(model, near) is None
+    msg = calibrate.sigma_disagreement(model, far)
+    assert msg.startswith("uncertainty: the bootstrap's σ of ba_full is 5.0× its posterior σ (translation in y), more than the 1.65")
+    assert calibrate.sigma_disagreement({"rotation_deg_1sigma": None}, far) is None
