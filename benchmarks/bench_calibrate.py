@@ -144,7 +144,29 @@ def calibrate(folder: Path, seed: int, bootstrap: int) -> dict[str, float]:
     if b["rotation_deg_1sigma"] is not None:
         print(f"  bootstrap 1σ: rot [{', '.join(f'{x:.4f}' for x in b['rotation_deg_1sigma'])}] deg, "
               f"trans [{', '.join(f'{x:.3f}' for x in b['translation_mm_1sigma'])}] mm")
+    _worst_case_bootstrap(cal, dataset, result, seed, bootstrap, seconds["uncertainty_from_bootstrap"], cpu, total)
     return {**seconds, "total": total, "cpu": cpu, "peak_gb": peak_gb}
+
+
+def _worst_case_bootstrap(cal, dataset, result, seed: int, bootstrap: int, measured_s: float, cpu: float, wall: float) -> None:
+    """The bootstrap refits the recommended method; ``ba_full`` is the slowest to refit: time its bootstrap too, if it was not the one."""
+    if result.recommended == cal.FULL_BA:
+        return
+    full = next((m for m in result.methods if m.name == cal.FULL_BA and m.T_cam2mount is not None), None)
+    if full is None:
+        return
+    used = [v for v in result.views if v.used]
+    G = np.array(dataset.Ts_gripper2base)[[k for k, v in enumerate(result.views) if v.used]]
+    priors = cal.full_model_priors(dataset, used, [])
+    t0, w0 = time.process_time(), time.perf_counter()
+    cal.uncertainty_from_bootstrap(cal.FULL_BA, setup=dataset.setup, Ts_gripper2base=G, views=used, camera=result.camera,
+                                   T_ref=full.T_cam2mount, board_ref=full.T_target2holder, rng=np.random.default_rng(seed),
+                                   resamples=bootstrap, p_touch_base_mm=dataset.p_touch_base_mm, touch_sigma_mm=dataset.touch_sigma_mm,
+                                   priors=priors)
+    s, w = time.process_time() - t0, time.perf_counter() - w0
+    print(f"  had {cal.FULL_BA} been recommended (the slowest method to refit): its bootstrap takes {s:.1f} s CPU ({w:.1f} s wall) "
+          f"instead of {measured_s:.1f} s CPU, so calibrate ≈ {cpu - measured_s + s:.1f} s CPU, ≈ {wall - measured_s * wall / max(cpu, 1e-9) + w:.1f} s wall "
+          "(not in the figures below)")
 
 
 def run(views: int, seed: int, bootstrap: int, keep: Path | None = None) -> dict[str, float]:

@@ -250,16 +250,19 @@ class _Model:
         dd[..., 1, 1] = rad + 2 * y * y * D + 6 * p1 * y + 2 * p2 * x
         dd[..., 0, :] *= fx
         dd[..., 1, :] *= fy
-        dxy = np.zeros((n, m, 2, 3))  # d(x, y)/d pc
-        dxy[..., 0, 0] = dxy[..., 1, 1] = 1 / z
-        dxy[..., 0, 2], dxy[..., 1, 2] = -x / z, -y / z
-        A = (dd @ dxy) / self.sigma_px  # (n, m, 2, 3): whitened pixels per camera-frame point
-        A_grip = A @ c["X"][:3, :3]  # per gripper-frame point
-        A_base = A_grip @ c["R_base2grip"][:, None]  # per base-frame point: A·R_X·R_trueᵀ
+        # A = dd · d(x, y)/d pc, written out: d(x, y)/d pc = [[1, 0, −x], [0, 1, −y]] / z
+        A = np.empty((n, m, 2, 3))  # (n, m, 2, 3): whitened pixels per camera-frame point
+        w = 1 / (z * self.sigma_px)
+        for row in range(2):
+            A[..., row, 0], A[..., row, 1] = dd[..., row, 0] * w, dd[..., row, 1] * w
+            A[..., row, 2] = -(A[..., row, 0] * x + A[..., row, 1] * y)
+        A_grip = (A.reshape(-1, 3) @ c["X"][:3, :3]).reshape(n, m, 2, 3)  # per gripper-frame point
+        A_base = np.matmul(A_grip.reshape(n, 2 * m, 3), c["R_base2grip"]).reshape(n, m, 2, 3)  # per base-frame point: A·R_X·R_trueᵀ
         Jb = np.zeros((n, m, 2, 23))
-        Jb[..., 0:3] = -A @ _skew(c["pc"] - c["X"][:3, 3])
+        # a row vector times [v]× is the cross product a × v
+        Jb[..., 0:3] = -np.cross(A, (c["pc"] - c["X"][:3, 3])[:, :, None, :])
         Jb[..., 3:6] = A
-        Jb[..., 6:9] = -A_base @ _skew(c["q_base"] - c["B"][:3, 3])[None]
+        Jb[..., 6:9] = -np.cross(A_base, (c["q_base"] - c["B"][:3, 3])[None, :, None, :])
         Jb[..., 9:12] = A_base
         sk = self.sig_kappa / self.sigma_px
         Jb[..., 0, 12] = c["xd"] * sk[0]
@@ -269,7 +272,7 @@ class _Model:
         Jb[..., 0, 16] = fx * x * r2 * sk[4]
         Jb[..., 1, 16] = fy * y * r2 * sk[4]
         Jb[..., 17:20] = -A_base * self.priors.repeatability_sigma_mm
-        Jb[..., 20:23] = (A_grip @ _skew(c["q_grip"])) * self.priors.jitter_sigma_rad
+        Jb[..., 20:23] = np.cross(A_grip, c["q_grip"][:, :, None, :]) * self.priors.jitter_sigma_rad
         own = np.arange(n)[:, None] * 3 + np.arange(3)
         idx = np.hstack([np.tile(np.r_[0:12, 12 + 6 * n:17 + 6 * n], (n, 1)), 12 + own, 12 + 3 * n + own])
         r = ((c["uv"] - self.obs) / self.sigma_px).reshape(n, 2 * m) * self._w if self.obs is not None else np.zeros((n, 2 * m))
@@ -439,15 +442,6 @@ def _posterior_from_blocks(blocks: tuple) -> tuple[Array, Array]:
     for i in range(n):
         C_oo[i, :, i, :] += Hoo_inv[i]
     return C, C_oo
-
-
-def _skew(v: Array) -> Array:
-    """[v]× for every vector of `v` (shape (..., 3) → (..., 3, 3))."""
-    S = np.zeros(v.shape + (3,))
-    S[..., 0, 1], S[..., 0, 2], S[..., 1, 2] = -v[..., 2], v[..., 1], -v[..., 0]
-    S[..., 1, 0], S[..., 2, 0], S[..., 2, 1] = v[..., 2], -v[..., 1], v[..., 0]
-    return S
-
 
 
 def _truth_model(*, board: Checkerboard, camera: PinholeCamera, Ts_gripper2base: ArrayLike, T_gripper2cam: ArrayLike,
@@ -632,7 +626,7 @@ def points_seen_from(object_points: list[ArrayLike], corners: list[ArrayLike]) -
     for i, (P, uv) in enumerate(zip(object_points, corners)):
         P = check_array(P, f"object_points[{i}]", (None, 3))
         uv = check_array(uv, f"corners[{i}]", (len(P), 2))
-        idx = [key.setdefault(tuple(np.round(p, 6)), len(key)) for p in P]
+        idx = [key.setdefault(tuple(p), len(key)) for p in np.round(P, 6).tolist()]
         if len(set(idx)) != len(idx):
             raise ValueError(f"`object_points[{i}]`: expected distinct target points, got a point listed twice")
         per_view.append((idx, uv))
