@@ -1057,8 +1057,9 @@ def format_result(result: CalibrationResult) -> str:
     iv = u["interval_99_7"]
     lines += [f"1σ rotation (deg, per axis): {fmt3(u['rotation_deg_1sigma'])} (full model) / {fmt3(b['rotation_deg_1sigma'])} (bootstrap)",
               f"1σ translation (mm, per axis): {fmt3(u['translation_mm_1sigma'])} (full model) / {fmt3(b['translation_mm_1sigma'])} (bootstrap)",
-              f"{100 * iv['probability']:.2f} % per axis: rotation ±{fmt3(iv['rotation_deg'])}°, translation ±{fmt3(iv['translation_mm'])} mm "
-              f"({iv['source']}" + (f"; the bootstrap's σ has {b['dof']:.1f} degrees of freedom" if b.get("dof") is not None else "") + ")"]
+              (f"{100 * iv['probability']:.2f} % per axis: rotation ±{fmt3(iv['rotation_deg'])}°, translation ±{fmt3(iv['translation_mm'])} mm "
+               f"({iv['source']}" + (f"; the bootstrap's σ has {b['dof']:.1f} degrees of freedom" if b.get("dof") is not None else "") + ")"
+               if iv["rotation_deg"] is not None else f"{100 * iv['probability']:.2f} % per axis: {iv['source']}")]
     rc = result.robot_corrections
     if rc is not None:
         lines += ["", f"robot-pose corrections inferred by {FULL_BA} (prior σ {rc['sigma_position_mm']:.3g} mm, {rc['sigma_rotation_deg']:.3g}° "
