@@ -633,8 +633,8 @@ def sigma_multiplier(dof: float) -> float:
     20-resample bootstrap, :func:`bootstrap_dof`) ±3σ̂ holds about 97 % per axis and 83 % on all six axes at
     once; the t quantile (5.5 at ν = 5, 4.1 at ν = 9, 3.5 at ν = 19, 3.08 at ν = 100) keeps 99.73 %.
     """
-    if not np.isfinite(dof) or dof < 1:
-        raise ValueError(f"`dof`: expected at least 1 degree of freedom, got {dof!r}")
+    if not np.isfinite(dof) or dof <= 0:
+        raise ValueError(f"`dof`: expected a positive number of degrees of freedom, got {dof!r}")
     return float(t_distribution.ppf(0.5 + INTERVAL_PROBABILITY / 2, dof))
 
 

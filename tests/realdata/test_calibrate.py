@@ -61,7 +61,8 @@ def test_sigma_multiplier_is_students_t_quantile():
     assert calibrate.sigma_multiplier(1e9) == pytest.approx(3.0, abs=1e-3)  # a known σ: ±3σ is 99.73 %
     assert calibrate.sigma_multiplier(7) == pytest.approx(4.53, abs=0.01)
     assert calibrate.sigma_multiplier(5) > calibrate.sigma_multiplier(7) > calibrate.sigma_multiplier(100)
-    with pytest.raises(ValueError, match=r"`dof`: expected at least 1 degree of freedom, got 0"):
+    assert calibrate.sigma_multiplier(calibrate.bootstrap_dof(8, 2)) > 100  # 2 resamples (ν = 0.875): a σ that says little
+    with pytest.raises(ValueError, match=r"`dof`: expected a positive number of degrees of freedom, got 0"):
         calibrate.sigma_multiplier(0)
 
 
