@@ -111,7 +111,7 @@ def _calibrate(args: argparse.Namespace) -> int:
     dataset = load_dataset(args.folder)
     # a ConventionError (another reading of the poses fits far better) is a ValueError: main() says it, exit status 2
     result = calibrate_dataset(dataset, method=args.method, force=args.force, rng=np.random.default_rng(args.seed),
-                               bootstrap=args.bootstrap)
+                               bootstrap=args.bootstrap, criterion=args.rank_by)
     print(format_result(result))
     _write_json(args.json, result.to_dict())
     if args.plots:
@@ -277,6 +277,8 @@ def build_parser() -> argparse.ArgumentParser:
     cal = sub.add_parser("calibrate", help="calibrate a real arm from its own images and robot poses (a dataset.toml folder)")
     cal.add_argument("folder", metavar="DIR", help="folder with dataset.toml (see handeye.realdata.dataset)")
     cal.add_argument("--method", default="auto", help="auto (the lowest held-out error; default) or a method name")
+    cal.add_argument("--rank-by", choices=("translation_mm", "reprojection_px"), default="translation_mm",
+                     help="what auto ranks by: the held-out board-pose error (mm; default) or the held-out reprojection error (px)")
     cal.add_argument("--force", action="store_true", help="go on when another reading of the poses fits far better (warned in the JSON)")
     cal.add_argument("--seed", type=int, default=0, help="seed of the bootstrap (default 0)")
     cal.add_argument("--bootstrap", type=int, default=100, help="bootstrap resamples of the views (default 100)")

@@ -23,7 +23,8 @@ The steps, each reported:
    (held-out reprojection RMS and board-pose error) and the board-in-fixed-frame consistency (RMS distance
    and RMS angle of each view's board pose to their mean, :func:`handeye.calibration.solvers.pose_spread`,
    the one definition the solvers' checks use too);
-   ``auto`` recommends the lowest held-out error; outlying views are flagged;
+   ``auto`` recommends the lowest held-out board-pose error (:data:`DEFAULT_CRITERION`; or the reprojection
+   error, ``criterion``); views whose held-out reprojection error is an outlier are flagged;
 8. the uncertainty of the answer: from the full model's posterior (``ba_full``'s Jacobian, scaled by its
    residuals when they exceed the model), and from a bootstrap over views of the recommended method; each
    with the multiplier of its σ for a 99.73 % interval per axis (Student's t for the degrees of freedom its
@@ -396,33 +397,48 @@ def rotation_richness_warning(Ts_gripper2base: Array, images: list[str]) -> str 
             f"views turned about different axes by 20–90° to determine X better")
 
 
-#: Held-out reprojection RMS values within this fraction of the lowest are a tie (far below the sampling
-#: uncertainty of a leave-one-out estimate over a few views; without it, rounding could decide the choice).
+#: Held-out errors within this fraction of the lowest are a tie (far below the sampling uncertainty of a
+#: leave-one-out estimate over a few views; without it, rounding could decide the choice).
 TIE_FRACTION = 1e-3
+#: What ``auto`` ranks the methods by: the MethodResult attribute, its name in messages, its unit.
+CRITERIA = {"translation_mm": ("holdout_translation_mm", "held-out board-pose error", "mm"),
+            "reprojection_px": ("holdout_reprojection_px", "held-out reprojection error", "px")}
+#: The default criterion.  On 100 simulated data sets with ground truth (the five kinds of
+#: tests/realdata/test_calibrate_coverage.py, seeds 20261213 + k and 777000 + k) the method of lowest held-out
+#: board-pose error had an error against the truth a median 1.00× the best method's in hindsight (90th percentile
+#: 1.83× in rotation, 2.11× in translation); the lowest held-out *reprojection* error picked the robust bundle
+#: adjustment in 26 of the 100 — it trusts the commanded poses, fits the pixels it is judged on, and missed the
+#: truth by a median 5.7× ``ba_full``'s rotation error there — so a median 1.25×, 90th percentile 7.4×.  On the real
+#: data set the board-pose error, like the board-in-base spread, also ranks ``ba_full`` first.
+DEFAULT_CRITERION = "translation_mm"
 
 
-def recommend(methods: list[MethodResult]) -> tuple[str, str]:
-    """The method with the lowest held-out reprojection RMS, and why (against the runner-up).
+def recommend(methods: list[MethodResult], *, criterion: str = DEFAULT_CRITERION) -> tuple[str, str]:
+    """The method with the lowest held-out error by `criterion` (:data:`CRITERIA`), and why (against the runner-up).
 
-    Methods within :data:`TIE_FRACTION` of the lowest RMS are tied; a tie goes to the method listed
+    Methods within :data:`TIE_FRACTION` of the lowest are tied; a tie goes to the method listed
     first in `methods` (the order ``calibrate`` runs them in), so the choice does not hang on the last
     digits of a floating-point sum.
     """
-    candidates = [m for m in methods if m.refused is None and m.holdout_reprojection_px is not None]
+    if criterion not in CRITERIA:
+        raise ValueError(f"`criterion`: expected one of {', '.join(CRITERIA)}, got {criterion!r}")
+    attr, label, unit = CRITERIA[criterion]
+    score = lambda m: getattr(m, attr)  # noqa: E731
+    candidates = [m for m in methods if m.refused is None and score(m) is not None]
     if not candidates:
         raise DegenerateMotionError("no method could be cross-validated on these views: " + "; ".join(
             f"{m.name}: {m.refused or 'every refit without one view failed (too few views left to determine X)'}" for m in methods))
-    lowest = min(m.holdout_reprojection_px for m in candidates)
-    tied = [m for m in candidates if m.holdout_reprojection_px <= lowest * (1 + TIE_FRACTION)]
+    lowest = min(score(m) for m in candidates)
+    tied = [m for m in candidates if score(m) <= lowest * (1 + TIE_FRACTION)]
     best = tied[0]
-    why = f"{best.name}: lowest held-out reprojection error ({best.holdout_reprojection_px:.3f} px RMS over the left-out views"
+    why = f"{best.name}: lowest {label} ({score(best):.3f} {unit} RMS over the left-out views"
     if len(tied) > 1:
         others = ", ".join(m.name for m in tied[1:])
         why += f"; tied within {TIE_FRACTION:.1%} with {others}, chosen as listed first"
     else:
-        ranked = sorted(candidates, key=lambda m: m.holdout_reprojection_px)
+        ranked = sorted(candidates, key=score)
         if len(ranked) > 1:
-            why += f"; next {ranked[1].name} {ranked[1].holdout_reprojection_px:.3f} px"
+            why += f"; next {ranked[1].name} {score(ranked[1]):.3f} {unit}"
     return best.name, why + ")"
 
 
@@ -953,8 +969,11 @@ def measure_views(dataset: Dataset) -> Measurements:
 
 
 def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = False, rng: np.random.Generator,
-                      bootstrap: int = 100) -> CalibrationResult:
+                      bootstrap: int = 100, criterion: str = DEFAULT_CRITERION) -> CalibrationResult:
     """Run the whole pipeline of the module docstring on a loaded data set.
+
+    `criterion` is what ``auto`` ranks by (:data:`CRITERIA`): the held-out board-pose error (mm, the default)
+    or the held-out reprojection error (px).
 
     Raises
     ------
@@ -1010,7 +1029,7 @@ def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = F
                         f"allows (median Mahalanobis distance {med:.1f}, limit {corrections['mahalanobis_limit']:.2f}): not a few bad views but "
                         "priors that do not fit these data — the declared arm figures are optimistic, or the camera model (intrinsics, "
                         "distortion) leaves errors that the fit can only put on the poses")
-    recommended, why = recommend(results)
+    recommended, why = recommend(results, criterion=criterion)
     best = next(m for m in results if m.name == recommended)
     for k in outlier_views(best.holdout_per_view_px):
         used[k].holdout_flag = f"held-out error {best.holdout_per_view_px[k]:.2f} px is an outlier (median {np.nanmedian(best.holdout_per_view_px):.2f} px)"

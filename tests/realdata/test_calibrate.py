@@ -171,7 +171,7 @@ def test_fewer_than_three_usable_views_is_an_error(simulated, tmp_path):
 
 @pytest.mark.slow
 def test_the_real_data_set_end_to_end(tmp_path):
-    """ROS-Industrial's 15 real views: every view found, the robust BA recommended by held-out error, mix-ups caught."""
+    """ROS-Industrial's 15 real views: every view found, ba_full recommended by held-out board-pose error, mix-ups caught."""
     folder = dataset_from_ros_industrial(REAL / "cal_data.yaml", target={"type": "circles", "grid": [10, 10], "spacing_mm": 25.4},
                                          out_dir=tmp_path / "rosi", camera={"fx": 550.0, "fy": 550.0, "cx": 320.0, "cy": 240.0})
     # the committed dataset.toml is what the converter writes (same target, camera and poses)
@@ -180,10 +180,13 @@ def test_the_real_data_set_end_to_end(tmp_path):
     assert committed.target == converted.target
     res = calibrate.calibrate_dataset(committed, rng=np.random.default_rng(0), bootstrap=10)
     assert all(v.used for v in res.views)
-    assert res.recommended == calibrate.ROBUST_BA
+    assert res.recommended == calibrate.FULL_BA
     best = res.best
-    others = [m.holdout_reprojection_px for m in res.methods if m.refused is None and m.name != best.name]
-    assert best.holdout_reprojection_px < min(others)
+    others = [m for m in res.methods if m.refused is None and m.name != best.name]
+    assert best.holdout_translation_mm < min(m.holdout_translation_mm for m in others)
+    # and the tightest board-in-base spread, the other measure that needs no truth; by held-out pixels the robust BA is ahead
+    assert best.consistency_translation_mm < min(m.consistency_translation_mm for m in others)
+    assert calibrate.recommend(res.methods, criterion="reprojection_px")[0] == calibrate.ROBUST_BA
     # the board-in-base scatter of a good calibration of this rig: ~1–2 cm and ~2° with nominal intrinsics
     assert best.consistency_translation_mm < 25 and best.consistency_rotation_deg < 4
     # two clusters of five views that only translate: the diagnostics say rotation-poor
@@ -226,12 +229,31 @@ def test_recommend_breaks_a_near_tie_by_the_listed_order_and_says_so():
     a = MethodResult(name="shah", holdout_reprojection_px=1.0000007)
     b = MethodResult(name="ba_full", holdout_reprojection_px=1.0)
     c = MethodResult(name="park", holdout_reprojection_px=1.5)
-    name, why = recommend([a, b, c])
+    name, why = recommend([a, b, c], criterion="reprojection_px")
     assert name == "shah" and "tied within 0.1% with ba_full" in why
     # beyond the tie fraction the lower one wins, with the runner-up named
     b_far = MethodResult(name="ba_full", holdout_reprojection_px=1.0000007 / (1 + 3 * TIE_FRACTION))
-    name, why = recommend([a, b_far, c])
+    name, why = recommend([a, b_far, c], criterion="reprojection_px")
     assert name == "ba_full" and "next shah" in why
+
+
+def test_recommend_ranks_by_the_held_out_board_pose_error_by_default():
+    from handeye.realdata.calibrate import MethodResult, recommend
+
+    reproj = MethodResult(name="ba_reprojection", holdout_reprojection_px=0.20, holdout_translation_mm=0.40)
+    full = MethodResult(name="ba_full", holdout_reprojection_px=0.22, holdout_translation_mm=0.18)
+    assert recommend([reproj, full]) == ("ba_full", "ba_full: lowest held-out board-pose error (0.180 mm RMS over the left-out views; "
+                                                    "next ba_reprojection 0.400 mm)")
+    assert recommend([reproj, full], criterion="reprojection_px")[0] == "ba_reprojection"
+    with pytest.raises(ValueError, match=r"`criterion`: expected one of translation_mm, reprojection_px, got 'mm'"):
+        recommend([reproj, full], criterion="mm")
+
+
+def test_the_command_ranks_by_the_chosen_criterion(simulated, capsys):
+    assert main(["calibrate", str(simulated), "--bootstrap", "3", "--rank-by", "reprojection_px"]) == 0
+    assert "lowest held-out reprojection error" in capsys.readouterr().out
+    assert main(["calibrate", str(simulated), "--bootstrap", "3"]) == 0
+    assert "lowest held-out board-pose error" in capsys.readouterr().out
 
 
 def test_a_bootstrap_far_above_the_model_is_reported():
