@@ -276,7 +276,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     cal = sub.add_parser("calibrate", help="calibrate a real arm from its own images and robot poses (a dataset.toml folder)")
     cal.add_argument("folder", metavar="DIR", help="folder with dataset.toml (see handeye.realdata.dataset)")
-    cal.add_argument("--method", default="auto", help="auto (the lowest held-out error; default) or a method name")
+    cal.add_argument("--method", default="auto", help="auto (the lowest held-out error, see --rank-by; default) or a method name")
     cal.add_argument("--rank-by", choices=("translation_mm", "reprojection_px"), default="translation_mm",
                      help="what auto ranks by: the held-out board-pose error (mm; default) or the held-out reprojection error (px)")
     cal.add_argument("--force", action="store_true", help="go on when another reading of the poses fits far better (warned in the JSON)")
