@@ -47,6 +47,7 @@ from typing import Any
 import numpy as np
 from scipy.spatial.transform import Rotation
 from scipy.stats import chi2 as chi2_distribution
+from scipy.stats import norm as norm_distribution
 from scipy.stats import t as t_distribution
 
 from ..calibration.full_model import FullModelFit, FullModelPriors, ba_full, is_pure_translation
@@ -427,8 +428,9 @@ def recommend(methods: list[MethodResult], *, criterion: str = DEFAULT_CRITERION
     score = lambda m: getattr(m, attr)  # noqa: E731
     candidates = [m for m in methods if m.refused is None and score(m) is not None]
     if not candidates:
-        raise DegenerateMotionError("no method could be cross-validated on these views: " + "; ".join(
-            f"{m.name}: {m.refused or 'every refit without one view failed (too few views left to determine X)'}" for m in methods))
+        reason = lambda m: (m.refused if (m.refused or "").startswith(f"{m.name}:")  # noqa: E731
+                            else f"{m.name}: {m.refused or 'every refit without one view failed (too few views left to determine X)'}")
+        raise DegenerateMotionError("no method could be cross-validated on these views: " + "; ".join(reason(m) for m in methods))
     lowest = min(score(m) for m in candidates)
     tied = [m for m in candidates if score(m) <= lowest * (1 + TIE_FRACTION)]
     best = tied[0]
@@ -648,10 +650,13 @@ def sigma_multiplier(dof: float) -> float:
     A σ estimated with ν degrees of freedom is itself uncertain: ``error / σ̂`` follows Student's t with ν
     degrees of freedom, not a Gaussian, so ±3σ̂ holds 99.73 % only for ν → ∞.  With 8 views (ν ≈ 5 for a
     20-resample bootstrap, :func:`bootstrap_dof`) ±3σ̂ holds about 97 % per axis and 83 % on all six axes at
-    once; the t quantile (5.5 at ν = 5, 4.1 at ν = 9, 3.5 at ν = 19, 3.08 at ν = 100) keeps 99.73 %.
+    once; the t quantile (5.42 at ν = 5.1, 4.09 at ν = 9, 3.45 at ν = 19, 3.08 at ν = 100, 3.00 for ν = ∞) keeps
+    99.73 %.
     """
-    if not np.isfinite(dof) or dof <= 0:
-        raise ValueError(f"`dof`: expected a positive number of degrees of freedom, got {dof!r}")
+    if np.isnan(dof) or dof <= 0:
+        raise ValueError(f"`dof`: expected a positive number of degrees of freedom (inf for a known σ), got {dof!r}")
+    if np.isinf(dof):
+        return float(norm_distribution.ppf(0.5 + INTERVAL_PROBABILITY / 2))
     return float(t_distribution.ppf(0.5 + INTERVAL_PROBABILITY / 2, dof))
 
 
@@ -679,6 +684,8 @@ def uncertainty_from_full_model(fit: FullModelFit, *, dof: int) -> dict[str, Any
     every view's arm error, which a bundle adjustment that takes the arm as exact does not: on a simulated arm
     of 0.005° jitter that one's Jacobian claimed 0.017° about the optical axis where its error was 0.3°.
     """
+    if isinstance(dof, bool) or not isinstance(dof, (int, np.integer)) or dof < 1:
+        raise ValueError(f"`dof`: expected the fit's degrees of freedom, a positive integer (full_fit_dof), got {dof!r}")
     ratio = float(fit.chi2) / dof
     scale = max(1.0, ratio)
     cov = covariance_of_inverse(scale * fit.x_covariance.cov, T=fit.T_gripper2cam)
@@ -771,7 +778,7 @@ def sigma_disagreement(model: dict[str, Any], bootstrap: dict[str, Any], *, prob
     sb = np.concatenate([bootstrap["rotation_deg_1sigma"], bootstrap["translation_mm_1sigma"]])
     nu = float(bootstrap["dof"])
     limit = float(np.sqrt(chi2_distribution.ppf(probability, nu) / nu))
-    ratio = sb / sm
+    ratio = np.divide(sb, sm, out=np.zeros_like(sb), where=sm > 0)  # an axis the model holds exactly has no ratio
     k = int(np.argmax(ratio))
     if ratio[k] <= limit:
         return None
@@ -829,6 +836,24 @@ class CalibrationResult:
         return next(m for m in self.methods if m.name == self.recommended)
 
     def to_dict(self) -> dict[str, Any]:
+        """The JSON ``calibrate --json`` writes (mm and degrees unless a name says otherwise).
+
+        * ``setup``, ``recommended``, ``why`` (the criterion and the runner-up);
+        * ``T_cam2gripper`` / ``T_gripper2cam`` (eye-in-hand) or ``T_cam2base`` / ``T_base2cam`` (eye-to-hand), 4 × 4;
+          ``quaternion_xyzw`` and ``translation_m`` of the first;
+        * ``uncertainty``: ``rotation_deg_1sigma``, ``translation_mm_1sigma`` (per axis, the full model's posterior,
+          :func:`uncertainty_from_full_model`), ``source``, ``dof``, ``k_sigma`` (the 99.73 % multiplier);
+          ``bootstrap`` (the same keys for the bootstrap of the recommended method, :func:`uncertainty_from_bootstrap`);
+          ``interval_99_7``: ``rotation_deg``, ``translation_mm`` (per-axis half-widths, the wider of the two k·σ),
+          ``probability``, ``source`` (:func:`interval_from`);
+        * ``methods``: per method ``name``, its transform, ``holdout_reprojection_px``, ``holdout_translation_mm``,
+          ``holdout_rotation_deg``, ``consistency_translation_mm``, ``consistency_rotation_deg``, ``refused``;
+        * ``views``: per image ``image``, ``used``, ``reason``, ``reprojection_px``, ``symmetry``, ``flag``,
+          ``robot_correction_flag``;
+        * ``intrinsics`` (``fx``, ``fy``, ``cx``, ``cy``, ``dist``, ``source``, ``rms_px``), ``observability``
+          (``classification``, ``summary``), ``conventions`` (:func:`check_conventions`), ``robot_corrections``
+          (:func:`robot_corrections`, or null), ``warnings``.
+        """
         T = self.best.T_cam2mount
         q = Rotation.from_matrix(T[:3, :3]).as_quat()  # x, y, z, w
         names = ("T_cam2gripper", "T_gripper2cam") if self.setup == "eye_in_hand" else ("T_cam2base", "T_base2cam")
@@ -983,6 +1008,8 @@ def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = F
     DegenerateMotionError
         Fewer than 3 usable views, or no method can be run.
     """
+    if criterion not in CRITERIA:
+        raise ValueError(f"`criterion`: expected one of {', '.join(CRITERIA)}, got {criterion!r}")
     measured = measure_views(dataset)
     views, used, camera, G = measured.views, measured.used, measured.camera, measured.Ts_gripper2base
     source, rms, summary, warn = measured.intrinsics_source, measured.intrinsics_rms_px, measured.symmetry_summary, list(measured.warnings)
@@ -1031,6 +1058,11 @@ def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = F
                         "priors that do not fit these data — the declared arm figures are optimistic, or the camera model (intrinsics, "
                         "distortion) leaves errors that the fit can only put on the poses")
     recommended, why = recommend(results, criterion=criterion)
+    if method != "auto":
+        m = results[0]
+        attr, label, unit = CRITERIA[criterion]
+        value = getattr(m, attr)
+        why = f"{method}: asked for (--method)" + (f"; {label} {value:.3f} {unit} RMS over the left-out views" if value is not None else "")
     best = next(m for m in results if m.name == recommended)
     for k in outlier_views(best.holdout_per_view_px):
         used[k].holdout_flag = f"held-out error {best.holdout_per_view_px[k]:.2f} px is an outlier (median {np.nanmedian(best.holdout_per_view_px):.2f} px)"
@@ -1075,8 +1107,10 @@ def format_result(result: CalibrationResult) -> str:
     fmt3 = lambda v: "—" if v is None else "[" + ", ".join(f"{x:.3g}" for x in v) + "]"  # noqa: E731
     lines += ["", f"recommended: {result.why}", f"{key} (mm):"] + ["    " + " ".join(f"{x + 0.0:10.4f}" for x in row) for row in T]
     iv = u["interval_99_7"]
-    lines += [f"1σ rotation (deg, per axis): {fmt3(u['rotation_deg_1sigma'])} (full model) / {fmt3(b['rotation_deg_1sigma'])} (bootstrap)",
-              f"1σ translation (mm, per axis): {fmt3(u['translation_mm_1sigma'])} (full model) / {fmt3(b['translation_mm_1sigma'])} (bootstrap)",
+    model = "full model" if result.recommended == FULL_BA else f"full model, {FULL_BA}'s answer"
+    boot = "bootstrap" if result.recommended == FULL_BA else f"bootstrap of {result.recommended}"
+    lines += [f"1σ rotation (deg, per axis): {fmt3(u['rotation_deg_1sigma'])} ({model}) / {fmt3(b['rotation_deg_1sigma'])} ({boot})",
+              f"1σ translation (mm, per axis): {fmt3(u['translation_mm_1sigma'])} ({model}) / {fmt3(b['translation_mm_1sigma'])} ({boot})",
               (f"{100 * iv['probability']:.2f} % per axis: rotation ±{fmt3(iv['rotation_deg'])}°, translation ±{fmt3(iv['translation_mm'])} mm "
                f"({iv['source']}" + (f"; the bootstrap's σ has {b['dof']:.1f} degrees of freedom" if b.get("dof") is not None else "") + ")"
                if iv["rotation_deg"] is not None else f"{100 * iv['probability']:.2f} % per axis: {iv['source']}")]

@@ -61,6 +61,9 @@ def test_covariance_of_inverse_matches_sampled_inverses(seed):
     sampled = np.cov(np.array(errs).T)
     carried = covariance_of_inverse(C, T=T)
     np.testing.assert_allclose(np.sqrt(np.diag(carried)), np.sqrt(np.diag(sampled)), rtol=0.02)
+    # the off-diagonal terms too, as correlations (a correlation from 20,000 draws is good to ±0.007; judged at ±0.03)
+    scale = np.sqrt(np.outer(np.diag(sampled), np.diag(sampled)))
+    np.testing.assert_allclose(carried / scale, sampled / scale, atol=0.03)
     # and the map is its own inverse: carrying twice gives the covariance back
     np.testing.assert_allclose(covariance_of_inverse(carried, T=invert_transform(T)), C, rtol=1e-9, atol=1e-15)
 

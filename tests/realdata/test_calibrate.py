@@ -53,16 +53,19 @@ def test_the_reported_uncertainty_covers_the_error(simulated, result):
     for key, part in (("rotation_deg", "rotation_deg_1sigma"), ("translation_mm", "translation_mm_1sigma")):
         np.testing.assert_allclose(iv[key], np.maximum(u["k_sigma"] * np.array(u[part]), boot["k_sigma"] * np.array(boot[part])))
     # 6 views and 20 resamples: the bootstrap's σ has 1 / (1/5 + 1/19) = 3.96 degrees of freedom, so k is far above 3
-    assert boot["dof"] == pytest.approx(3.96, abs=0.01) and boot["k_sigma"] == pytest.approx(calibrate.sigma_multiplier(3.958), abs=0.01)
+    from scipy.stats import t
+
+    assert boot["dof"] == pytest.approx(3.96, abs=0.01) and boot["k_sigma"] == pytest.approx(t.ppf(0.99865, 1 / (1 / 5 + 1 / 19)), rel=1e-9)
     assert boot["k_sigma"] > 6 and 3.0 < u["k_sigma"] < 3.05
 
 
 def test_sigma_multiplier_is_students_t_quantile():
     assert calibrate.sigma_multiplier(1e9) == pytest.approx(3.0, abs=1e-3)  # a known σ: ±3σ is 99.73 %
+    assert calibrate.sigma_multiplier(float("inf")) == pytest.approx(3.0, abs=1e-3)
     assert calibrate.sigma_multiplier(7) == pytest.approx(4.53, abs=0.01)
     assert calibrate.sigma_multiplier(5) > calibrate.sigma_multiplier(7) > calibrate.sigma_multiplier(100)
     assert calibrate.sigma_multiplier(calibrate.bootstrap_dof(8, 2)) > 100  # 2 resamples (ν = 0.875): a σ that says little
-    with pytest.raises(ValueError, match=r"`dof`: expected a positive number of degrees of freedom, got 0"):
+    with pytest.raises(ValueError, match=r"`dof`: expected a positive number of degrees of freedom \(inf for a known σ\), got 0"):
         calibrate.sigma_multiplier(0)
 
 
@@ -93,6 +96,8 @@ def test_the_full_model_sigma_grows_with_an_excess_chi2(result):
     ratio = fit.chi2 / max(1, int(round(fit.chi2 / 4)))
     np.testing.assert_allclose(four["rotation_deg_1sigma"], np.sqrt(ratio) * np.array(base["rotation_deg_1sigma"]), rtol=1e-9)
     assert "no scaling" in base["source"] and f"scaled by χ²/dof = {ratio:.2f}" in four["source"]
+    with pytest.raises(ValueError, match=r"`dof`: expected the fit's degrees of freedom, a positive integer \(full_fit_dof\), got 0"):
+        calibrate.uncertainty_from_full_model(fit, dof=0)
 
 
 def test_a_single_method_still_gets_the_full_model_sigma(simulated):
@@ -249,6 +254,27 @@ def test_recommend_ranks_by_the_held_out_board_pose_error_by_default():
         recommend([reproj, full], criterion="mm")
 
 
+def test_a_bad_criterion_is_named_before_any_work(simulated, monkeypatch):
+    monkeypatch.setattr(calibrate, "measure_views", lambda *a, **k: pytest.fail("measured the views before checking `criterion`"))
+    with pytest.raises(ValueError, match=r"`criterion`: expected one of translation_mm, reprojection_px, got 'translation'"):
+        calibrate.calibrate_dataset(load_dataset(simulated), rng=np.random.default_rng(0), criterion="translation")
+
+
+def test_the_command_offers_every_criterion():
+    from handeye.output.cli import build_parser
+
+    sub = next(a for a in build_parser()._actions if a.dest == "command")
+    rank = next(a for a in sub.choices["calibrate"]._actions if a.dest == "rank_by")
+    assert tuple(rank.choices) == tuple(calibrate.CRITERIA) and rank.default == calibrate.DEFAULT_CRITERION
+
+
+def test_a_method_asked_for_says_so_and_labels_whose_sigma_is_whose(simulated):
+    one = calibrate.calibrate_dataset(load_dataset(simulated), method="tsai", rng=np.random.default_rng(0), bootstrap=5)
+    assert one.why.startswith("tsai: asked for (--method); held-out board-pose error ")
+    text = calibrate.format_result(one)
+    assert "(full model, ba_full's answer) / " in text and "(bootstrap of tsai)" in text
+
+
 def test_the_command_ranks_by_the_chosen_criterion(simulated, capsys):
     assert main(["calibrate", str(simulated), "--bootstrap", "3", "--rank-by", "reprojection_px"]) == 0
     assert "lowest held-out reprojection error" in capsys.readouterr().out
@@ -266,3 +292,5 @@ def test_a_bootstrap_far_above_the_model_is_reported():
     msg = calibrate.sigma_disagreement(model, far)
     assert msg.startswith("uncertainty: the bootstrap's σ of ba_full is 5.0× its posterior σ (translation in y), more than the 1.65")
     assert calibrate.sigma_disagreement({"rotation_deg_1sigma": None}, far) is None
+    exact_z = {"rotation_deg_1sigma": [0.01, 0.01, 0.0], "translation_mm_1sigma": [0.1, 0.1, 0.1]}  # an axis held exactly
+    assert "(translation in y)" in calibrate.sigma_disagreement(exact_z, far)

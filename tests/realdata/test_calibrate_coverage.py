@@ -11,15 +11,21 @@ the six axes: per axis the wider of the full model's ±k·σ and the bootstrap's
 
 Why ≥ 90 % of runs: a per-axis interval of 99.73 % that is right holds on all six axes (at worst independent) with
 0.9973⁶ ≈ 98.4 %; a run fails only when the reported σ is too small (or the error is not Gaussian), so ≥ 90 % of 10
-runs leaves room for one unlucky run but not for an uncertainty that is off by a factor of ~1.5.
+runs leaves room for one unlucky run.  It is a weak test of the σ itself: with k ≈ 5.4 for 8 views the largest
+|error| / half-width over a kind's runs is 0.40–0.69, so every σ could be twice too small and the kinds would still
+cover 9 or 10 of 10 (a reviewer's replay).  The σ are therefore also held from both sides by the RMS of error/σ over
+a kind's runs and axes: :func:`test_reported_sigmas_are_not_inflated` (≥ :data:`MIN_Z_RMS`) and
+:func:`test_reported_sigmas_are_not_too_small` (≤ :data:`MAX_Z_RMS` times what a right σ gives: 1 for the full
+model, whose σ rests on thousands of residuals; √(ν/(ν − 2)), the RMS of Student's t, for the bootstrap's).
+Measured power (every σ divided by f on the same runs): the full model's bound fails at f = 1.5 on four of the five
+kinds and at f = 2 on all; the bootstrap's only at f = 2 on the translation kind — its t tails (ν ≈ 4–5) leave the
+RMS of 60 values too uncertain for a tighter bound with 10 runs (on seeds 777000 + k the right σ gave 1.00–1.79).
 
 Why not ±3σ of the bootstrap, as this module first asked: a σ from 8 views and 20 resamples has ~5 degrees of
 freedom (:func:`~handeye.realdata.calibrate.bootstrap_dof`), so ``error / σ̂`` is Student's t, not Gaussian, and
 ±3σ̂ holds 97 % per axis and 83 % on six axes *even when the bootstrap is unbiased*: the criterion itself expected
 to fail about one run in six.  It did — the eye-in-hand ChArUco kind covered 8 of 10 (``ba_full`` at 3.1σ and 3.3σ
-about x, below).  An interval of the right width must not be bought with an inflated σ:
-:func:`test_reported_sigmas_are_not_inflated` asks the RMS of error/σ over the runs and axes to be ≥ 0.5 for both
-σ (a σ twice too large gives ~0.5; a right one ~1).
+about x, below).
 """
 
 from __future__ import annotations
@@ -34,13 +40,16 @@ from handeye.realdata.simulated import read_truth, write_simulated_dataset
 
 pytestmark = pytest.mark.slow
 
-#: Seeded runs per kind; the module takes ~3 min on 2 cores.
+#: Seeded runs per kind; the module takes ~1 min on 2 cores.
 N_SEEDS = 10
 SEED0 = 20261213
-#: Bootstrap resamples per run; the share of runs the interval must cover; the least RMS of error/σ (module docstring).
+#: Bootstrap resamples per run; the share of runs the interval must cover; the least RMS of error/σ (a σ twice too
+#: large gives ~0.5) and the largest, as a multiple of a right σ's (a σ twice too small gives ~2; 60 correlated values
+#: estimate an RMS to ~±15 %) (module docstring).
 BOOTSTRAP = 20
 MIN_COVERAGE = 0.9
 MIN_Z_RMS = 0.5
+MAX_Z_RMS = 1.5
 #: Run k of a rotation kind takes its views from term DESIGN_STEP·k of the design's golden-angle sequence
 #: (``first_view``), so the runs sample the rendering's per-view errors too, not only the noise (see below).
 DESIGN_STEP = 8
@@ -76,6 +85,7 @@ def covered_runs(kind: dict, folder, *, n_seeds: int = N_SEEDS) -> list[dict]:
         runs.append({"seed": SEED0 + k, "method": result.recommended, "error": error, "interval": interval,
                      "sigma_bootstrap": join(u["bootstrap"], "rotation_deg_1sigma", "translation_mm_1sigma"),
                      "sigma_model": join(u, "rotation_deg_1sigma", "translation_mm_1sigma"),
+                     "bootstrap_dof": u["bootstrap"].get("dof"),
                      "error_ba_full": None if full.T_cam2mount is None else error_of(full.T_cam2mount),
                      "covered": interval is not None and bool(np.all(np.abs(error) <= interval))})
     return runs
@@ -114,7 +124,7 @@ def _describe(runs: list[dict]) -> str:
 #: error/predicted σ 0.91–1.05 on the six axes), the per-corner errors carry a board-fixed part of only ~0.005 mm,
 #: and the bootstrap σ of one axis varied by 35 % between runs — about what ~5 degrees of freedom give.  So the
 #: misses are the ±3σ̂ criterion's own, which expected ~83 % coverage (module docstring); with the t quantile
-#: (±5.5σ̂ at 5.1 degrees of freedom) and the full model's ±3σ beside it, the interval covers.  Left: about x and
+#: (±5.42σ̂ at 5.1 degrees of freedom) and the full model's ±3σ beside it, the interval covers.  Left: about x and
 #: along y, eye-in-hand, ``ba_full``'s error is 1.2–1.6× its posterior σ over these runs (RMS of error/σ 1.36 and 1.76
 #: about x on the chessboard and ChArUco kinds; ~1 elsewhere) — within what ten runs can tell for the chessboard, not
 #: quite for ChArUco; the interval's bootstrap part covers it.
@@ -143,3 +153,17 @@ def test_reported_sigmas_are_not_inflated(name, tmp_path_factory):
         rms = float(np.sqrt(np.mean(np.square(z))))
         assert rms >= MIN_Z_RMS, (f"{name}: RMS of error / σ ({label}) over {len(z)} runs × 6 axes is {rms:.2f}, expected ≥ "
                                   f"{MIN_Z_RMS} (a σ twice too large gives ~0.5)\n{_describe(runs)}")
+
+
+@pytest.mark.parametrize("name", list(KINDS))
+def test_reported_sigmas_are_not_too_small(name, tmp_path_factory):
+    """RMS over runs and axes of error/σ ≤ :data:`MAX_Z_RMS` × a right σ's: 1 (full model), √(ν/(ν − 2)) (bootstrap, ν its median dof)."""
+    runs = runs_of(name, tmp_path_factory)
+    nu = float(np.median([r["bootstrap_dof"] for r in runs if r["bootstrap_dof"] is not None]))
+    expected = {"bootstrap": np.sqrt(nu / (nu - 2)) if nu > 2 else np.inf, "full model": 1.0}
+    for label, sigma, error in (("bootstrap", "sigma_bootstrap", "error"), ("full model", "sigma_model", "error_ba_full")):
+        z = [r[error] / r[sigma] for r in runs if r[sigma] is not None and r[error] is not None]
+        rms = float(np.sqrt(np.mean(np.square(z))))
+        limit = MAX_Z_RMS * expected[label]
+        assert rms <= limit, (f"{name}: RMS of error / σ ({label}) over {len(z)} runs × 6 axes is {rms:.2f}, expected ≤ {limit:.2f} "
+                              f"({MAX_Z_RMS} × {expected[label]:.2f}, a right σ's; the bootstrap's ν = {nu:.1f})\n{_describe(runs)}")
