@@ -411,7 +411,8 @@ CRITERIA = {"translation_mm": ("holdout_translation_mm", "held-out board-pose er
 #: adjustment in 26 of the 100 — it trusts the commanded poses, fits the pixels it is judged on, and missed the
 #: truth by a median 5.7× ``ba_full``'s rotation error there — so a median 1.25×, 90th percentile 7.4×.  Chosen on
 #: those 100, it held on 50 more (seeds 424242 + k): 90th percentile 2.0× against 6.5×.  On the real data set the
-#: board-pose error, like the board-in-base spread, also ranks ``ba_full`` first.
+#: board-pose error, like the board-in-base spread, also ranks ``ba_full`` first.  ``benchmarks/bench_recommendation.py``
+#: reruns the comparison.
 DEFAULT_CRITERION = "translation_mm"
 
 
