@@ -129,17 +129,21 @@ class _Model:
 
     θ (the full vector): δθ_X (3, rad: R_X = exp(δθ_X)·R_X0), δt_X (3, mm), δθ_B (3), δt_B (3) of
     B = ``T_target2base``, z_p (3n), z_ω (3n), z_κ (5) — the nuisances whitened (δp = σ_rep·z_p, …).
-    Parameters whose σ is 0 are fixed at 0; `free` selects the others.
+    Parameters whose σ is 0 are fixed at 0; `free` selects the others.  With `lever_arms` L_i (n, 3, 3) a view's
+    position correction also follows its orientation correction, δp_i = σ_rep·z_p,i + σ_jit·L_i·z_ω,i (the
+    eye-to-hand carrier, :func:`ba_full`).
     """
 
     def __init__(self, *, board: Checkerboard, camera: PinholeCamera, Ts_gripper2base: Array, X0: Array, B0: Array,
-                 priors: FullModelPriors, p_touched: Array | None, corners: Array | None, seen: Array | None = None) -> None:
+                 priors: FullModelPriors, p_touched: Array | None, corners: Array | None, seen: Array | None = None,
+                 lever_arms: Array | None = None) -> None:
         self.n, self.m = len(Ts_gripper2base), len(board.corners)
         self.pts = np.asarray(board.corners, dtype=float)
         # seen (n, m): which points each view measured (partial views); unseen points add no residual and no information
         self.seen = np.ones((self.n, self.m), dtype=bool) if seen is None else np.asarray(seen, dtype=bool)
         self._w = np.repeat(self.seen.astype(float), 2, axis=1)  # (n, 2m): 1 on a measured coordinate, 0 elsewhere
         self.R_G, self.t_G = Ts_gripper2base[:, :3, :3], Ts_gripper2base[:, :3, 3]
+        self.L = None if lever_arms is None else np.asarray(lever_arms, dtype=float)
         self.R_X0, self.t_X0, self.R_B0, self.t_B0 = X0[:3, :3], X0[:3, 3], B0[:3, :3], B0[:3, 3]
         self.camera = camera
         self.kappa0 = np.array([camera.fx, camera.fy, camera.cx, camera.cy, camera.dist[0]])
@@ -179,6 +183,8 @@ class _Model:
         B = transform_from(R=Rotation.from_rotvec(th[6:9]).as_matrix() @ self.R_B0, t=self.t_B0 + th[9:12], check=False)
         dp = self.priors.repeatability_sigma_mm * th[12:12 + 3 * n].reshape(n, 3)
         dw = self.priors.jitter_sigma_rad * th[12 + 3 * n:12 + 6 * n].reshape(n, 3)
+        if self.L is not None:
+            dp = dp + np.einsum("nij,nj->ni", self.L, dw)
         kappa = self.kappa0 + self.sig_kappa * th[12 + 6 * n:]
         return X, B, dp, dw, kappa
 
@@ -273,6 +279,8 @@ class _Model:
         Jb[..., 1, 16] = fy * y * r2 * sk[4]
         Jb[..., 17:20] = -A_base * self.priors.repeatability_sigma_mm
         Jb[..., 20:23] = np.cross(A_grip, c["q_grip"][:, :, None, :]) * self.priors.jitter_sigma_rad
+        if self.L is not None:  # δp follows δω through the lever arm: ∂r/∂δp · σ_jit·L_i
+            Jb[..., 20:23] -= np.matmul(A_base.reshape(n, 2 * m, 3), self.L * self.priors.jitter_sigma_rad).reshape(n, m, 2, 3)
         own = np.arange(n)[:, None] * 3 + np.arange(3)
         idx = np.hstack([np.tile(np.r_[0:12, 12 + 6 * n:17 + 6 * n], (n, 1)), 12 + own, 12 + 3 * n + own])
         r = ((c["uv"] - self.obs) / self.sigma_px).reshape(n, 2 * m) * self._w if self.obs is not None else np.zeros((n, 2 * m))
@@ -641,7 +649,7 @@ def points_seen_from(object_points: list[ArrayLike], corners: list[ArrayLike]) -
 def ba_full(*, corners: list[ArrayLike], board: Checkerboard | None, camera: PinholeCamera, Ts_gripper2base: ArrayLike,
             priors: FullModelPriors, T_gripper2cam_init: ArrayLike, T_target2base_init: ArrayLike,
             p_base_touched: ArrayLike | None = None, estimate_intrinsics: bool = True,
-            object_points: list[ArrayLike] | None = None) -> FullModelFit:
+            object_points: list[ArrayLike] | None = None, lever_arms: ArrayLike | None = None) -> FullModelFit:
     """The full-model bundle adjustment: X, the board pose, every robot pose's error and the intrinsics.
 
     Minimises the whitened residuals of the module's model — every corner of every view, the
@@ -673,6 +681,12 @@ def ba_full(*, corners: list[ArrayLike], board: Checkerboard | None, camera: Pin
     object_points : list of array_like, shape (m_i, 3), optional
         Each view's own target points (target frame, mm), in the order of its `corners`: views that see
         different parts of the target (partial ChArUco views, :func:`points_seen_from`).  Replaces `board`.
+    lever_arms : array_like, shape (n, 3, 3), optional
+        Per view, how the position correction follows the orientation correction: δp_i = σ_rep·z_p + L_i·δω_i with
+        z_p ~ N(0, I) independent of δω_i.  None (eye-in-hand: the poses are the TCP's, whose position and
+        orientation errors are independent) is L = 0.  Eye-to-hand the carrier is the inverted pose
+        ``T_base2gripper`` (R_C, t_C); for the TCP's errors to be independent, L_i = R_C·[t_G]× with t_G the TCP's
+        position (:func:`eye_to_hand_lever_arms`).
 
     Raises
     ------
@@ -707,7 +721,9 @@ def ba_full(*, corners: list[ArrayLike], board: Checkerboard | None, camera: Pin
                                         "origin; give the touched origin (and its σ in the priors) or add rotations")
     if not estimate_intrinsics:
         priors = replace(priors, intrinsics_sigma=(0.0,) * 5)
-    model = _Model(board=board, camera=camera, Ts_gripper2base=Ts, X0=X0, B0=B0, priors=priors, p_touched=touch, corners=obs, seen=seen)
+    L = None if lever_arms is None else check_array(lever_arms, "lever_arms", (len(Ts), 3, 3))
+    model = _Model(board=board, camera=camera, Ts_gripper2base=Ts, X0=X0, B0=B0, priors=priors, p_touched=touch, corners=obs, seen=seen,
+                   lever_arms=L)
     # scipy's least_squares was measured first: its sparse path (jac_sparsity, trust region with LSMR) took 1 600–3 000
     # iterations on this badly scaled problem, its dense LM (MINPACK) 5–7 but a dense QR of (2·n·m) × (17 + 6n) per step
     res = _levenberg_marquardt(model, np.zeros(model.n_free))
@@ -722,12 +738,37 @@ def ba_full(*, corners: list[ArrayLike], board: Checkerboard | None, camera: Pin
     n, fo = len(Ts), res.blocks[6]
     own = np.zeros((n, 6, n, 6))
     own[np.ix_(np.arange(n), np.flatnonzero(fo), np.arange(n), np.flatnonzero(fo))] = C_oo
-    cov_p = priors.repeatability_sigma_mm**2 * own[:, :3, :, :3].reshape(3 * n, 3 * n)
+    # δp_i = M_i·(z_p,i, z_ω,i) with M_i = [σ_rep·I, σ_jit·L_i]: its covariance M_i Σ_ij M_jᵀ
+    M = np.zeros((n, 3, 6))
+    M[:, :, :3] = priors.repeatability_sigma_mm * np.eye(3)
+    if L is not None:
+        M[:, :, 3:] = priors.jitter_sigma_rad * L
+    cov_p = np.einsum("iab,ibjc,jdc->iajd", M, own, M).reshape(3 * n, 3 * n)
     std_w = priors.jitter_sigma_rad * np.sqrt(np.einsum("iaia->ia", own[:, 3:, :, 3:]))
     return FullModelFit(T_gripper2cam=transform_from(R=X[:3, :3], t=X[:3, 3]), T_target2base=transform_from(R=B[:3, :3], t=B[:3, 3]),
                         Ts_gripper2base=Ts_fit, position_corrections_mm=dp, rotation_corrections_rad=dw, camera=cam,
                         x_covariance=XCovariance(cov=C_ss[:6, :6]), position_corrections_cov_mm2=cov_p,
                         rotation_corrections_std_rad=std_w, chi2=res.cost, iterations=res.iterations)
+
+
+def eye_to_hand_lever_arms(Ts_gripper2base: ArrayLike) -> Array:
+    """L_i = R_C,i·[t_G,i]× for the eye-to-hand carriers ``T_base2gripper_i`` (:func:`ba_full`'s `lever_arms`).
+
+    The carrier C = G⁻¹ corrected to ``[R_C·exp([δω]×), t_C + δp]`` moves the TCP by ``−R_Cᵀ·δp − δω × t_G`` (first
+    order; t_G the TCP position in the base frame, mm): with δp = σ_rep·z + R_C·[t_G]×·δω the TCP's position error is
+    ``−σ_rep·R_Cᵀ·z``, independent of the orientation error, as a data sheet's repeatability means it.
+
+    Parameters
+    ----------
+    Ts_gripper2base : array_like, shape (n, 4, 4)
+        The TCP poses, gripper → base, mm (not the carriers).
+    """
+    G = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
+    t = G[:, :3, 3]
+    sk = np.zeros((len(G), 3, 3))
+    sk[:, 0, 1], sk[:, 0, 2], sk[:, 1, 2] = -t[:, 2], t[:, 1], -t[:, 0]
+    sk[:, 1, 0], sk[:, 2, 0], sk[:, 2, 1] = t[:, 2], -t[:, 1], t[:, 0]
+    return np.transpose(G[:, :3, :3], (0, 2, 1)) @ sk
 
 
 def board_pose_init(*, Ts_gripper2base: Array, Ts_target2cam: Array, T_gripper2cam: Array, p_base_touched: ArrayLike | None = None) -> Array:
@@ -739,5 +780,5 @@ def board_pose_init(*, Ts_gripper2base: Array, Ts_target2cam: Array, T_gripper2c
     return B
 
 
-__all__ = ["FullModelFit", "FullModelPriors", "INTRINSICS", "SOURCES", "ba_full", "board_pose_init", "crb_full_model",
+__all__ = ["FullModelFit", "FullModelPriors", "INTRINSICS", "SOURCES", "ba_full", "board_pose_init", "crb_full_model", "eye_to_hand_lever_arms",
            "default_touches", "full_model_crb", "is_pure_translation", "points_seen_from", "variance_shares"]

@@ -50,7 +50,7 @@ from scipy.stats import chi2 as chi2_distribution
 from scipy.stats import norm as norm_distribution
 from scipy.stats import t as t_distribution
 
-from ..calibration.full_model import FullModelFit, FullModelPriors, ba_full, is_pure_translation
+from ..calibration.full_model import FullModelFit, FullModelPriors, ba_full, eye_to_hand_lever_arms, is_pure_translation
 from ..calibration.names import SOLVERS, TRANSLATION_METHODS
 from ..calibration.observability import observability_report
 from ..calibration.uncertainty import covariance_of_inverse
@@ -184,10 +184,11 @@ def solve_full_model(*, setup: str, Ts_gripper2base: Array, views: list[View], c
     (the paper's X, the inverse of the ``T_cam2gripper`` returned): δp is the TCP's position error in the
     base frame and δω its orientation error on the gripper side, as the priors mean them.  Eye-to-hand, the
     carrier is the inverted pose ``T_base2gripper`` (as :func:`_carriers` gives every method) and X =
-    ``T_base2cam``: δp is then a position error expressed in the gripper frame and δω an orientation error
-    about the base origin, so the TCP moves by ``−R_i δp_i − δω_i × t_i`` in the base frame — the same
-    isotropic σ_rep for the first term, plus σ_jit·|t| (≈ 0.09 mm for 0.005° at 1 m reach) for the second:
-    the priors are the arm's to within that lever-arm term.  The intrinsics are held at the given ones (no
+    ``T_base2cam``: a correction (δp, δω) of the carrier moves the TCP by ``−R_Cᵀ·δp − δω × t_G`` in the base frame,
+    so the position correction is tied to the orientation one through the lever arm
+    (:func:`~handeye.calibration.full_model.eye_to_hand_lever_arms`) and the TCP's position and orientation errors
+    get the arm's independent priors, as eye-in-hand.  (Without it the lever-arm term σ_jit·|t_G| — 0.09 mm for
+    0.005° at 1 m — made the TCP's position prior 2–3.6 times the declared repeatability.)  The intrinsics are held at the given ones (no
     calibration covariance is declared); the touch is used eye-in-hand when declared (its σ in `priors`).
     Without `init` it starts from OpenCV's Park, or on pure translations with the touch (the paper's protocol,
     which Park cannot solve) from the ``centroid`` estimator, as :func:`handeye.calibration.methods.estimate_x` does.
@@ -208,7 +209,8 @@ def solve_full_model(*, setup: str, Ts_gripper2base: Array, views: list[View], c
         T0, board0 = init
     fit = ba_full(corners=[v.image_points for v in views], object_points=[v.object_points for v in views], board=None, camera=camera,
                   Ts_gripper2base=carriers, priors=priors, T_gripper2cam_init=invert_transform(T0), T_target2base_init=board0,
-                  p_base_touched=touch, estimate_intrinsics=False)
+                  p_base_touched=touch, estimate_intrinsics=False,
+                  lever_arms=eye_to_hand_lever_arms(Ts_gripper2base) if setup == "eye_to_hand" else None)
     return invert_transform(fit.T_gripper2cam), fit.T_target2base, fit
 
 
@@ -491,8 +493,18 @@ def full_model_priors(dataset: Dataset, views: list[View], warn: list[str]) -> F
                            touch_sigma_mm=touch)
 
 
+def tcp_corrections(Cs_fit: Array, Ts_gripper2base: Array, setup: str) -> tuple[Array, Array]:
+    """The TCP's corrections from corrected carriers: position change in the base frame (n, 3) mm, orientation change on the
+    gripper side (n, 3) rad (rotation vectors) — what the arm's priors describe, eye-in-hand and eye-to-hand alike."""
+    G_fit = Cs_fit if setup == "eye_in_hand" else np.stack([invert_transform(T) for T in Cs_fit])
+    G = np.asarray(Ts_gripper2base, dtype=float)
+    dpos = G_fit[:, :3, 3] - G[:, :3, 3]
+    drot = Rotation.from_matrix(np.transpose(G[:, :3, :3], (0, 2, 1)) @ G_fit[:, :3, :3]).as_rotvec()
+    return dpos, drot
+
+
 def _corrections_d2(dp: Array, dw: Array, priors: FullModelPriors) -> tuple[Array, int]:
-    """Squared Mahalanobis distances of corrections (δp (n, 3) mm, δω (n, 3) rad) under the priors, and their degrees of freedom."""
+    """Squared Mahalanobis distances of TCP corrections (δp (n, 3) mm, δω (n, 3) rad) under the priors, and their degrees of freedom."""
     d2, dof = np.zeros(len(dp)), 0
     if priors.repeatability_sigma_mm > 0:
         d2, dof = d2 + np.sum(dp**2, axis=1) / priors.repeatability_sigma_mm**2, dof + 3
@@ -517,8 +529,8 @@ def robot_corrections(fit: FullModelFit, *, setup: str, Ts_gripper2base: Array, 
 
     A correction is the change of a view's gripper → base pose: the TCP's position change in the base frame (mm)
     and its orientation change on the gripper side (deg, rotation vector).  Its squared Mahalanobis distance under
-    the prior is ``d² = |δp|²/σ_rep² + |δω|²/σ_jit²`` in the model's own parameters (:func:`solve_full_model`; a σ
-    of 0 leaves its term out).  A Gaussian prior spreads one bad pose over all the others (five 0.6 mm corrections
+    the prior is ``d² = |δp|²/σ_rep² + |δω|²/σ_jit²`` of those TCP corrections (:func:`tcp_corrections`; to first
+    order the model's whitened parameters, eye-to-hand too, :func:`solve_full_model`; a σ of 0 leaves its term out).  A Gaussian prior spreads one bad pose over all the others (five 0.6 mm corrections
     cost less than one of 5 mm), so the views are tested one at a time, as in Baarda's data snooping: the view of
     largest d² above the χ² quantile :data:`CORRECTION_QUANTILE` (3 degrees of freedom per free prior) is flagged
     and the fit repeated without it, until no view is above or half the views are flagged.  A flagged view's
@@ -531,12 +543,10 @@ def robot_corrections(fit: FullModelFit, *, setup: str, Ts_gripper2base: Array, 
     """
     G = np.asarray(Ts_gripper2base, dtype=float)
     n = len(G)
-    C = _carriers(setup, G)
     keep, flagged = list(range(n)), []
-    dp, dw = fit.position_corrections_mm.copy(), fit.rotation_corrections_rad.copy()
     C_fit = np.array(fit.Ts_gripper2base, dtype=float)
-    d2, dof = _corrections_d2(dp, dw, priors)
-    first = (dp.copy(), dw.copy(), C_fit.copy(), d2.copy())
+    d2, dof = _corrections_d2(*tcp_corrections(C_fit, G, setup), priors)
+    first = (C_fit.copy(), d2.copy())
     limit = float(chi2_distribution.ppf(CORRECTION_QUANTILE, dof)) if dof else None
     while limit is not None and len(flagged) < n // 2:
         worst = max(keep, key=lambda k: d2[k])
@@ -550,21 +560,17 @@ def robot_corrections(fit: FullModelFit, *, setup: str, Ts_gripper2base: Array, 
                                          init=(invert_transform(fit.T_gripper2cam), fit.T_target2base))
         except (DegenerateMotionError, ValueError, np.linalg.LinAlgError):
             break  # the remaining views cannot be fitted alone: keep the last fit's corrections
-        dp[keep], dw[keep], C_fit[keep] = sub.position_corrections_mm, sub.rotation_corrections_rad, sub.Ts_gripper2base
+        C_fit[keep] = sub.Ts_gripper2base
         X, B = sub.T_gripper2cam, sub.T_target2base
         for k in flagged:  # the carrier pose the view's own image implies: W = X·C⁻¹·B, so C = B·W⁻¹·X
             C_fit[k] = B @ invert_transform(views[k].T_target2cam) @ X
-            dp[k] = C_fit[k][:3, 3] - C[k][:3, 3]
-            dw[k] = Rotation.from_matrix(C[k][:3, :3].T @ C_fit[k][:3, :3]).as_rotvec()
-        d2, _ = _corrections_d2(dp, dw, priors)
+        d2, _ = _corrections_d2(*tcp_corrections(C_fit, G, setup), priors)
     abandoned = limit is not None and any(d2[k] > limit for k in keep)
     if abandoned:  # half the views flagged and more still above: the priors do not fit these data, one view at a time means
         # nothing, and poses implied by a fit to the rest extrapolate — report the all-views fit, every view above the limit flagged
-        dp, dw, C_fit, d2 = first
+        C_fit, d2 = first
         flagged = [k for k in range(n) if d2[k] > limit]
-    G_fit = C_fit if setup == "eye_in_hand" else np.stack([invert_transform(T) for T in C_fit])
-    dpos = G_fit[:, :3, 3] - G[:, :3, 3]
-    drot = Rotation.from_matrix(np.transpose(G[:, :3, :3], (0, 2, 1)) @ G_fit[:, :3, :3]).as_rotvec()
+    dpos, drot = tcp_corrections(C_fit, G, setup)
     rows = []
     for k, v in enumerate(views):
         rows.append({"image": v.image, "position_mm": np.round(dpos[k], 4).tolist(), "rotation_deg": np.round(np.degrees(drot[k]), 5).tolist(),

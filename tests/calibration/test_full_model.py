@@ -56,6 +56,45 @@ def test_the_analytic_jacobian_is_the_derivative_of_the_residuals(both, name):
     np.testing.assert_allclose(J, Jn, atol=1e-5 * max(1.0, np.abs(Jn).max() * 1e-3))
 
 
+def test_the_jacobian_with_lever_arms_is_the_derivative_of_the_residuals(both):
+    """The eye-to-hand coupling δp = σ_rep·z_p + σ_jit·L·z_ω: its columns too (same tolerance as above)."""
+    d = both["rotations"]
+    m = random_measurements(d, REALISTIC, rng=np.random.default_rng(5))
+    priors = fm.FullModelPriors.from_noise(REALISTIC, camera=m.camera, n_touches=1)
+    L = fm.eye_to_hand_lever_arms(d.Ts_gripper2base)
+    model = fm._Model(board=d.board, camera=m.camera, Ts_gripper2base=d.Ts_gripper2base, X0=d.T_gripper2cam, B0=d.T_target2base,
+                      priors=priors, p_touched=m.p_base_touched, corners=np.stack(m.corners), lever_arms=L)
+    x = np.zeros(model.n_free)
+    J, Jn = model.jacobian(x), jacobian_from_differences(model.residuals, x)
+    np.testing.assert_allclose(J, Jn, atol=1e-5 * max(1.0, np.abs(Jn).max() * 1e-3))
+    plain = fm._Model(board=d.board, camera=m.camera, Ts_gripper2base=d.Ts_gripper2base, X0=d.T_gripper2cam, B0=d.T_target2base,
+                      priors=priors, p_touched=m.p_base_touched, corners=np.stack(m.corners))
+    assert np.abs(J - plain.jacobian(x)).max() > 1.0  # the coupling changes the orientation columns
+
+
+def test_eye_to_hand_lever_arms_make_the_tcp_position_error_the_declared_one():
+    """A carrier T_base2gripper corrected by (σ_rep·z + L·δω, δω) moves the TCP by σ_rep per axis, independent of δω."""
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(0)
+    G = np.eye(4)
+    G[:3, :3] = Rotation.from_rotvec([0.4, -1.0, 2.2]).as_matrix()
+    G[:3, 3] = [600.0, -300.0, 900.0]
+    L, C = fm.eye_to_hand_lever_arms(G[None])[0], np.linalg.inv(G)
+    s_rep, s_jit = 0.028, np.radians(0.005)
+    eps, dws = [], []
+    for _ in range(4000):
+        z, dw = rng.standard_normal(3), s_jit * rng.standard_normal(3)
+        Cp = np.eye(4)
+        Cp[:3, :3] = C[:3, :3] @ Rotation.from_rotvec(dw).as_matrix()
+        Cp[:3, 3] = C[:3, 3] + s_rep * z + L @ dw
+        eps.append(np.linalg.inv(Cp)[:3, 3] - G[:3, 3])
+        dws.append(dw)
+    eps = np.array(eps)
+    np.testing.assert_allclose(eps.std(axis=0), s_rep, rtol=0.05)  # 4,000 draws: a σ to ±1.1 %; the lever term alone is 3× larger
+    assert np.abs(np.corrcoef(np.c_[eps, dws].T)[:3, 3:]).max() < 0.06  # independent (±0.016 per correlation)
+
+
 FIELDS = ("pixel_sigma_px", "repeatability_sigma_mm", "jitter_sigma_rad", "touch_sigma_mm", "focal_error",
           "principal_point_error_px", "k1_error")
 
