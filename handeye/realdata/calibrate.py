@@ -409,12 +409,12 @@ CRITERIA = {"translation_mm": ("holdout_translation_mm", "held-out board-pose er
 #: The default criterion.  On 100 simulated data sets with ground truth (the five kinds of
 #: tests/realdata/test_calibrate_coverage.py, seeds 20261213 + k and 777000 + k) the method of lowest held-out
 #: board-pose error had an error against the truth a median 1.00× the best method's in hindsight (90th percentile
-#: 1.83× in rotation, 2.11× in translation); the lowest held-out *reprojection* error picked the robust bundle
-#: adjustment in 26 of the 100 — it trusts the commanded poses, fits the pixels it is judged on, and missed the
-#: truth by a median 5.7× ``ba_full``'s rotation error there — so a median 1.25×, 90th percentile 7.4×.  Chosen on
-#: those 100, it held on 50 more (seeds 424242 + k): 90th percentile 2.0× against 6.5×.  On the real data set the
-#: board-pose error, like the board-in-base spread, also ranks ``ba_full`` first.  ``benchmarks/bench_recommendation.py``
-#: reruns the comparison.
+#: 1.81× in rotation, 1.95× in translation); the lowest held-out *reprojection* error picked the robust bundle
+#: adjustment in 20 of the 100 — it trusts the commanded poses and fits the pixels it is judged on — for a median
+#: 1.26× and 1.44×, 90th percentile 8.25× and 6.24×.  Chosen on those 100 (with an eye-to-hand prior since
+#: corrected), it held on 50 more (seeds 424242 + k): 90th percentile 1.72× / 1.65× against 5.21× / 2.78×.  On the
+#: real data set the board-pose error, like the board-in-base spread, also ranks ``ba_full`` first.
+#: ``benchmarks/bench_recommendation.py`` reruns the comparison.
 DEFAULT_CRITERION = "translation_mm"
 
 

@@ -12,13 +12,13 @@ the six axes: per axis the wider of the full model's ±k·σ and the bootstrap's
 Why ≥ 90 % of runs: a per-axis interval of 99.73 % that is right holds on all six axes (at worst independent) with
 0.9973⁶ ≈ 98.4 %; a run fails only when the reported σ is too small (or the error is not Gaussian), so ≥ 90 % of 10
 runs leaves room for one unlucky run.  It is a weak test of the σ itself: with k ≈ 5.4 for 8 views the largest
-|error| / half-width over a kind's runs is 0.40–0.69, so every σ could be twice too small and the kinds would still
+|error| / half-width over a kind's runs is 0.48–0.75, so every σ could be twice too small and the kinds would still
 cover 9 or 10 of 10 (a reviewer's replay).  The σ are therefore also held from both sides by the RMS of error/σ over
 a kind's runs and axes: :func:`test_reported_sigmas_are_not_inflated` (≥ :data:`MIN_Z_RMS`) and
 :func:`test_reported_sigmas_are_not_too_small` (≤ :data:`MAX_Z_RMS` times what a right σ gives: 1 for the full
 model, whose σ rests on thousands of residuals; √(ν/(ν − 2)), the RMS of Student's t, for the bootstrap's).
 Measured power (every σ divided by f on the same runs): the full model's bound fails at f = 1.5 on four of the five
-kinds and at f = 2 on all; the bootstrap's only at f = 2 on the translation kind — its t tails (ν ≈ 4–5) leave the
+kinds and at f = 2 on all; the bootstrap's only at f = 2, on two of the five kinds — its t tails (ν ≈ 4–5) leave the
 RMS of 60 values too uncertain for a tighter bound with 10 runs (on seeds 777000 + k the right σ gave 1.00–1.79).
 
 Why not ±3σ of the bootstrap, as this module first asked: a σ from 8 views and 20 resamples has ~5 degrees of
