@@ -1,6 +1,6 @@
 """Which held-out error should ``calibrate --method auto`` rank by?  Measured on simulated data sets with ground truth.
 
-For every kind of simulated data set of ``tests/realdata/test_calibrate_coverage.py`` (eye-in-hand and eye-to-hand ×
+For every kind of simulated data set of :data:`handeye.realdata.simulated.KINDS` (eye-in-hand and eye-to-hand ×
 chessboard and ChArUco on the rotation design, and the paper's eye-in-hand translations with the touch) and every
 seed ``seed0 + k`` (k < ``--runs``), the data set is written and calibrated once; then, for each criterion of
 :data:`handeye.realdata.calibrate.CRITERIA`, :func:`~handeye.realdata.calibrate.recommend` picks a method and its
@@ -25,14 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-#: The coverage test's kinds (tests/realdata/test_calibrate_coverage.py), and its step through the rotation design.
-KINDS = {
-    "eye_in_hand-chessboard-rotations": dict(setup="eye_in_hand", target="chessboard", design="rotations", n_views=8),
-    "eye_in_hand-charuco-rotations": dict(setup="eye_in_hand", target="charuco", design="rotations", n_views=8),
-    "eye_to_hand-chessboard-rotations": dict(setup="eye_to_hand", target="chessboard", design="rotations", n_views=8),
-    "eye_to_hand-charuco-rotations": dict(setup="eye_to_hand", target="charuco", design="rotations", n_views=8),
-    "eye_in_hand-chessboard-translations": dict(setup="eye_in_hand", target="chessboard", design="translations", n_views=6),
-}
+#: The coverage test's step through the rotation design (tests/realdata/test_calibrate_coverage.py).
 DESIGN_STEP = 8
 
 
@@ -66,6 +59,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--runs", type=int, default=10, help="data sets per kind and series (default 10)")
     args = parser.parse_args(argv)
     from handeye.realdata.calibrate import CRITERIA, DEFAULT_CRITERION
+    from handeye.realdata.simulated import KINDS
 
     rows: list[tuple[str, dict]] = []
     with tempfile.TemporaryDirectory() as tmp:

@@ -74,7 +74,7 @@ from ..world.scene import paper_scene
 from .dataset import FRAMES, SETUPS
 from .formats import ANGLE_FORMATS, POSE_FORMATS, check_pose_options, row_from_transform, write_dataset
 
-__all__ = ["DESIGNS", "INTRINSICS", "SimulatedDesign", "TARGETS", "read_truth", "simulated_design", "write_simulated_dataset"]
+__all__ = ["DESIGNS", "INTRINSICS", "KINDS", "SimulatedDesign", "TARGETS", "read_truth", "simulated_design", "write_simulated_dataset"]
 
 #: The simulated targets, about 250 × 190 mm each: a chessboard of 9 × 6 inner corners (10 × 7 squares) of 25 mm,
 #: whose colours fix its ordering, and a ChArUco board of 9 × 7 squares of 25 mm with 18 mm markers (48 corners;
@@ -102,6 +102,17 @@ MARGIN_SQUARES = 0.5
 #: The printed target's resolution and the renderer's supersampling.
 PX_PER_MM = 8.0
 SUPERSAMPLE = 4
+#: The five kinds of data set the package's own checks calibrate (tests/realdata/test_calibrate_coverage.py,
+#: benchmarks/bench_recommendation.py): eye-in-hand and eye-to-hand × chessboard and ChArUco on the rotation design,
+#: and the paper's eye-in-hand translations with the touch — keyword arguments of :func:`write_simulated_dataset`.
+KINDS = {
+    "eye_in_hand-chessboard-rotations": dict(setup="eye_in_hand", target="chessboard", design="rotations", n_views=8),
+    "eye_in_hand-charuco-rotations": dict(setup="eye_in_hand", target="charuco", design="rotations", n_views=8),
+    "eye_to_hand-chessboard-rotations": dict(setup="eye_to_hand", target="chessboard", design="rotations", n_views=8),
+    "eye_to_hand-charuco-rotations": dict(setup="eye_to_hand", target="charuco", design="rotations", n_views=8),
+    "eye_in_hand-chessboard-translations": dict(setup="eye_in_hand", target="chessboard", design="translations", n_views=6),
+}
+
 #: Default arm and touch errors: the nominal model without added corner noise (the images carry sensor noise).
 DEFAULT_NOISE = replace(NOMINAL, pixel_sigma_px=0.0)
 #: Eye-to-hand: the camera :data:`DISTANCE_MM` from a point of the workspace, looking down at it at 45°.

@@ -36,7 +36,7 @@ import pytest
 import handeye as he
 from handeye.realdata.calibrate import calibrate_dataset
 from handeye.realdata.dataset import load_dataset
-from handeye.realdata.simulated import read_truth, write_simulated_dataset
+from handeye.realdata.simulated import KINDS, read_truth, write_simulated_dataset
 
 pytestmark = pytest.mark.slow
 
@@ -53,14 +53,6 @@ MAX_Z_RMS = 1.5
 #: Run k of a rotation kind takes its views from term DESIGN_STEP·k of the design's golden-angle sequence
 #: (``first_view``), so the runs sample the rendering's per-view errors too, not only the noise (see below).
 DESIGN_STEP = 8
-
-KINDS = {
-    "eye_in_hand-chessboard-rotations": dict(setup="eye_in_hand", target="chessboard", design="rotations", n_views=8),
-    "eye_in_hand-charuco-rotations": dict(setup="eye_in_hand", target="charuco", design="rotations", n_views=8),
-    "eye_to_hand-chessboard-rotations": dict(setup="eye_to_hand", target="chessboard", design="rotations", n_views=8),
-    "eye_to_hand-charuco-rotations": dict(setup="eye_to_hand", target="charuco", design="rotations", n_views=8),
-    "eye_in_hand-chessboard-translations": dict(setup="eye_in_hand", target="chessboard", design="translations", n_views=6),
-}
 
 
 def covered_runs(kind: dict, folder, *, n_seeds: int = N_SEEDS) -> list[dict]:
