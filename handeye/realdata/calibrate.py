@@ -681,7 +681,7 @@ def bootstrap_dof(n_views: int, resamples: int) -> float:
     return 1.0 / (1.0 / (n_views - 1) + 1.0 / (resamples - 1))
 
 
-def uncertainty_from_full_model(fit: FullModelFit, *, dof: int) -> dict[str, Any]:
+def uncertainty_from_full_model(fit: FullModelFit, *, dof: int, n_views: int | None = None) -> dict[str, Any]:
     """1σ of ``T_cam2mount`` per axis from ``ba_full``'s posterior, scaled by its residuals when they exceed the model.
 
     The posterior covariance of X (the Jacobian of the whitened model, :attr:`FullModelFit.x_covariance`) is
@@ -690,6 +690,12 @@ def uncertainty_from_full_model(fit: FullModelFit, *, dof: int) -> dict[str, Any
     to ``T_cam2mount = X⁻¹`` (:func:`~handeye.calibration.uncertainty.covariance_of_inverse`).  This σ models
     every view's arm error, which a bundle adjustment that takes the arm as exact does not: on a simulated arm
     of 0.005° jitter that one's Jacobian claimed 0.017° about the optical axis where its error was 0.3°.
+
+    The σ's degrees of freedom (``dof`` in the result, for ``k_sigma``) are the fit's, `dof`, while the fit passes its
+    χ² test (:data:`CORRECTION_QUANTILE`).  When it fails, the excess that scales the covariance is error the model
+    leaves out, and what the model leaves out on real data is mostly shared by a view's points (intrinsics,
+    distortion): its size is then known from the `n_views` views rather than from the thousands of residuals, and
+    ``k_sigma`` takes n − 1 degrees of freedom.
     """
     if isinstance(dof, bool) or not isinstance(dof, (int, np.integer)) or dof < 1:
         raise ValueError(f"`dof`: expected the fit's degrees of freedom, a positive integer (full_fit_dof), got {dof!r}")
@@ -699,8 +705,12 @@ def uncertainty_from_full_model(fit: FullModelFit, *, dof: int) -> dict[str, Any
     sd = np.sqrt(np.diag(cov))
     scaled = (f", scaled by χ²/dof = {ratio:.2f} (the residuals exceed the declared pixel σ and arm priors)" if ratio > 1
               else f" (χ²/dof = {ratio:.2f}: the residuals are within the model, no scaling)")
+    nu = dof
+    if n_views is not None and n_views >= 2 and fit.chi2 > chi2_distribution.ppf(CORRECTION_QUANTILE, dof):
+        nu = n_views - 1
+        scaled += f"; the fit fails its χ² test, so the scale rests on the {n_views} views ({nu} degrees of freedom)"
     return {"rotation_deg_1sigma": np.degrees(sd[:3]).tolist(), "translation_mm_1sigma": sd[3:].tolist(),
-            "source": f"{FULL_BA}'s posterior covariance{scaled}", "dof": int(dof), "k_sigma": sigma_multiplier(dof)}
+            "source": f"{FULL_BA}'s posterior covariance{scaled}", "dof": int(nu), "fit_dof": int(dof), "k_sigma": sigma_multiplier(nu)}
 
 
 def interval_from(model: dict[str, Any], bootstrap: dict[str, Any]) -> dict[str, Any]:
@@ -811,7 +821,7 @@ def model_uncertainty(dataset: Dataset, used: list[View], Ts_gripper2base: Array
         except (DegenerateMotionError, ValueError, np.linalg.LinAlgError) as exc:
             return no(f"full model not possible: {exc}")
     dof = full_fit_dof(used, setup=dataset.setup, priors=priors, p_touch_base_mm=dataset.p_touch_base_mm)
-    return uncertainty_from_full_model(fit, dof=dof)
+    return uncertainty_from_full_model(fit, dof=dof, n_views=len(used))
 
 
 # ------------------------------------------------------------------ the pipeline
@@ -849,7 +859,8 @@ class CalibrationResult:
         * ``T_cam2gripper`` / ``T_gripper2cam`` (eye-in-hand) or ``T_cam2base`` / ``T_base2cam`` (eye-to-hand), 4 × 4;
           ``quaternion_xyzw`` and ``translation_m`` of the first;
         * ``uncertainty``: ``rotation_deg_1sigma``, ``translation_mm_1sigma`` (per axis, the full model's posterior,
-          :func:`uncertainty_from_full_model`), ``source``, ``dof``, ``k_sigma`` (the 99.73 % multiplier);
+          :func:`uncertainty_from_full_model`), ``source``, ``dof`` (of the σ), ``fit_dof``, ``k_sigma`` (the 99.73 %
+          multiplier);
           ``bootstrap`` (the same keys for the bootstrap of the recommended method, :func:`uncertainty_from_bootstrap`);
           ``interval_99_7``: ``rotation_deg``, ``translation_mm`` (per-axis half-widths, the wider of the two k·σ),
           ``probability``, ``source`` (:func:`interval_from`);

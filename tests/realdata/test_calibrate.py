@@ -96,6 +96,12 @@ def test_the_full_model_sigma_grows_with_an_excess_chi2(result):
     ratio = fit.chi2 / max(1, int(round(fit.chi2 / 4)))
     np.testing.assert_allclose(four["rotation_deg_1sigma"], np.sqrt(ratio) * np.array(base["rotation_deg_1sigma"]), rtol=1e-9)
     assert "no scaling" in base["source"] and f"scaled by χ²/dof = {ratio:.2f}" in four["source"]
+    # a fit that fails its χ² test: the scale rests on the views, and k on their degrees of freedom
+    failing = calibrate.uncertainty_from_full_model(fit, dof=max(1, int(round(fit.chi2 / 4))), n_views=6)
+    assert failing["dof"] == 5 and failing["k_sigma"] == pytest.approx(calibrate.sigma_multiplier(5))
+    assert "fails its χ² test, so the scale rests on the 6 views (5 degrees of freedom)" in failing["source"]
+    passing = calibrate.uncertainty_from_full_model(fit, dof=int(fit.chi2 * 2), n_views=6)
+    assert passing["dof"] == passing["fit_dof"] == int(fit.chi2 * 2)
     with pytest.raises(ValueError, match=r"`dof`: expected the fit's degrees of freedom, a positive integer \(full_fit_dof\), got 0"):
         calibrate.uncertainty_from_full_model(fit, dof=0)
 
