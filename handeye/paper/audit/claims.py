@@ -108,10 +108,13 @@ def _equation_inputs(paper: Paper, c: dict[str, Any], ctx: ClaimContext) -> list
     if sorted(c["symbols"]) == sorted(inputs):
         return []
     missing = sorted(set(inputs) - set(c["symbols"]))
+    repeated = sorted({s for s in c["symbols"] if c["symbols"].count(s) > 1})
+    twice = f" and lists {', '.join(repeated)} twice" if repeated else ""
+    lists = f"lists {', '.join(repeated)} twice and " if repeated else ""
     return [Finding(where="T" if c["equation"] == 12 else "eP", index=None, printed=c["symbols"], implied=list(inputs),
                     kind="label",
-                    evidence=f"{c['where']}: \"{c['text']}\"; eq. ({c['equation']}) takes {', '.join(inputs)}; the text omits {', '.join(missing)} and repeats a symbol",
-                    verdict=f"a symbol is misprinted in the inputs of eq. {c['equation']}", check="claims")]
+                    evidence=f"{c['where']}: \"{c['text']}\"; eq. ({c['equation']}) takes {', '.join(inputs)}; the text omits {', '.join(missing)}{twice}",
+                    verdict=f"the text {lists}leaves out {', '.join(missing)} among the inputs of eq. {c['equation']}", check="claims")]
 
 
 def _same_vector(paper: Paper, c: dict[str, Any], ctx: ClaimContext) -> list[Finding]:
