@@ -56,7 +56,7 @@ from ..calibration.observability import observability_report
 from ..calibration.uncertainty import covariance_of_inverse
 from ..calibration.solvers import CONSISTENCY_ROTATION_DEG, CONSISTENCY_TRANSLATION_MM, calibrate_opencv, pose_spread
 from ..core.metrics import x_error
-from ..core.transforms import invert_transform
+from ..core.transforms import invert_transform, invert_transforms
 from ..core.validation import Array, DegenerateMotionError
 from ..vision import opencv
 from ..vision.targets import Target, resolve_symmetries, target_symmetries
@@ -159,8 +159,7 @@ def target_poses_in_holder(*, setup: str, Ts_gripper2base: Array, T_cam2mount: A
     Eye-in-hand: ``T_target2base_i = T_gripper2base_i · T_cam2gripper · T_target2cam_i``; eye-to-hand:
     ``T_target2gripper_i = T_gripper2base_i⁻¹ · T_cam2base · T_target2cam_i``.
     """
-    carriers = Ts_gripper2base if setup == "eye_in_hand" else np.stack([invert_transform(T) for T in Ts_gripper2base])
-    return carriers @ T_cam2mount @ Ts_target2cam
+    return _carriers(setup, Ts_gripper2base) @ T_cam2mount @ Ts_target2cam
 
 
 def predicted_target2cam(*, setup: str, T_gripper2base: Array, T_cam2mount: Array, T_target2holder: Array) -> Array:
@@ -172,7 +171,7 @@ def predicted_target2cam(*, setup: str, T_gripper2base: Array, T_cam2mount: Arra
 # ------------------------------------------------------------------ methods
 def _carriers(setup: str, Ts_gripper2base: Array) -> Array:
     """The motion that carries the camera relative to the board: gripper poses (eye-in-hand), or their inverses."""
-    return Ts_gripper2base if setup == "eye_in_hand" else np.stack([invert_transform(T) for T in Ts_gripper2base])
+    return Ts_gripper2base if setup == "eye_in_hand" else invert_transforms(Ts_gripper2base)
 
 
 def solve_full_model(*, setup: str, Ts_gripper2base: Array, views: list[View], camera: PinholeCamera, priors: FullModelPriors,
@@ -496,7 +495,7 @@ def full_model_priors(dataset: Dataset, views: list[View], warn: list[str]) -> F
 def tcp_corrections(Cs_fit: Array, Ts_gripper2base: Array, setup: str) -> tuple[Array, Array]:
     """The TCP's corrections from corrected carriers: position change in the base frame (n, 3) mm, orientation change on the
     gripper side (n, 3) rad (rotation vectors) — what the arm's priors describe, eye-in-hand and eye-to-hand alike."""
-    G_fit = Cs_fit if setup == "eye_in_hand" else np.stack([invert_transform(T) for T in Cs_fit])
+    G_fit = _carriers(setup, Cs_fit)  # the carrier of a carrier is the pose: inverting twice is the identity
     G = np.asarray(Ts_gripper2base, dtype=float)
     dpos = G_fit[:, :3, 3] - G[:, :3, 3]
     drot = Rotation.from_matrix(np.transpose(G[:, :3, :3], (0, 2, 1)) @ G_fit[:, :3, :3]).as_rotvec()
@@ -599,11 +598,10 @@ def pose_readings(dataset: Dataset) -> dict[str, Array]:
     other = 1e-3 if dataset.declared.get("unit") == "m" else 1e3
     scaled = G.copy()
     scaled[:, :3, 3] *= other
-    inv = lambda Ts: np.stack([invert_transform(T) for T in Ts])  # noqa: E731
     unit = "mm" if dataset.declared.get("unit") == "m" else "m"
     frame = "base2gripper" if dataset.declared.get("frame") == "gripper2base" else "gripper2base"
-    return {"declared": G, f"inverted (frame = {frame!r})": inv(G), f"other unit (unit = {unit!r})": scaled,
-            f"inverted, other unit (frame = {frame!r}, unit = {unit!r})": inv(scaled)}
+    return {"declared": G, f"inverted (frame = {frame!r})": invert_transforms(G), f"other unit (unit = {unit!r})": scaled,
+            f"inverted, other unit (frame = {frame!r}, unit = {unit!r})": invert_transforms(scaled)}
 
 
 def check_conventions(dataset: Dataset, views: list[View], camera: PinholeCamera, *, method: str = "park") -> dict[str, Any]:
