@@ -40,7 +40,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
-from ..core.transforms import geodesic_angle, invert_transform, transform_from
+from ..core.transforms import geodesic_angle, invert_transform, skews, transform_from
 from ..core.validation import Array, DegenerateMotionError, check_array, check_transform, check_transforms, check_vector
 from ..world.camera import Checkerboard, PinholeCamera
 from .uncertainty import XCovariance
@@ -764,11 +764,7 @@ def eye_to_hand_lever_arms(Ts_gripper2base: ArrayLike) -> Array:
         The TCP poses, gripper → base, mm (not the carriers).
     """
     G = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
-    t = G[:, :3, 3]
-    sk = np.zeros((len(G), 3, 3))
-    sk[:, 0, 1], sk[:, 0, 2], sk[:, 1, 2] = -t[:, 2], t[:, 1], -t[:, 0]
-    sk[:, 1, 0], sk[:, 2, 0], sk[:, 2, 1] = t[:, 2], -t[:, 1], t[:, 0]
-    return np.transpose(G[:, :3, :3], (0, 2, 1)) @ sk
+    return np.transpose(G[:, :3, :3], (0, 2, 1)) @ skews(G[:, :3, 3])
 
 
 def board_pose_init(*, Ts_gripper2base: Array, Ts_target2cam: Array, T_gripper2cam: Array, p_base_touched: ArrayLike | None = None) -> Array:

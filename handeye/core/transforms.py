@@ -182,3 +182,14 @@ def skew(w: ArrayLike) -> Array:
     """Cross-product matrix ``[w]×`` with ``skew(w) @ v == cross(w, v)``."""
     x, y, z = check_vector(w, "w")
     return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+def skews(ws: ArrayLike) -> Array:
+    """:func:`skew` of every vector of a stack: shape (..., 3) → (..., 3, 3), unchecked (for arrays the caller built)."""
+    v = np.asarray(ws, dtype=float)
+    if v.shape[-1:] != (3,):
+        raise ValueError(f"`ws`: expected vectors of 3 along the last axis, got shape {v.shape}")
+    out = np.zeros(v.shape + (3,))
+    out[..., 0, 1], out[..., 0, 2], out[..., 1, 2] = -v[..., 2], v[..., 1], -v[..., 0]
+    out[..., 1, 0], out[..., 2, 0], out[..., 2, 1] = v[..., 2], -v[..., 1], v[..., 0]
+    return out

@@ -27,19 +27,11 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.optimize import OptimizeResult
 
-from ..core.transforms import invert_transforms, matrix_from_rotvec, rotvec_from_matrix, transform_from
+from ..core.transforms import invert_transforms, matrix_from_rotvec, rotvec_from_matrix, skews, transform_from
 from ..core.validation import Array, check_array, check_transform, check_transforms
 from ..world.camera import PinholeCamera
 
 LOSSES = ("linear", "soft_l1", "huber", "cauchy")
-
-
-def _skew_stack(v: Array) -> Array:
-    """``[v]×`` for vectors (n, 3): shape (n, 3, 3)."""
-    out = np.zeros(v.shape[:-1] + (3, 3))
-    out[..., 0, 1], out[..., 0, 2], out[..., 1, 2] = -v[..., 2], v[..., 1], -v[..., 0]
-    out[..., 1, 0], out[..., 2, 0], out[..., 2, 1] = v[..., 2], -v[..., 1], v[..., 0]
-    return out
 
 
 def left_jacobian(rotvec: ArrayLike) -> Array:
@@ -49,7 +41,7 @@ def left_jacobian(rotvec: ArrayLike) -> Array:
     """
     r = np.asarray(rotvec, dtype=float)
     theta = float(np.linalg.norm(r))
-    K = _skew_stack(r)
+    K = skews(r)
     if theta < 1e-4:
         a, b = 0.5 - theta**2 / 24.0, 1.0 / 6.0 - theta**2 / 120.0
     else:
@@ -111,9 +103,9 @@ def _project_with_jacobian(camera: PinholeCamera, data: StackedViews, p: Array, 
     A[:, :, 2] = (-(D[:, 0] * x + D[:, 1] * y) / z).T
     # ∂pc/∂p (N, 3, 12): ∂(R(r)·v)/∂r = −[R(r)·v]× J(r); for the board, C·(−[R_B·o]×) = −[C·R_B·o]× C (C a rotation)
     dpc = np.empty((n, 3, 12))
-    dpc[:, :, 0:3] = -(_skew_stack(Xs).reshape(-1, 3) @ left_jacobian(p[:3])).reshape(n, 3, 3)
+    dpc[:, :, 0:3] = -(skews(Xs).reshape(-1, 3) @ left_jacobian(p[:3])).reshape(n, 3, 3)
     dpc[:, :, 3:6] = np.eye(3)
-    dpc[:, :, 6:9] = -((_skew_stack(Cq) @ C).reshape(-1, 3) @ left_jacobian(p[6:9])).reshape(n, 3, 3)
+    dpc[:, :, 6:9] = -((skews(Cq) @ C).reshape(-1, 3) @ left_jacobian(p[6:9])).reshape(n, 3, 3)
     dpc[:, :, 9:12] = C
     return uv, (A @ dpc).reshape(2 * n, 12)
 

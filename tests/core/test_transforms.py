@@ -63,6 +63,17 @@ def test_skew_is_cross_product(rng):
     np.testing.assert_allclose(he.skew(w) @ v, np.cross(w, v), atol=1e-15, rtol=0)
 
 
+def test_skews_is_skew_of_every_vector(rng):
+    from handeye.core.transforms import skews
+
+    ws = rng.standard_normal((4, 5, 3))
+    S = skews(ws)
+    assert S.shape == (4, 5, 3, 3)
+    np.testing.assert_array_equal(S[2, 3], he.skew(ws[2, 3]))
+    with pytest.raises(ValueError, match=r"`ws`: expected vectors of 3 along the last axis, got shape \(4, 2\)"):
+        skews(np.zeros((4, 2)))
+
+
 def test_transform_from_checks_rotation():
     with pytest.raises(ValueError, match="`R`: expected a rotation matrix"):
         he.transform_from(R=np.ones((3, 3)), t=[0, 0, 0])
