@@ -106,11 +106,10 @@ class FullModelPriors:
         ``principal_point_error_px`` on cx and cy and ``k1_error`` on k1; those magnitudes are read as
         one σ of the calibration, independent per parameter.  ``n_touches = 0`` means no touch.
         """
-        f, c, k = abs(float(noise.focal_error)), abs(float(noise.principal_point_error_px)), abs(float(noise.k1_error))
         return cls(pixel_sigma_px=float(noise.pixel_sigma_px), repeatability_sigma_mm=float(noise.repeatability_sigma_mm),
                    jitter_sigma_rad=float(noise.jitter_sigma_rad),
                    touch_sigma_mm=float(noise.touch_sigma_mm) if n_touches else None, n_touches=max(int(n_touches), 1),
-                   intrinsics_sigma=(f * camera.fx, f * camera.fy, c, c, k))
+                   intrinsics_sigma=tuple(float(x) for x in noise.intrinsics_sigma(camera)))
 
 
 def is_pure_translation(Ts_gripper2base: ArrayLike) -> bool:
@@ -478,7 +477,7 @@ def _inverse_information(H: Array) -> Array:
     if e[0] < 1e-12 * e[-1]:
         raise DegenerateMotionError(
             f"the design does not determine every parameter of the full model (condition number {np.sqrt(e[-1] / max(e[0], 1e-300)):.3g}); "
-            "pure translations need the touch of the board origin")
+            "the motions must turn the arm about two non-parallel axes, or, if they only translate, the board origin must be touched")
     return np.linalg.inv(H)
 
 

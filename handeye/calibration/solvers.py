@@ -343,6 +343,9 @@ def pose_spread(Ts: Array) -> tuple[float, float]:
     spread_deg : float
         ``√(mean_i θ_i²)`` with θ_i the angle of ``R̄ᵀ·R_i``, degrees; NaN when a rotation block is not finite.
     """
+    Ts = np.asarray(Ts, dtype=float)
+    if Ts.ndim != 3 or Ts.shape[1:] != (4, 4) or len(Ts) == 0:
+        raise ValueError(f"`Ts`: expected a stack of poses of shape (n, 4, 4) with n ≥ 1, got shape {Ts.shape}")
     p = Ts[:, :3, 3]
     mm = float(np.sqrt(np.mean(np.sum((p - p.mean(axis=0)) ** 2, axis=1))))
     if not np.all(np.isfinite(Ts[:, :3, :3])):

@@ -48,7 +48,7 @@ def invert_transform(T: ArrayLike, *, check: bool = True) -> Array:
 def invert_transforms(Ts: ArrayLike) -> Array:
     """Inverses of a stack of rigid transforms, shape (n, 4, 4): ``Rᵀ`` and ``−Rᵀt`` per transform.
 
-    For stacks the caller has already checked (``check_transform_stack``); exact for rotations.
+    For stacks the caller has already checked (``check_transforms``); exact for rotations.
     """
     Ts = np.asarray(Ts, dtype=float)
     if Ts.ndim != 3 or Ts.shape[1:] != (4, 4):

@@ -78,7 +78,7 @@ def _with_touches(noise: NoiseModel, n_touches: int) -> NoiseModel:
 
 
 #: The sources: (label, field of MeasurementErrors, finite-difference step).  Their σ come from :func:`source_sigmas`.
-SOURCES = (("pixels", "corners_px", 1e-3), ("touch", "touch_mm", 1e-3), ("repeatability", "position_mm", 1e-3),
+SOURCES = (("pixel", "corners_px", 1e-3), ("touch", "touch_mm", 1e-3), ("repeatability", "position_mm", 1e-3),
            ("jitter", "rotation_rad", 1e-6), ("intrinsics", "intrinsics", None))
 #: Finite-difference steps of the intrinsics (fx, fy, cx, cy in px; k1).
 INTRINSICS_STEPS = (1e-3, 1e-3, 1e-3, 1e-3, 1e-6)
@@ -87,7 +87,7 @@ INTRINSICS_STEPS = (1e-3, 1e-3, 1e-3, 1e-3, 1e-6)
 def source_sigmas(design: Design, noise: NoiseModel) -> dict[str, Array]:
     """The σ of every scalar error of each source, shaped like its field of :class:`MeasurementErrors`."""
     zero = MeasurementErrors.zeros(design)
-    return {"pixels": np.full(zero.corners_px.shape, noise.pixel_sigma_px), "touch": np.full(3, noise.touch_sigma_mm),
+    return {"pixel": np.full(zero.corners_px.shape, noise.pixel_sigma_px), "touch": np.full(3, noise.touch_sigma_mm),
             "repeatability": np.full(zero.position_mm.shape, noise.repeatability_sigma_mm),
             "jitter": np.full(zero.rotation_rad.shape, noise.jitter_sigma_rad), "intrinsics": noise.intrinsics_sigma(design.camera)}
 

@@ -1,6 +1,7 @@
 from dataclasses import replace
 
 import numpy as np
+from scipy.stats import chi2
 import pytest
 
 from handeye.calibration import full_model as fm
@@ -158,8 +159,8 @@ def test_ba_full_returns_the_pose_corrections_it_infers(both):
     cov = fit.position_corrections_cov_mm2  # posterior covariance of δp, mm²
     assert cov.shape == (3 * n, 3 * n)
     e = (fit.position_corrections_mm - true_dp).ravel()
-    assert e @ np.linalg.solve(cov, e) < 32.9  # χ²(12) at 99.9 %: the corrections are as right as they claim
-    assert np.sqrt(np.diag(cov)).max() < 0.5  # and the data told them something (posterior σ below the prior's 0.5 mm)
+    assert e @ np.linalg.solve(cov, e) < chi2.ppf(0.999, 3 * n)  # χ²(3n) at 99.9 %: the corrections are as right as they claim
+    assert np.sqrt(np.diag(cov)).max() < priors.repeatability_sigma_mm  # and the data told them something (posterior σ below the prior's)
     assert fit.Ts_gripper2base.shape == d.Ts_gripper2base.shape and fit.camera == m.camera  # exact intrinsics stay fixed
 
 
@@ -182,7 +183,7 @@ def test_bad_input(both):
                    camera=d.camera, p_base_touched=d.T_target2base[:3, 3])
     with pytest.raises(ValueError, match="corner noise > 0"):
         fm.full_model_crb(design=d, noise=NoiseModel(touch_sigma_mm=0.5))
-    with pytest.raises(DegenerateMotionError, match="pure translations need the touch"):
+    with pytest.raises(DegenerateMotionError, match="if they only translate, the board origin must be touched"):
         fm.full_model_crb(design=d, noise=NOMINAL, n_touches=0)
     with pytest.raises(ValueError, match="`n_touches`: expected a whole number ≥ 0, got -1"):
         fm.full_model_crb(design=d, noise=NOMINAL, n_touches=-1)

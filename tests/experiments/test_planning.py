@@ -23,7 +23,7 @@ def test_prediction_matches_monte_carlo(scene):
     mc = rows["centroid"]
     # the bootstrap interval of 150 trials (±12 %), widened by 15 % for the linearisation
     assert mc["rotation_deg"]["rms_ci"][0] * 0.85 < pred.rotation_rms_deg < mc["rotation_deg"]["rms_ci"][1] * 1.15
-    assert abs(sum(pred.rotation_share.values()) - 1) < 1e-9 and pred.rotation_share["pixels"] > 0.8
+    assert abs(sum(pred.rotation_share.values()) - 1) < 1e-9 and pred.rotation_share["pixel"] > 0.8
 
 
 def test_prediction_and_monte_carlo_use_the_same_chain(scene):
