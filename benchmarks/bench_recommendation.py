@@ -25,8 +25,6 @@ from pathlib import Path
 
 import numpy as np
 
-#: The coverage test's step through the rotation design (tests/realdata/test_calibrate_coverage.py).
-DESIGN_STEP = 8
 
 
 def picks_on(kind: dict, seed: int, k: int, folder: Path) -> dict[str, tuple[str, float, float]]:
@@ -34,9 +32,9 @@ def picks_on(kind: dict, seed: int, k: int, folder: Path) -> dict[str, tuple[str
     import handeye as he
     from handeye.realdata import calibrate as cal
     from handeye.realdata.dataset import load_dataset
-    from handeye.realdata.simulated import read_truth, write_simulated_dataset
+    from handeye.realdata.simulated import KIND_VIEW_STEP, read_truth, write_simulated_dataset
 
-    design = {"first_view": DESIGN_STEP * k} if kind["design"] == "rotations" else {}
+    design = {"first_view": KIND_VIEW_STEP * k} if kind["design"] == "rotations" else {}
     path = write_simulated_dataset(folder, rng=np.random.default_rng(seed), **kind, **design)
     truth = read_truth(path)["T_cam2gripper" if kind["setup"] == "eye_in_hand" else "T_cam2base"]
     result = cal.calibrate_dataset(load_dataset(path), rng=np.random.default_rng(seed), bootstrap=3)

@@ -492,10 +492,13 @@ def full_model_priors(dataset: Dataset, views: list[View], warn: list[str]) -> F
                            touch_sigma_mm=touch)
 
 
-def tcp_corrections(Cs_fit: Array, Ts_gripper2base: Array, setup: str) -> tuple[Array, Array]:
+def tcp_corrections(Ts_carrier_fit: Array, Ts_gripper2base: Array, setup: str) -> tuple[Array, Array]:
     """The TCP's corrections from corrected carriers: position change in the base frame (n, 3) mm, orientation change on the
-    gripper side (n, 3) rad (rotation vectors) — what the arm's priors describe, eye-in-hand and eye-to-hand alike."""
-    G_fit = _carriers(setup, Cs_fit)  # the carrier of a carrier is the pose: inverting twice is the identity
+    gripper side (n, 3) rad (rotation vectors) — what the arm's priors describe, eye-in-hand and eye-to-hand alike.
+
+    `Ts_carrier_fit` are the fitted carriers (:func:`_carriers`): ``T_gripper2base`` eye-in-hand, ``T_base2gripper`` eye-to-hand.
+    """
+    G_fit = _carriers(setup, Ts_carrier_fit)  # the carrier of a carrier is the pose: inverting twice is the identity
     G = np.asarray(Ts_gripper2base, dtype=float)
     dpos = G_fit[:, :3, 3] - G[:, :3, 3]
     drot = Rotation.from_matrix(np.transpose(G[:, :3, :3], (0, 2, 1)) @ G_fit[:, :3, :3]).as_rotvec()
@@ -714,7 +717,8 @@ def uncertainty_from_full_model(fit: FullModelFit, *, dof: int, n_views: int | N
 def interval_from(model: dict[str, Any], bootstrap: dict[str, Any]) -> dict[str, Any]:
     """The answer's per-axis half-widths of probability :data:`INTERVAL_PROBABILITY`: the wider of the two estimates'.
 
-    Each estimate gives ``k_sigma · σ`` per axis (:func:`sigma_multiplier`); an estimate without σ is left out.
+    Each estimate gives ``k_sigma · σ`` per axis (:func:`sigma_multiplier`); an estimate without σ is left out
+    (``calibrate`` leaves the full model out when another method's answer is recommended: its σ is ``ba_full``'s).
     The two fail in different ways — the model's when the data hold errors it does not describe, the bootstrap's
     when the views are few — so the interval takes the wider per axis.  None when neither has a σ.
     """
@@ -1026,6 +1030,8 @@ def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = F
     """
     if criterion not in CRITERIA:
         raise ValueError(f"`criterion`: expected one of {', '.join(CRITERIA)}, got {criterion!r}")
+    if isinstance(bootstrap, bool) or not isinstance(bootstrap, (int, np.integer)) or bootstrap < 2:
+        raise ValueError(f"`bootstrap`: expected a whole number of resamples ≥ 2 (a σ needs two), got {bootstrap!r}")
     measured = measure_views(dataset)
     views, used, camera, G = measured.views, measured.used, measured.camera, measured.Ts_gripper2base
     source, rms, summary, warn = measured.intrinsics_source, measured.intrinsics_rms_px, measured.symmetry_summary, list(measured.warnings)
@@ -1065,8 +1071,10 @@ def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = F
                     warn.append(f"view {v.image}: {v.correction_flag}")
         if not corrections["fit_ok"]:
             warn.append(f"{FULL_BA}: its whitened residuals sum to χ² = {corrections['chi2']:.0f} where {corrections['chi2_dof']} degrees of "
-                        f"freedom allow ≤ {corrections['chi2_limit']:.0f} (99.9 %): the pixel σ and the arm's priors together do not explain "
-                        "the data — priors too tight (the corrections are then held small, not flagged) or a camera model that leaves errors")
+                        f"freedom allow ≤ {corrections['chi2_limit']:.0f} ({100 * CORRECTION_QUANTILE:g} %): the pixel σ and the arm's priors "
+                        "together do not explain the data — priors too tight"
+                        + (" (the corrections are then held small, not flagged)" if not corrections["flagged"] else "")
+                        + " or a camera model that leaves errors")
         if many:
             med = float(np.median([r["mahalanobis"] for r in corrections["views"]]))
             warn.append(f"{FULL_BA}: {len(corrections['flagged'])} of {len(used)} views need robot-pose corrections beyond what the declared arm "
@@ -1088,7 +1096,8 @@ def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = F
                                                   T_ref=best.T_cam2mount, board_ref=best.T_target2holder, rng=rng, resamples=bootstrap,
                                                   p_touch_base_mm=dataset.p_touch_base_mm, touch_sigma_mm=dataset.touch_sigma_mm,
                                                   priors=priors)
-    unc["interval_99_7"] = interval_from(unc, unc["bootstrap"])
+    # the full model's σ describes ba_full's answer: the interval around another method's answer is its own bootstrap's
+    unc["interval_99_7"] = interval_from(unc if recommended == FULL_BA else {}, unc["bootstrap"])
     if recommended == FULL_BA:
         disagreement = sigma_disagreement(unc, unc["bootstrap"])
         if disagreement:
@@ -1139,7 +1148,7 @@ def format_result(result: CalibrationResult) -> str:
             lines.append(f"  {row['image'][-24:]:24s} {row['position_norm_mm']:8.3f} {row['rotation_norm_deg']:8.4f} "
                          f"{f(row['mahalanobis'], 1):>11s}" + ("  flagged" if row["flagged"] else ""))
         lines.append(f"  {rc['rule']}; {len(rc['flagged'])} of {len(rc['views'])} views flagged")
-        lines.append(f"  whole fit: χ² = {rc['chi2']:.0f} for {rc['chi2_dof']} degrees of freedom (99.9 % limit {rc['chi2_limit']:.0f}): "
+        lines.append(f"  whole fit: χ² = {rc['chi2']:.0f} for {rc['chi2_dof']} degrees of freedom ({100 * CORRECTION_QUANTILE:g} % limit {rc['chi2_limit']:.0f}): "
                      + ("passes" if rc["fit_ok"] else "fails"))
     skipped = [v for v in result.views if not v.used]
     if skipped:

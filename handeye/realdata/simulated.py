@@ -74,7 +74,7 @@ from ..world.scene import paper_scene
 from .dataset import FRAMES, SETUPS
 from .formats import ANGLE_FORMATS, POSE_FORMATS, check_pose_options, row_from_transform, write_dataset
 
-__all__ = ["DESIGNS", "INTRINSICS", "KINDS", "SimulatedDesign", "TARGETS", "read_truth", "simulated_design", "write_simulated_dataset"]
+__all__ = ["DESIGNS", "INTRINSICS", "KINDS", "KIND_VIEW_STEP", "SimulatedDesign", "TARGETS", "read_truth", "simulated_design", "write_simulated_dataset"]
 
 #: The simulated targets, about 250 × 190 mm each: a chessboard of 9 × 6 inner corners (10 × 7 squares) of 25 mm,
 #: whose colours fix its ordering, and a ChArUco board of 9 × 7 squares of 25 mm with 18 mm markers (48 corners;
@@ -112,6 +112,10 @@ KINDS = {
     "eye_to_hand-charuco-rotations": dict(setup="eye_to_hand", target="charuco", design="rotations", n_views=8),
     "eye_in_hand-chessboard-translations": dict(setup="eye_in_hand", target="chessboard", design="translations", n_views=6),
 }
+
+#: Run k of a rotation kind's series takes its views from term ``KIND_VIEW_STEP·k`` of the design's golden-angle
+#: sequence (``first_view``), so a series samples the rendering's per-view errors too, not only the noise.
+KIND_VIEW_STEP = 8
 
 #: Default arm and touch errors: the nominal model without added corner noise (the images carry sensor noise).
 DEFAULT_NOISE = replace(NOMINAL, pixel_sigma_px=0.0)

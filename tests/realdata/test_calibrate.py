@@ -279,6 +279,12 @@ def test_a_method_asked_for_says_so_and_labels_whose_sigma_is_whose(simulated):
     assert one.why.startswith("tsai: asked for (--method); held-out board-pose error ")
     text = calibrate.format_result(one)
     assert "(full model, ba_full's answer) / " in text and "(bootstrap of tsai)" in text
+    assert one.uncertainty["interval_99_7"]["source"].startswith("bootstrap ±")  # ba_full's σ does not describe tsai's answer
+
+
+def test_too_few_resamples_are_named_before_any_work(simulated):
+    with pytest.raises(ValueError, match=r"`bootstrap`: expected a whole number of resamples ≥ 2 \(a σ needs two\), got 1"):
+        calibrate.calibrate_dataset(load_dataset(simulated), rng=np.random.default_rng(0), bootstrap=1)
 
 
 def test_the_command_ranks_by_the_chosen_criterion(simulated, capsys):

@@ -36,7 +36,7 @@ import pytest
 import handeye as he
 from handeye.realdata.calibrate import calibrate_dataset
 from handeye.realdata.dataset import load_dataset
-from handeye.realdata.simulated import KINDS, read_truth, write_simulated_dataset
+from handeye.realdata.simulated import KIND_VIEW_STEP, KINDS, read_truth, write_simulated_dataset
 
 pytestmark = pytest.mark.slow
 
@@ -52,7 +52,7 @@ MIN_Z_RMS = 0.5
 MAX_Z_RMS = 1.5
 #: Run k of a rotation kind takes its views from term DESIGN_STEP·k of the design's golden-angle sequence
 #: (``first_view``), so the runs sample the rendering's per-view errors too, not only the noise (see below).
-DESIGN_STEP = 8
+DESIGN_STEP = KIND_VIEW_STEP
 
 
 def covered_runs(kind: dict, folder, *, n_seeds: int = N_SEEDS) -> list[dict]:
