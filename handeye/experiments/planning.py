@@ -474,6 +474,8 @@ def fewest_rotation_views(scene: Scene, noise: NoiseModel, *, rotation_deg: floa
         raise ValueError(f"`rotation_deg`: expected an accuracy > 0 in degrees, got {rotation_deg!r}")
     if translation_mm is not None and not (isinstance(translation_mm, (int, float, np.floating)) and translation_mm > 0):
         raise ValueError(f"`translation_mm`: expected an accuracy > 0 in mm or None, got {translation_mm!r}")
+    if isinstance(max_views, bool) or not isinstance(max_views, (int, np.integer)) or max_views < 3:
+        raise ValueError(f"`max_views`: expected a whole number ≥ 3 (a rotation design needs three views), got {max_views!r}")
     for n in range(3, max_views + 1):
         b = full_model_crb(design=rotation_design(scene, n), noise=noise)
         if b.rotation_std_deg <= rotation_deg and (translation_mm is None or b.translation_std_mm <= translation_mm):

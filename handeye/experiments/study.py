@@ -208,8 +208,7 @@ def _trial(args: tuple) -> dict[str, Any]:
     With `headline` true, also :data:`HEADLINE_METHOD` on each design, keyed ``(method, design)``,
     on the same measurements (it draws nothing, so the other methods' numbers do not change).
     """
-    designs, cell, seed, trial, task_points, *rest = args
-    headline = bool(rest and rest[0])
+    designs, cell, seed, trial, task_points, headline = args
     rng = np.random.default_rng([seed, trial])  # the same draws at every level of every factor
     out: dict[Any, Any] = {}
     for design_name, design in designs.items():
@@ -395,6 +394,10 @@ RESULTS_FORMAT = "handeye-study-results/1"
 #: The committed results of the full preset, written by ``python -m handeye study --full --save-results
 #: results/study_full.json`` (with ``--seed`` and ``--trials`` as recorded in the file).
 COMMITTED_RESULTS = Path(__file__).resolve().parents[2] / "results" / "study_full.json"
+#: The seed the committed full study was run with (results/README.md).
+COMMITTED_SEED = 1
+#: The command that writes the committed file.
+COMMITTED_COMMAND = f"python -m handeye study --full --seed {COMMITTED_SEED} --save-results results/study_full.json"
 _RESULT_KEYS = ("preset", "trials", "seed", "nominal", "sweeps", "skipped", "realistic", "table1", "provenance")
 
 
@@ -433,7 +436,7 @@ def load_results(path: str | Path | None = None) -> dict[str, Any]:
     if not p.is_file():
         raise FileNotFoundError(f"`path`: expected a study results file, got {str(p)!r}, which "
                                 + ("is a folder" if p.is_dir() else "does not exist")
-                                + "; write one with `python -m handeye study --full --save-results results/study_full.json`")
+                                + f"; write one with `python -m handeye study --full --seed {COMMITTED_SEED} --save-results {p}`")
     try:
         data = json.loads(p.read_text(encoding="utf-8"))
     except json.JSONDecodeError as exc:

@@ -22,7 +22,6 @@ from pathlib import Path
 
 import numpy as np
 
-from ..calibration.names import METHODS
 from ..core.transforms import invert_transform, rotation_from_matrix, transform_from
 from ..core.validation import Array
 from ..experiments.simulate import SimulationConfig, simulate_protocol
@@ -346,10 +345,6 @@ FACTOR_AXES = {
     "k1_error": ("k1 error (dimensionless)", 1.0),
     "n_images": ("images per design (count)", 1.0),
 }
-#: Axis labels of the study's factors (kept for callers: the label part of :data:`FACTOR_AXES`).
-FACTOR_LABELS = {k: v[0] for k, v in FACTOR_AXES.items()}
-#: Kept for callers: the study's methods in :data:`METHOD_COLOURS`.
-STUDY_COLOURS = {m: METHOD_COLOURS[m] for m in ("paper", "centroid", "ba_translation", "tsai", "park", "ba_reprojection")}
 
 
 def _log_ticks(ax, values: Array) -> None:

@@ -47,7 +47,7 @@ def full():
 
 
 def test_committed_full_results_are_complete(full):
-    assert full["preset"] == "full" and full["trials"] == study.PRESETS["full"][1] and full["seed"] != 0  # independent of the quick run's seed 0
+    assert full["preset"] == "full" and full["trials"] == study.PRESETS["full"][1] and full["seed"] == study.COMMITTED_SEED != 0  # independent of the quick run's seed 0
     assert full["skipped"] == []  # every level of every factor, the 800 mm board included
     methods = list(full["methods"])
     for factor, levels in study.SWEEPS_FULL.items():
@@ -100,7 +100,7 @@ def test_quick_study_agrees_with_the_committed_full_study(quick, full):
     assert ok, (f"{fraction:.1%} of {len(points)} points outside the combined 95 % interval (at most {MAX_FRACTION_OUTSIDE:.0%}), "
                 f"largest ratio {worst['ratio']:.2f} (at most {MAX_RATIO}) at {worst['where']} {worst['quantity']}: "
                 f"quick {worst['value']}, full {worst['reference']}. If the change is intended, rerun "
-                f"`python -m handeye study --full --save-results results/study_full.json` and commit it.")
+                f"`{study.COMMITTED_COMMAND}` and commit it.")
 
 
 def _scaled(result, factor, method=None):

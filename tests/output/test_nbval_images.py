@@ -44,7 +44,6 @@ def _nbval(notebook: Path) -> subprocess.CompletedProcess:
                            "-p", "no:xdist", "-q", str(notebook)], cwd=ROOT, capture_output=True, text=True, timeout=300)
 
 
-@pytest.mark.slow  # three kernels started (a few seconds each)
 def test_repository_options_include_nbval_without_image_comparison():
     import tomllib
 
