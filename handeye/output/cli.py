@@ -247,10 +247,13 @@ def build_parser() -> argparse.ArgumentParser:
                      help="length of the translations along a and a' (one value for both; default 37 55)")
     sim.add_argument("--pixel-noise", type=float, default=0.0, metavar="PX", help="std of noise added to each corner coordinate, px")
     sim.add_argument("--sensor-noise", type=float, default=2.0, metavar="GRAY", help="std of image noise when rendering, gray levels")
-    sim.add_argument("--touch-noise-mm", type=float, default=0.5, metavar="MM", help="std per axis of the touch error, mm")
+    sim.add_argument("--touch-noise-mm", type=float, default=NOMINAL.touch_sigma_mm, metavar="MM",
+                     help="std per axis of the touch error, mm (default %(default)s)")
     sim.add_argument("--repeatability-mm", type=float, default=NOMINAL.repeatability_sigma_mm, metavar="MM",
-                     help="std per axis of the arm's position error, mm (default 0.028: the UR10's ±0.1 mm ≈ 3.6 σ)")
-    sim.add_argument("--jitter-deg", type=float, default=0.005, metavar="DEG", help="std per axis of the arm's orientation error, degrees")
+                     help="std per axis of the arm's position error, mm — a σ, not the data sheet's ± (default %(default)s: the "
+                          "UR10's ±0.1 mm ≈ 3.6 σ)")
+    sim.add_argument("--jitter-deg", type=float, default=NOMINAL.jitter_sigma_deg, metavar="DEG",
+                     help="std per axis of the arm's orientation error, degrees (default %(default)s)")
     sim.add_argument("--corners", choices=("rendered", "projected"), default="rendered",
                      help="detect corners in rendered images, or use exact projections")
     sim.add_argument("--intrinsics", choices=("zhang", "true"), default="zhang", help="Zhang calibration or the true intrinsics")

@@ -591,7 +591,7 @@ def robot_corrections(fit: FullModelFit, *, setup: str, Ts_gripper2base: Array, 
                      "refitting without the flagged views" + ("; abandoned: more than half the views are above the limit, so the "
                                                               "all-views fit's corrections are shown" if abandoned else ""))
             if limit is not None else "no prior on the corrections (exact arm): nothing to test",
-            "views": rows, "flagged": [views[k].image for k in sorted(flagged)]}
+            "views": rows, "flagged": [views[k].image for k in sorted(flagged)], "abandoned": bool(abandoned)}
 
 
 # ------------------------------------------------------------------ conventions and units
@@ -1062,7 +1062,7 @@ def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = F
     if full is not None:
         corrections = robot_corrections(full.fit, setup=dataset.setup, Ts_gripper2base=G, views=used, camera=camera, priors=priors,
                                         p_touch_base_mm=dataset.p_touch_base_mm)
-        many = len(corrections["flagged"]) > len(used) / 2
+        many = corrections["abandoned"]  # the priors do not fit these data: one warning, not one per view
         for v, row in zip(used, corrections["views"]):
             if row["flagged"]:
                 v.correction_flag = (f"{FULL_BA} moves this robot pose by {row['position_norm_mm']:.3f} mm / {row['rotation_norm_deg']:.4f}°, "
