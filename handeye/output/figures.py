@@ -201,8 +201,10 @@ def figure_frames(scene: Scene):
     handles = []
     for (a, b, text), colour in zip(links, _LINK_STYLES):
         pa, pb = frames[a][:3, 3], frames[b][:3, 3]
-        ax.plot(*np.stack([pa, pb]).T, color=colour, linestyle="--", linewidth=1.4)
-        handles.append(Line2D([], [], color=colour, linestyle="--", linewidth=1.4, label=text))
+        # X, the transform sought, is the shortest link (under the frames' axes): drawn solid, thick and on top
+        style = dict(linestyle="-", linewidth=3.5, zorder=10) if b == "camera" else dict(linestyle="--", linewidth=1.4)
+        ax.plot(*np.stack([pa, pb]).T, color=colour, **style)
+        handles.append(Line2D([], [], color=colour, label=text, **{k: v for k, v in style.items() if k != "zorder"}))
     _format_axes3d(ax, np.stack([T[:3, 3] for T in frames.values()]))
     ax.view_init(elev=20, azim=-60)
     lines = [_segments(np.stack([frames[a][:3, 3], frames[b][:3, 3]])) for a, b, _ in links]
@@ -210,7 +212,7 @@ def figure_frames(scene: Scene):
     label_points(ax, np.stack([T[:3, 3] for T in frames.values()]), list(frames), avoid=np.vstack(lines + axes_), fontsize=10)
     ax.set_title("Figure 1 — frames of the hand-eye system (simulated scene, position A)")
     fig.legend(handles=handles, loc="lower center", fontsize=8, frameon=False, ncol=1,
-               title="dashed: the transforms between the frames' origins (axes: x red, y green, z blue)", title_fontsize=8)
+               title="lines: the transforms between the frames' origins, X solid (axes: x red, y green, z blue)", title_fontsize=8)
     return fig
 
 
