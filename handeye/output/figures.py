@@ -305,7 +305,7 @@ def figure_extrinsics(scene: Scene, *, rng: np.random.Generator):
     w, h = scene.camera.width, scene.camera.height
     for col, (title, Ws) in enumerate(panels):
         ax = fig.add_subplot(1, 2, col + 1)
-        ax.plot([0, w, w, 0, 0], [0, 0, h, h, 0], color="0.6", linewidth=1, zorder=0)
+        ax.plot([0, w, w, 0, 0], [0, 0, h, h, 0], color="0.6", linewidth=1, zorder=0, label=f"image border ({w} × {h} px)")
         for k, W in enumerate(Ws):
             T = transform_from(R=rotation_from_matrix(W[:3, :3]), t=W[:3, 3])
             plot_board_in_image(scene.camera, T, scene.board, ax=ax, color=colours[k], label=f"W{k + 1} (position {'ABC'[k]})")
@@ -316,7 +316,7 @@ def figure_extrinsics(scene: Scene, *, rng: np.random.Generator):
         ax.set_ylabel("v (px)")
         ax.set_title(title, fontsize=10)
     handles, labels = fig.axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=9, frameon=False)
+    fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=9, frameon=False)
     fig.suptitle("Figure 4 — extrinsics: the board in the camera at positions A, B, C (dot: board origin)")
     return fig
 
