@@ -9,13 +9,17 @@ neither to build nor to read:
   (never fonts installed on the reader's machine), so the maths looks the same everywhere;
 - the notebooks' figures are embedded in their pages (data URIs), the README's figures are copied
   (``figures/``);
+- a link between the project's files (README, ``docs/*.md``, CONTRIBUTING, notebooks, figures) is resolved from
+  the folder of the file that holds it and points to that file's page, and GitHub's heading anchors
+  (``#reading-the-answer``) work on the Markdown pages too;
 - no page loads a script, style sheet, font or image from elsewhere (:func:`external_resources_from_html`
   finds any, and the build refuses to write a page that has one).
 
 The book holds a contents page (``index.html``: one line per notebook, its first heading and first sentence),
 the README (``readme.html``), one page per notebook, the worked solutions (``solutions/``, linked from their
-chapter), and the figures (``figures.html``), with previous / contents / next links on every page. Building is
-deterministic: the same sources give the same bytes.
+chapter), the figures (``figures.html``), and the documentation: ``docs/*.md`` (``docs/README.md`` as
+``docs/index.html``) and ``CONTRIBUTING.md`` (``docs/contributing.html``), with previous / contents / next links on
+every page. Building is deterministic: the same sources give the same bytes.
 """
 
 from __future__ import annotations
@@ -152,6 +156,45 @@ def chapters_from_notebooks(notebooks_dir: Path) -> tuple[list[Page], list[Page]
     return chapters, solutions
 
 
+def title_and_summary_from_markdown(text: str, fallback: str) -> tuple[str, str]:
+    """A Markdown file's first heading (plain text) and the first sentence after it (markdown)."""
+    return title_and_summary_from_notebook(_markdown_notebook(text), fallback)
+
+
+DOCS_DIR = "docs"
+"""Folder of the book (and of the project) holding the documentation pages."""
+
+CONTRIBUTING_HREF = f"{DOCS_DIR}/contributing.html"
+
+
+def doc_pages_from_source(source: Path) -> list[Page]:
+    """The documentation pages of the project in `source`: ``docs/README.md`` first (as ``docs/index.html``), the
+    other ``docs/*.md`` in file-name order, then ``CONTRIBUTING.md``; those that exist.
+
+    Raises
+    ------
+    ValueError
+        If two files would become the same page (``docs/contributing.md`` beside ``CONTRIBUTING.md``, say).
+    """
+    docs = Path(source) / DOCS_DIR
+    files = sorted(docs.glob("*.md"), key=lambda p: (p.name != "README.md", p.name)) if docs.is_dir() else []
+    if (Path(source) / "CONTRIBUTING.md").is_file():
+        files.append(Path(source) / "CONTRIBUTING.md")
+    pages, seen = [], {}
+    for path in files:
+        if path.parent == docs:
+            href = f"{DOCS_DIR}/index.html" if path.name == "README.md" else f"{DOCS_DIR}/{path.stem}.html"
+        else:
+            href = CONTRIBUTING_HREF
+        if href in seen:
+            raise ValueError(f"`--source`: expected one file per book page, got {seen[href].name} and {path.name}, "
+                             f"which both become {href}")
+        seen[href] = path
+        title, summary = title_and_summary_from_markdown(path.read_text(encoding="utf-8"), path.stem)
+        pages.append(Page(href=href, title=title, summary=summary, source=path))
+    return pages
+
+
 def unexecuted_notebooks(notebooks_dir: Path) -> list[tuple[Path, int]]:
     """Notebooks (chapters and solutions) with code cells that were never executed, and how many.
 
@@ -212,7 +255,8 @@ def _is_external(url: str) -> bool:
     return bool(re.match(r"[a-zA-Z][a-zA-Z0-9+.-]*:|//", url))
 
 
-def links_resolved(page_html: str, *, page: str, book_files: set[str], notebook_pages: dict[str, str]) -> str:
+def links_resolved(page_html: str, *, page: str, book_files: set[str], notebook_pages: dict[str, str],
+                   source: str | None = None, source_pages: dict[str, str] | None = None) -> str:
     """`page_html` with its relative links pointing into the book, or unlinked.
 
     A link to a notebook (``….ipynb``) becomes a link to its page; a relative link to a file that is not
@@ -227,8 +271,15 @@ def links_resolved(page_html: str, *, page: str, book_files: set[str], notebook_
         Every path inside the book (forward slashes).
     notebook_pages : dict
         Notebook file name (``"01_x.ipynb"``) → page path inside the book.
+    source : str, optional
+        Path of the file the page renders, inside the project (``"docs/commands.md"``): relative links are then
+        read from that file's folder, as a reader of the file itself follows them. Default: from the page's folder.
+    source_pages : dict, optional
+        Project file (``"docs/commands.md"``) → its page inside the book; a link to such a file goes to its page.
     """
-    base = page.rsplit("/", 1)[0] + "/" if "/" in page else ""
+    where = source if source is not None else page
+    base = where.rsplit("/", 1)[0] + "/" if "/" in where else ""
+    source_pages = source_pages or {}
 
     def fix(m: re.Match) -> str:
         head, url = m.group(1), html.unescape(m.group(2))
@@ -248,12 +299,37 @@ def links_resolved(page_html: str, *, page: str, book_files: set[str], notebook_
                 elif part not in ("", "."):
                     parts.append(part)
             target = "/".join(parts)
+            target = source_pages.get(target, target)
             if target not in book_files:
                 return head
         new = relative_href(target, page=page) + (f"#{anchor}" if anchor else "")
         return f'{head} href="{html.escape(new)}"'
 
     return _HREF.sub(fix, page_html)
+
+
+def github_anchor_from_heading(text: str) -> str:
+    """The anchor GitHub gives a heading of plain text `text`: lower case, punctuation dropped, spaces → ``-``."""
+    return re.sub(r"[^\w\- ]", "", text.strip().lower()).replace(" ", "-")
+
+
+_HEADING = re.compile(r'<(h[1-6]) id="([^"]*)">(.*?)<a class="anchor-link" href="#\2">¶</a></\1>', re.S)
+
+
+def github_anchors_in_html(page_html: str) -> str:
+    """`page_html` with each heading's id (nbconvert's ``What-is-achievable``) replaced by GitHub's
+    (``what-is-achievable``; repeated headings numbered ``-1``, ``-2``), so links written for GitHub resolve."""
+    seen: dict[str, int] = {}
+
+    def fix(m: re.Match) -> str:
+        tag, inner = m.group(1), m.group(3)
+        slug = github_anchor_from_heading(html.unescape(re.sub(r"<[^>]+>", "", inner)))
+        n = seen.get(slug, 0)
+        seen[slug] = n + 1
+        anchor = slug if n == 0 else f"{slug}-{n}"
+        return f'<{tag} id="{anchor}">{inner}<a class="anchor-link" href="#{anchor}">¶</a></{tag}>'
+
+    return _HEADING.sub(fix, page_html)
 
 
 _EXTERNAL_RESOURCE = re.compile(
@@ -383,14 +459,19 @@ def _escape_link_text(text: str) -> str:
     return text.replace("[", r"\[").replace("]", r"\]")
 
 
-def index_markdown(*, intro: str, chapters: list[Page], solutions: list[Page], extras: list[Page]) -> str:
-    """The contents page: `intro`, then one line per chapter (title linked, first sentence), the solutions and `extras`."""
+def index_markdown(*, intro: str, chapters: list[Page], solutions: list[Page], extras: list[Page],
+                   docs: list[Page] = ()) -> str:
+    """The contents page: `intro`, then one line per chapter (title linked, first sentence), the solutions, the
+    documentation pages `docs` and `extras`."""
     lines = [f"# {SITE_TITLE}", "", intro, "", "## Chapters", ""]
     lines += [f"- [{_escape_link_text(p.title)}]({p.href})" + (f" — {p.summary}" if p.summary else "") for p in chapters]
     if solutions:
         lines += ["", "## Worked solutions of the exercises", ""]
         titles = {p.href: p.title for p in chapters}
         lines += [f"- [{_escape_link_text(titles.get(chapter_href_for(p, chapters) or '', p.title))}]({p.href})" for p in solutions]
+    if docs:
+        lines += ["", "## Documentation", ""]
+        lines += [f"- [{_escape_link_text(p.title)}]({p.href})" + (f" — {p.summary}" if p.summary else "") for p in docs]
     lines += ["", "## Also in this book", ""]
     lines += [f"- [{_escape_link_text(p.title)}]({p.href})" + (f" — {p.summary}" if p.summary else "") for p in extras]
     return "\n".join(lines) + "\n"
@@ -494,8 +575,8 @@ def build_book(outdir: str | Path = "build/book", *, source: str | Path | None =
         The book's folder: created if missing; a book built earlier there is replaced; a folder holding
         anything else is refused.
     source : str or Path, optional
-        The project's folder (``README.md``, ``notebooks/``, ``figures/``); default the checkout the
-        package was installed from.
+        The project's folder (``README.md``, ``notebooks/``, ``figures/``, and if present ``docs/*.md`` and
+        ``CONTRIBUTING.md``); default the checkout the package was installed from.
 
     Returns
     -------
@@ -522,8 +603,9 @@ def build_book(outdir: str | Path = "build/book", *, source: str | Path | None =
     pngs = sorted(p.name for p in figures_dir.glob("*.png")) if figures_dir.is_dir() else []
     figures_readme = (figures_dir / "README.md").read_text(encoding="utf-8") if (figures_dir / "README.md").is_file() else "# figures\n"
 
-    readme_page = Page(href="readme.html", title=f"README — {readme_title}",
-                       summary="the project's README: what the reproduction finds, the commands, the layout.")
+    docs = doc_pages_from_source(src)
+    readme_page = Page(href="readme.html", title=f"README — {readme_title}", source=src / "README.md",
+                       summary="the project's README: which path is yours, the quick start, calibrating your own arm.")
     figures_page = Page(href="figures.html", title="Figures",
                         summary=f"the {len(pngs)} figures of figures/, regenerated by the package, with their captions.")
     index_page = Page(href="index.html", title="Contents")
@@ -539,14 +621,22 @@ def build_book(outdir: str | Path = "build/book", *, source: str | Path | None =
         (out / "figures").mkdir()
         for name in pngs:
             shutil.copyfile(figures_dir / name, out / "figures" / name)
+    if docs:
+        (out / DOCS_DIR).mkdir()
 
     book_files = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()}
-    book_files |= {p.href for p in [index_page, *reading, *solutions]}
+    book_files |= {p.href for p in [index_page, *reading, *solutions, *docs]}
     notebook_pages = {p.source.name: p.href for p in chapters + solutions if p.source is not None}
+    source_pages = {p.source.relative_to(src).as_posix(): p.href for p in [*reading, *solutions, *docs] if p.source is not None}
 
     def write(page: Page, nb, nav: str, source_dir: Path) -> Path:
         text = html_from_notebook(nb, page=page.href, title=page.title, nav=nav, source_dir=source_dir, exporter=exporter)
-        text = links_resolved(text, page=page.href, book_files=book_files, notebook_pages=notebook_pages)
+        markdown = page.source is not None and page.source.suffix == ".md"
+        if markdown:  # written for GitHub: its anchors, and links read from the file's own folder
+            text = github_anchors_in_html(text)
+        text = links_resolved(text, page=page.href, book_files=book_files, notebook_pages=notebook_pages,
+                              source=page.source.relative_to(src).as_posix() if markdown else None,
+                              source_pages=source_pages)
         found = external_resources_from_html(text)
         if found:
             raise ValueError(f"book page {page.href}: expected no resource from the network, found {found[:3]}")
@@ -555,19 +645,19 @@ def build_book(outdir: str | Path = "build/book", *, source: str | Path | None =
         return path
 
     written = [write(index_page, _markdown_notebook(index_markdown(intro=readme_intro, chapters=chapters, solutions=solutions,
-                                                                   extras=[readme_page, figures_page])),
+                                                                   extras=[readme_page, figures_page], docs=docs)),
                      nav_html(page=index_page.href, prev=None, next=reading[0]), src)]
     for k, page in enumerate(reading):
         prev = reading[k - 1] if k > 0 else index_page
         nxt = reading[k + 1] if k + 1 < len(reading) else None
         extra = []
-        if page.source is not None:
+        if page is readme_page:
+            nb, source_dir = _markdown_notebook(readme), src
+        elif page.source is not None:
             sol = solutions_href_for(page, solutions)
             if sol:
                 extra.append(("Worked solutions", sol))
             nb, source_dir = _read_notebook(page.source), page.source.parent
-        elif page is readme_page:
-            nb, source_dir = _markdown_notebook(readme), src
         else:
             nb, source_dir = _markdown_notebook(figures_markdown(figures_readme, pngs)), src
         written.append(write(page, nb, nav_html(page=page.href, prev=prev, next=nxt, extra=extra), source_dir))
@@ -579,4 +669,7 @@ def build_book(outdir: str | Path = "build/book", *, source: str | Path | None =
         nav = nav_html(page=page.href, prev=solutions[k - 1] if k > 0 else None,
                        next=solutions[k + 1] if k + 1 < len(solutions) else None, extra=extra)
         written.append(write(page, _read_notebook(page.source), nav, page.source.parent))
+    for k, page in enumerate(docs):
+        nav = nav_html(page=page.href, prev=docs[k - 1] if k > 0 else None, next=docs[k + 1] if k + 1 < len(docs) else None)
+        written.append(write(page, _markdown_notebook(page.source.read_text(encoding="utf-8")), nav, page.source.parent))
     return written

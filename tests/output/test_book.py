@@ -3,6 +3,7 @@
 The browser's view of the same pages is tested in ``test_browser.py``.
 """
 
+import html
 import re
 import shutil
 from pathlib import Path
@@ -25,10 +26,12 @@ def _files(folder: Path) -> dict[str, bytes]:
 
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
-    """The book of a snapshot of the project's README, notebooks and figures (so a second build sees the same sources)."""
+    """The book of a snapshot of the project's README, CONTRIBUTING, docs, notebooks and figures (so a second build
+    sees the same sources)."""
     snapshot = tmp_path_factory.mktemp("source")
-    shutil.copyfile(REPO / "README.md", snapshot / "README.md")
-    for folder in ("notebooks", "figures"):
+    for name in ("README.md", "CONTRIBUTING.md"):
+        shutil.copyfile(REPO / name, snapshot / name)
+    for folder in ("notebooks", "figures", "docs"):
         shutil.copytree(REPO / folder, snapshot / folder, ignore=shutil.ignore_patterns(".ipynb_checkpoints", "__pycache__"))
     out = tmp_path_factory.mktemp("book") / "book"
     pages = book.build_book(out, source=snapshot)
@@ -90,6 +93,51 @@ def test_external_resources_are_found_and_links_are_not():
         "https://cdnjs.cloudflare.com/require.js", "//fonts.x/css", "http://a/b.css", "https://a/i.png"]
 
 
+def test_links_are_read_from_the_source_files_folder_and_go_to_its_page():
+    page_html = ('<a href="../README.md#quick-start">r</a> <a href="commands.md#calibrate">c</a> '
+                 '<a href="../notebooks/00_primer.ipynb">nb</a> <a href="../figures/f.png">fig</a> '
+                 '<a href="../handeye/realdata/dataset.py">src</a> <a href="from_opencv.md">not yet written</a>')
+    pages = {"README.md": "readme.html", "docs/commands.md": "docs/commands.html", "CONTRIBUTING.md": "docs/contributing.html"}
+    out = book.links_resolved(page_html, page="docs/contributing.html", source="docs/x.md", source_pages=pages,
+                              book_files={"readme.html", "docs/commands.html", "00_primer.html", "figures/f.png"},
+                              notebook_pages={"00_primer.ipynb": "00_primer.html"})
+    assert re.findall(r'href="([^"]+)"', out) == ["../readme.html#quick-start", "../docs/commands.html#calibrate",
+                                                  "../00_primer.html", "../figures/f.png"]
+    assert "<a>src</a>" in out and "<a>not yet written</a>" in out
+    # CONTRIBUTING.md sits at the top of the project but its page in docs/: its links are read from the top
+    out = book.links_resolved('<a href="docs/commands.md">c</a> <a href="README.md">r</a>', page="docs/contributing.html",
+                              source="CONTRIBUTING.md", source_pages=pages, book_files={"readme.html", "docs/commands.html"},
+                              notebook_pages={})
+    assert re.findall(r'href="([^"]+)"', out) == ["../docs/commands.html", "../readme.html"]
+
+
+def test_headings_get_githubs_anchors():
+    page_html = ('<h2 id="Engineer:-calibrate-your-own-arm">Engineer: calibrate your own arm<a class="anchor-link" '
+                 'href="#Engineer:-calibrate-your-own-arm">¶</a></h2>\n'
+                 '<h1 id="The-JSON-report-of-reproduce">The JSON report of <code>reproduce</code><a class="anchor-link" '
+                 'href="#The-JSON-report-of-reproduce">¶</a></h1>\n'
+                 '<h3 id="Notes">Notes<a class="anchor-link" href="#Notes">¶</a></h3><h3 id="Notes">Notes<a class="anchor-link" '
+                 'href="#Notes">¶</a></h3>')
+    out = book.github_anchors_in_html(page_html)
+    assert re.findall(r'id="([^"]+)"', out) == ["engineer-calibrate-your-own-arm", "the-json-report-of-reproduce",
+                                                "notes", "notes-1"]
+    assert re.findall(r'href="#([^"]+)"', out) == re.findall(r'id="([^"]+)"', out)
+
+
+def test_documentation_pages_are_the_docs_index_first_then_the_rest_then_contributing(tmp_path):
+    (tmp_path / "docs").mkdir()
+    for name in ("zeta.md", "README.md", "alpha.md"):
+        (tmp_path / "docs" / name).write_text(f"# {name}\n\nAbout {name}. More.\n")
+    (tmp_path / "CONTRIBUTING.md").write_text("# Contributing\n\nHow. Why.\n")
+    pages = book.doc_pages_from_source(tmp_path)
+    assert [p.href for p in pages] == ["docs/index.html", "docs/alpha.html", "docs/zeta.html", "docs/contributing.html"]
+    assert (pages[1].title, pages[1].summary) == ("alpha.md", "About alpha.md.")
+    (tmp_path / "docs" / "contributing.md").write_text("# clash\n")
+    with pytest.raises(ValueError, match="contributing.md and CONTRIBUTING.md, which both become docs/contributing.html"):
+        book.doc_pages_from_source(tmp_path)
+    assert book.doc_pages_from_source(tmp_path / "nowhere") == []
+
+
 def test_nav_has_previous_contents_next_and_extras():
     a, b = book.Page("a.html", "A <1>"), book.Page("solutions/b.html", "B")
     nav = book.nav_html(page="solutions/c.html", prev=a, next=b, extra=[("Worked solutions", "solutions/d.html")])
@@ -124,7 +172,10 @@ def test_cli_bad_folder_is_status_2(tmp_path, capsys):
 def test_the_book_has_every_page_in_reading_order(built):
     out, pages, source = built
     chapters, solutions = book.chapters_from_notebooks(source / "notebooks")
-    expected = ["index.html", "readme.html", *[p.href for p in chapters], "figures.html", *[p.href for p in solutions]]
+    docs = book.doc_pages_from_source(source)
+    assert {p.source.name for p in docs} == {p.name for p in (REPO / "docs").glob("*.md")} | {"CONTRIBUTING.md"}
+    expected = ["index.html", "readme.html", *[p.href for p in chapters], "figures.html", *[p.href for p in solutions],
+                *[p.href for p in docs]]
     assert [p.relative_to(out).as_posix() for p in pages] == expected
     index = (out / "index.html").read_text(encoding="utf-8")
     positions = [index.index(f'href="{p.href}"') for p in chapters]
@@ -155,6 +206,23 @@ def test_every_relative_link_and_image_resolves_inside_the_book(built):
             if not re.match(r"[a-zA-Z][a-zA-Z0-9+.-]*:", url):
                 target = (page.parent / url).resolve()
                 assert target.is_file() and out.resolve() in target.parents, f"{page.name}: {url}"
+
+
+@pytest.mark.slow
+def test_every_anchor_of_a_link_into_the_book_exists(built):
+    """The README and docs link to headings (``docs/calibrate.md#the-data-set``): in the book they land on one."""
+    out, pages, source = built
+    checked = 0
+    for page in pages:
+        for url in re.findall(r'<a\b[^>]*?\shref="([^"]*#[^"]+)"', page.read_text(encoding="utf-8")):
+            path, _, anchor = html.unescape(url).partition("#")
+            if re.match(r"[a-zA-Z][a-zA-Z0-9+.-]*:", path):
+                continue
+            target = (page.parent / path).resolve() if path else page
+            assert f'id="{anchor}"' in target.read_text(encoding="utf-8"), f"{page.relative_to(out)}: {url}"
+            checked += 1
+    readme = (out / "readme.html").read_text(encoding="utf-8")
+    assert 'href="docs/calibrate.html#the-data-set"' in readme and checked > 20
 
 
 @pytest.mark.slow
@@ -246,3 +314,25 @@ def test_a_tiny_project_gives_a_linked_book_with_the_readme_figures(tmp_path):
     assert 'href="02_two.html" rel="next"' in one and 'href="solutions/01_one_solutions.html">Worked solutions' in one
     assert "Figure 1: a one-pixel figure" in (out / "figures.html").read_text(encoding="utf-8")
     assert (out / "figures" / "fig1_a.png").read_bytes() == (src / "figures" / "fig1_a.png").read_bytes()
+
+
+def test_a_tiny_project_renders_its_docs_and_contributing_with_links_between_them(tmp_path):
+    src = _tiny_project(tmp_path / "src")
+    (src / "README.md").write_text("# tiny\n\nA tiny project.\n\n## Quick start\n\nSee [the data-set format](docs/format.md#the-keys), "
+                                   "[the docs](docs/README.md) and [how to help](CONTRIBUTING.md).\n")
+    (src / "docs").mkdir()
+    (src / "docs" / "README.md").write_text("# Documentation\n\nThe pages. [Format](format.md).\n")
+    (src / "docs" / "format.md").write_text("# The format\n\nKeys. Back to [the start](../README.md#quick-start).\n\n"
+                                            "## The keys\n\n![Figure 1](../figures/fig1_a.png)\n")
+    (src / "CONTRIBUTING.md").write_text("# Contributing\n\nRun [the tests](docs/format.md).\n")
+    pages = book.build_book(tmp_path / "out", source=src)
+    out = tmp_path / "out"
+    assert [p.relative_to(out).as_posix() for p in pages][-3:] == ["docs/index.html", "docs/format.html", "docs/contributing.html"]
+    readme = (out / "readme.html").read_text(encoding="utf-8")
+    assert re.findall(r'href="(docs/[^"]+)"', readme) == ["docs/format.html#the-keys", "docs/index.html", "docs/contributing.html"]
+    fmt = (out / "docs" / "format.html").read_text(encoding="utf-8")
+    assert 'id="the-keys"' in fmt and 'href="../readme.html#quick-start"' in fmt and 'id="quick-start"' in readme
+    assert 'href="../docs/format.html"' in (out / "docs" / "contributing.html").read_text(encoding="utf-8")
+    assert 'rel="prev"' in fmt and 'rel="next"' in fmt  # docs/index ← format → contributing
+    index = (out / "index.html").read_text(encoding="utf-8")
+    assert '<h2 id="Documentation">' in index and 'href="docs/format.html">The format</a> — Keys.' in index
