@@ -15,10 +15,20 @@ The folders read in the order of the story:
 * :mod:`handeye.output` — figures, notebook display, command line.
 
 Submodules are reachable by their short names too (``he.camera``, ``from handeye import study``),
-imported on first use.
+imported on first use.  So are the entry points a user reaches for first (:data:`FUNCTIONS`):
+
+* ``he.estimate_x(method, Ts_gripper2base=…, Ts_target2cam=…)`` — X = ``T_gripper2cam`` by any method;
+* ``he.load_dataset(folder)`` and ``he.calibrate_dataset(dataset, rng=…)`` — a real arm's images and poses;
+* ``he.calibrate_hand_eye(R_gripper2base, t_gripper2base, R_target2cam, t_target2cam, method="park")`` —
+  ``cv2.calibrateHandEye``'s signature and result (``R_cam2gripper``, ``t_cam2gripper``) with this
+  package's checks (docs/from_opencv.md).
 """
 
 from importlib import import_module
+from typing import TYPE_CHECKING
+
+#: The package's version, its one source (pyproject.toml reads it; ``handeye --version`` prints it).
+__version__ = "0.1.0"
 
 from .core.metrics import (
     ax_xb_residual,
@@ -71,8 +81,6 @@ from .paper.procedure import INPUTS, input_values, paper_procedure
 from .paper.propagation import first_order_bound
 from .paper.reproduce import Report, build_report, format_report
 
-__version__ = "0.1.0"
-
 #: Short names of the submodules (``he.camera`` is :mod:`handeye.world.camera`), imported on first use.
 SUBMODULES = {
     "transforms": "core.transforms", "validation": "core.validation", "metrics": "core.metrics", "numerics": "core.numerics",
@@ -87,7 +95,23 @@ SUBMODULES = {
     "planning": "experiments.planning",
     "figures": "output.figures", "display": "output.display", "cli": "output.cli",
     "exercises": "output.exercises", "teaching": "output.teaching", "book": "output.book",
+    "opencv_compat": "calibration.opencv_compat",
 }
+
+#: Functions offered at the top level and the modules they live in, imported on first use (the real-data
+#: pipeline pulls in scipy.stats: ~1 s that ``import handeye`` and ``handeye reproduce`` need not pay).
+FUNCTIONS = {
+    "estimate_x": "calibration.methods",
+    "calibrate_hand_eye": "calibration.opencv_compat",
+    "load_dataset": "realdata.dataset",
+    "calibrate_dataset": "realdata.calibrate",
+}
+
+if TYPE_CHECKING:  # what the names above are, for type checkers and editors
+    from .calibration.methods import estimate_x
+    from .calibration.opencv_compat import calibrate_hand_eye
+    from .realdata.calibrate import calibrate_dataset
+    from .realdata.dataset import load_dataset
 
 
 def __getattr__(name: str):
@@ -95,4 +119,12 @@ def __getattr__(name: str):
         module = import_module(f".{SUBMODULES[name]}", __name__)
         globals()[name] = module
         return module
+    if name in FUNCTIONS:
+        function = getattr(import_module(f".{FUNCTIONS[name]}", __name__), name)
+        globals()[name] = function
+        return function
     raise AttributeError(f"module 'handeye' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(SUBMODULES) | set(FUNCTIONS))

@@ -391,9 +391,20 @@ def provenance() -> dict[str, Any]:
 
 #: The format tag of a study results file (:func:`save_results`).
 RESULTS_FORMAT = "handeye-study-results/1"
-#: The committed results of the full preset, written by ``python -m handeye study --full --save-results
-#: results/study_full.json`` (with ``--seed`` and ``--trials`` as recorded in the file).
-COMMITTED_RESULTS = Path(__file__).resolve().parents[2] / "results" / "study_full.json"
+
+
+def committed_results_path() -> Path:
+    """Location of the committed results of the full preset: ``results/study_full.json`` of the repository.
+
+    Written by ``python -m handeye study --full --save-results results/study_full.json`` (with ``--seed`` and
+    ``--trials`` as recorded in the file); shipped in the package as ``handeye.results``, so an installed
+    package finds it as an editable one does.
+    """
+    import importlib.resources
+
+    return Path(str(importlib.resources.files("handeye.results") / "study_full.json"))
+
+
 #: The seed the committed full study was run with (results/README.md).
 COMMITTED_SEED = 1
 #: The command that writes the committed file.
@@ -421,7 +432,7 @@ def save_results(result: dict[str, Any], path: str | Path) -> Path:
 
 
 def load_results(path: str | Path | None = None) -> dict[str, Any]:
-    """A study result read from a results file (default: the committed full study, :data:`COMMITTED_RESULTS`).
+    """A study result read from a results file (default: the committed full study, :func:`committed_results_path`).
 
     Raises
     ------
@@ -432,7 +443,7 @@ def load_results(path: str | Path | None = None) -> dict[str, Any]:
     """
     import json
 
-    p = Path(path) if path is not None else COMMITTED_RESULTS
+    p = Path(path) if path is not None else committed_results_path()
     if not p.is_file():
         raise FileNotFoundError(f"`path`: expected a study results file, got {str(p)!r}, which "
                                 + ("is a folder" if p.is_dir() else "does not exist")

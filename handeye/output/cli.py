@@ -219,6 +219,9 @@ def _figures(args: argparse.Namespace) -> int:
 def _book(args: argparse.Namespace) -> int:
     from .book import build_book, default_source_dir, unexecuted_notebooks
 
+    if args.source is None and not (default_source_dir() / "notebooks").is_dir():
+        raise ValueError("the book is built from the project's notebooks, which an installed package does not hold: "
+                         "run it from a checkout of the project (pip install -e '.[notebooks]'), or pass --source CHECKOUT")
     source = Path(args.source) if args.source is not None else default_source_dir()
     try:
         pages = build_book(args.dir, source=source)
@@ -232,9 +235,11 @@ def _book(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from .. import __version__
     from ..experiments.noise import NOMINAL
 
     parser = argparse.ArgumentParser(prog="python -m handeye", description=__doc__)
+    parser.add_argument("--version", action="version", version=f"handeye {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     rep = sub.add_parser("reproduce", help="recompute every number the paper prints and audit its errata")
     rep.add_argument("--json", metavar="PATH", help="also write the report as JSON to PATH")
