@@ -16,6 +16,7 @@ dependencies:
     - attrs==26.1.0
     - babel==2.19.0
     - beautifulsoup4==4.15.0
+    - build==1.6.1
     - certifi==2026.10.19.post1
     - cffi==2.1.1
     - charset-normalizer==3.5.3
@@ -95,6 +96,7 @@ dependencies:
     - pycparser==3.12
     - Pygments==2.21.0
     - pyparsing==3.3.3
+    - pyproject_hooks==1.3.3
     - PySocks==1.7.1
     - pytest==9.2.0
     - pytest-xdist==3.9.0
