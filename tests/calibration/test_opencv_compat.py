@@ -178,3 +178,17 @@ def test_unknown_setup_and_unit_are_refused(eye_in_hand):
         he.calibrate_hand_eye(*_lists(G, W), setup="eye-in-hand")
     with pytest.raises(ValueError, match="`unit`: expected one of mm, m, got 'cm'"):
         he.calibrate_hand_eye(*_lists(G, W), unit="cm")
+
+
+def test_the_docs_page_example_runs_and_shows_both_outcomes(capsys):
+    """docs/from_opencv.md's "Try it" block, run as written: the recovered t_cam2gripper, then the mix-up named."""
+    import re
+    from pathlib import Path
+
+    page = (Path(__file__).resolve().parents[2] / "docs" / "from_opencv.md").read_text(encoding="utf-8")
+    (code,) = re.findall(r"```python\n(.*?)```", page.split("## Try it", 1)[1], flags=re.S)
+    exec(compile(code, "docs/from_opencv.md", "exec"), {})
+    first, second = capsys.readouterr().out.splitlines()
+    truth = simulated_design().T_cam2mount[:3, 3]
+    assert first == f"{np.round(truth, 3)} {np.round(truth, 3)}"
+    assert "the robot poses are inverted" in second
