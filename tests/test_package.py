@@ -164,10 +164,15 @@ def test_the_wheel_and_sdist_hold_every_module_and_the_data(tmp_path):
     handeye.paper.audit out of the wheel, and every command failed with ModuleNotFoundError)."""
     pytest.importorskip("build", reason="the `build` package (in the dev extra) is needed to build the wheel")
     source = _copy_of_the_checkout(tmp_path / "checkout")
+    probe = "handeye/output/schemas/_probe.schema.json"  # a schema of the copy: shipped whether or not the checkout has any yet
+    (source / probe).parent.mkdir(exist_ok=True)
+    (source / probe).write_text("{}\n", encoding="utf-8")
     wheel = _build(source, "wheel", tmp_path / "dist")
     sdist = _build(source, "sdist", tmp_path / "dist")
     assert wheel.name.startswith(f"handeye-{he.__version__}-")
     expected = _repository_files()
+    expected["data"].append(probe)
+    expected["sdist_data"].append(probe)
     assert "handeye/paper/audit/__init__.py" in expected["python"] and "handeye/results/study_full.json" in expected["data"]
     with zipfile.ZipFile(wheel) as z:
         inside = set(z.namelist())
