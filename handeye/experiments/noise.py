@@ -33,18 +33,21 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, fields, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..calibration.full_model import INTRINSICS, full_model_crb
-from ..calibration.uncertainty import crb_rotation_design, crb_translation_design
+# the bounds' modules (scipy.optimize, scipy.spatial) are imported where used: the command line's
+# `--help` reads NOMINAL and must not pay for them
 from ..core.metrics import target2cam_from_poses
 from ..core.transforms import matrix_from_rotvec
 from ..core.validation import Array, DegenerateMotionError
 from ..vision import opencv
 from ..world.camera import PinholeCamera, project_points
-from .designs import Design
+
+if TYPE_CHECKING:  # designs imports the full model (scipy): a type here, not an import at run time
+    from .designs import Design
 
 
 @dataclass(frozen=True)
@@ -120,6 +123,8 @@ class NoiseModel:
 
 def camera_with_errors(camera: PinholeCamera, errors: ArrayLike) -> PinholeCamera:
     """`camera` with errors of (fx, fy, cx, cy, k1) added (px, px, px, px, 1)."""
+    from ..calibration.full_model import INTRINSICS
+
     e = np.asarray(errors, dtype=float)
     if e.shape != (len(INTRINSICS),) or not np.all(np.isfinite(e)):
         raise ValueError(f"`errors`: expected {len(INTRINSICS)} finite errors of {', '.join(INTRINSICS)}, got {np.asarray(errors)!r}")
@@ -195,7 +200,8 @@ def random_errors(design: Design, noise: NoiseModel, *, rng: np.random.Generator
                                corners_px=noise.pixel_sigma_px * rng.standard_normal((n, m, 2)),
                                touch_mm=noise.touch_sigma_mm * rng.standard_normal(3))
     if intrinsics == "random":
-        errors = replace(errors, intrinsics=noise.intrinsics_sigma(design.camera) * rng.standard_normal(len(INTRINSICS)))
+        sigma = noise.intrinsics_sigma(design.camera)
+        errors = replace(errors, intrinsics=sigma * rng.standard_normal(sigma.shape))
     return errors
 
 
@@ -299,6 +305,8 @@ def pixel_only_bound(design: Design, noise: NoiseModel) -> tuple[float | None, f
     None where it does not apply: no pixel noise, or an arm error present (rotation and translation),
     or a touch error (translation: the bound assumes an exact touch).
     """
+    from ..calibration.uncertainty import crb_rotation_design, crb_translation_design
+
     if noise.pixel_sigma_px <= 0 or noise.repeatability_sigma_mm > 0 or noise.jitter_sigma_rad > 0:
         return None, None
     crb = (crb_translation_design if design.name == "translations" else crb_rotation_design)(
@@ -314,6 +322,8 @@ def full_model_bound(design: Design, noise: NoiseModel, *, n_touches: int | None
     `n_touches` is given (1 for pure translations, 0 for rotation designs).  None where it does
     not apply: no pixel noise (exact corners), or a design it cannot determine.
     """
+    from ..calibration.full_model import full_model_crb
+
     if noise.pixel_sigma_px <= 0:
         return None, None
     try:
