@@ -334,12 +334,12 @@ def run_study(preset: str = "quick", *, seed: int = 0, workers: int = 2, progres
                            "sweeps": [], "skipped": []}
     origin = provenance()  # the code as this run loaded it (in a shared tree HEAD may move while it runs)
     t0 = time.perf_counter()
-    from tqdm import tqdm
+    from ..core.console import progress_bar
 
     done: dict[StudyCell, list[dict[str, Any]]] = {}
     headline: dict[str, list[dict[str, Any]]] = {}
     with worker_pool(workers) as pool:
-        for factor, value in tqdm(cells, desc="study", unit="cell", disable=not progress, leave=False):
+        for factor, value in progress_bar(cells, desc="study", unit="cell", enabled=progress):
             cell = NOMINAL_CELL.with_factor(factor, value)
             try:
                 if cell not in done and cell == NOMINAL_CELL:

@@ -1,7 +1,7 @@
 """Running Monte Carlo trials and summarising their errors, the same way in every experiment.
 
 * :func:`worker_pool` and :func:`run_trials` — one process-pool helper and one trial loop with one
-  progress bar (``tqdm``, on stderr);
+  progress bar (:func:`handeye.core.console.progress_bar`: on stderr, off when it is not a terminal);
 * :func:`errors_deg_mm` — the error of an estimate against the truth, (degrees, mm);
 * :func:`summarise_errors` — median, RMS and 95th percentile with bootstrap 95 % intervals.
 """
@@ -15,9 +15,8 @@ from typing import Any, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike
-from tqdm import tqdm
-
 from ..core.metrics import x_error
+from ..core.console import progress_bar
 from ..core.validation import Array
 
 Job = TypeVar("Job")
@@ -51,7 +50,7 @@ def run_trials(trial: Callable[[Job], Result], jobs: Sequence[Job], *, pool: Exe
         results = pool.map(trial, jobs, chunksize=chunk)
     else:
         results = map(trial, jobs)
-    return list(tqdm(results, total=len(jobs), desc=desc, disable=not progress, leave=False, unit="trial"))
+    return list(progress_bar(results, total=len(jobs), desc=desc, enabled=progress, unit="trial"))
 
 
 def errors_deg_mm(estimate: ArrayLike, truth: ArrayLike) -> tuple[float, float]:

@@ -1,10 +1,42 @@
-"""Command line: ``python -m handeye reproduce | simulate | figures | book``."""
+"""Command line: ``handeye reproduce | simulate | calibrate | compare | study | achievable | figures | book``.
+
+What every command promises (:func:`main`): bad input ends with one line naming the option and exit status 2;
+a file system error (``OSError``) with one line and status 1; Ctrl-C with one line and status 130 — never a
+traceback, and never a partial file (outputs are written to a temporary name in their folder, then renamed).
+Every output path is checked writable before any work (:data:`OUTPUT_OPTIONS`).
+"""
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
 import sys
+from collections.abc import Iterator
 from pathlib import Path
+
+#: Every option naming something a command writes: attribute → (how the user spells it, "file" or "folder").
+OUTPUT_OPTIONS = {"json": ("--json", "file"), "save_results": ("--save-results", "file"), "plots": ("--plots", "folder"),
+                  "save_dataset": ("--save-dataset", "folder"), "save_images": ("--save-images", "folder"),
+                  "outdir": ("--outdir", "folder"), "dir": ("DIR", "folder")}
+
+
+def prog_from_argv0(argv0: str) -> str:
+    """How the user called the program: ``python -m handeye`` (``__main__.py``) or ``handeye`` (the console script)."""
+    return "python -m handeye" if Path(argv0).name == "__main__.py" else "handeye"
+
+
+def _probe_writable(folder: Path, option: str, path: str) -> None:
+    """Create and remove a file in the existing `folder`; ``ValueError`` naming `option` if the system refuses."""
+    import tempfile
+
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".handeye-probe.", dir=folder)
+    except OSError as exc:
+        raise ValueError(f"`{option}`: expected a place that can be written, got {path!r}: folder {str(folder)!r} "
+                         f"is not writable ({exc.strerror or exc})") from None
+    os.close(fd)
+    os.unlink(tmp)
 
 
 def _check_output_path(path: str, option: str = "--json") -> Path:
@@ -14,7 +46,30 @@ def _check_output_path(path: str, option: str = "--json") -> Path:
         raise ValueError(f"`{option}`: expected a file path, got {path!r}, which is a folder")
     if not p.parent.is_dir():
         raise ValueError(f"`{option}`: expected a file in an existing folder, got {path!r} (folder {str(p.parent)!r} does not exist)")
+    _probe_writable(p.parent, option, path)
     return p
+
+
+def _check_output_dir(path: str, option: str) -> Path:
+    """`path` as a Path if it is (or can be created as) a writable folder, else ``ValueError`` naming the option."""
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise ValueError(f"`{option}`: expected a folder (it is created if missing), got {path!r}, which is a file")
+    existing = p
+    while not existing.exists():  # the folder is created with its missing parents: the nearest existing one must take it
+        existing = existing.parent
+    if not existing.is_dir():
+        raise ValueError(f"`{option}`: expected a folder (it is created if missing), got {path!r}, inside {str(existing)!r}, which is a file")
+    _probe_writable(existing, option, path)
+    return p
+
+
+def check_outputs(args: argparse.Namespace) -> None:
+    """Check every output path of `args` (:data:`OUTPUT_OPTIONS`) before any work: a long run must not fail at its end."""
+    for attr, (option, kind) in OUTPUT_OPTIONS.items():
+        value = getattr(args, attr, None)
+        if value:
+            (_check_output_path if kind == "file" else _check_output_dir)(value, option)
 
 
 def _write_text_atomic(path: str, text: str, option: str = "--json") -> None:
@@ -22,7 +77,6 @@ def _write_text_atomic(path: str, text: str, option: str = "--json") -> None:
 
     On any error the temporary file is removed and an existing `path` is left as it was.
     """
-    import os
     import tempfile
 
     p = _check_output_path(path, option)
@@ -39,6 +93,36 @@ def _write_text_atomic(path: str, text: str, option: str = "--json") -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+@contextlib.contextmanager
+def _staged_folder(folder: str) -> Iterator[Path]:
+    """A temporary folder inside `folder` (created) to write into; on success its files are renamed into `folder`.
+
+    Each file appears whole or not at all (``os.replace`` within one folder); on any error, Ctrl-C included,
+    the temporary folder is removed and `folder` keeps what it held.
+    """
+    import shutil
+    import tempfile
+
+    out = Path(folder)
+    out.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=".handeye-", suffix=".tmp", dir=out))
+    try:
+        yield tmp
+        for f in sorted(tmp.rglob("*")):
+            target = out / f.relative_to(tmp)
+            if f.is_dir():
+                target.mkdir(exist_ok=True)
+            else:
+                os.replace(f, target)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _in_folder(paths: list[Path], staged: Path, folder: str) -> list[Path]:
+    """The final paths in `folder` of files written into the `staged` folder."""
+    return [Path(folder) / Path(p).relative_to(staged) for p in paths]
 
 
 def _write_json(path: str | None, data: object) -> None:
@@ -98,26 +182,30 @@ def _save_dataset(args: argparse.Namespace) -> int:
                                   noise=noise, sensor_noise=args.sensor_noise, overwrite=args.overwrite)
     print(f"simulated data set written to {out} ({args.setup}, {args.target}, {args.design}, {args.views} views, "
           f"poses as {args.pose_format} in {args.unit}, {args.frame}); ground truth in {out}/truth.json")
-    print(f"calibrate it with:  python -m handeye calibrate {out}")
+    print(f"calibrate it with:  {args.prog} calibrate {out}")
     return 0
 
 
 def _calibrate(args: argparse.Namespace) -> int:
     import numpy as np
 
+    from ..core.console import progress_bar
     from ..realdata.calibrate import calibrate_dataset, format_result
     from ..realdata.dataset import load_dataset
 
     dataset = load_dataset(args.folder)
     # a ConventionError (another reading of the poses fits far better) is a ValueError: main() says it, exit status 2
     result = calibrate_dataset(dataset, method=args.method, force=args.force, rng=np.random.default_rng(args.seed),
-                               bootstrap=args.bootstrap, criterion=args.rank_by)
+                               bootstrap=args.bootstrap, criterion=args.rank_by, progress=True)
     print(format_result(result))
     _write_json(args.json, result.to_dict())
     if args.plots:
         from .figures import write_calibration_plots
 
-        for path in write_calibration_plots(result, args.plots):
+        with progress_bar(desc="calibrate: writing the plots", total=1, unit="step") as bar, _staged_folder(args.plots) as staged:
+            paths = _in_folder(write_calibration_plots(result, staged), staged, args.plots)
+            bar.update()
+        for path in paths:
             print(f"plot written to {path}")
     return 0
 
@@ -150,11 +238,11 @@ def _simulate(args: argparse.Namespace) -> int:
     print(f"X_est⁻¹ (OpenCV's T_cam2gripper):\n{fmt(invert_transform(res.X_est, check=False))}")
     print(f"rotation error {res.rotation_error_deg:.4f}°, translation error {res.translation_error_mm:.3f} mm")
     if args.save_images:
-        out = Path(args.save_images)
-        out.mkdir(parents=True, exist_ok=True)
-        for k, img in enumerate(res.images):
-            write_image(out / f"position_{'ABC'[k]}.png", img)
-        print(f"{len(res.images)} images written to {out}" if res.images else "no images to save (corners were projected, not rendered)")
+        with _staged_folder(args.save_images) as staged:
+            for k, img in enumerate(res.images):
+                write_image(staged / f"position_{'ABC'[k]}.png", img)
+        print(f"{len(res.images)} images written to {args.save_images}" if res.images
+              else "no images to save (corners were projected, not rendered)")
     _write_json(args.json, res.to_dict())
     return 0
 
@@ -178,8 +266,6 @@ def _compare(args: argparse.Namespace) -> int:
 def _study(args: argparse.Namespace) -> int:
     from ..experiments.study import format_study, results_text, run_study
 
-    if args.save_results:
-        _check_output_path(args.save_results, "--save-results")  # before a run of minutes
     result = run_study("full" if args.full else "quick", seed=args.seed, workers=args.workers, progress=not args.quiet, trials=args.trials)
     print(format_study(result))
     _write_json(args.json, result)
@@ -208,9 +294,11 @@ def _figures(args: argparse.Namespace) -> int:
         raise ValueError(f"`--results`: expected a study results file (written by `study --save-results`), got {args.results!r}, "
                          f"which {'is a folder' if Path(args.results).is_dir() else 'does not exist'}")
     result = load_results(args.results)  # Figures 5–6 from the study's saved results (default: the committed full study)
-    paths = write_figures(args.outdir, study=None)
-    for name, quantity in STUDY_FIGURES.items():
-        paths += save_figure(figure_study(result, quantity=quantity), Path(args.outdir) / name)
+    with _staged_folder(args.outdir) as staged:  # each figure whole or not at all, even on Ctrl-C
+        paths = write_figures(staged, study=None)
+        for name, quantity in STUDY_FIGURES.items():
+            paths += save_figure(figure_study(result, quantity=quantity), staged / name)
+        paths = _in_folder(paths, staged, args.outdir)
     for p in paths:
         print(p)
     return 0
@@ -234,7 +322,7 @@ def _book(args: argparse.Namespace) -> int:
 def build_parser() -> argparse.ArgumentParser:
     from ..experiments.noise import NOMINAL
 
-    parser = argparse.ArgumentParser(prog="python -m handeye", description=__doc__)
+    parser = argparse.ArgumentParser(prog=prog_from_argv0(sys.argv[0]), description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
     rep = sub.add_parser("reproduce", help="recompute every number the paper prints and audit its errata")
     rep.add_argument("--json", metavar="PATH", help="also write the report as JSON to PATH")
@@ -340,16 +428,37 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run a command; bad input (a ``ValueError`` naming the argument) ends with its message and exit status 2."""
+    """Run a command; its exit status: 0, 2 for bad input, 1 for a file system error, 130 for Ctrl-C.
+
+    Bad input (a ``ValueError`` naming the argument, or a missing input file) ends with its message and
+    status 2; any other ``OSError`` (a disk full, a folder that became read-only) with one line and status 1;
+    Ctrl-C with one line and status 130.  None of them prints a traceback.
+    """
     parser = build_parser()
-    args = parser.parse_args(argv)
+    command = None
     try:
-        if getattr(args, "json", None):
-            _check_output_path(args.json)  # before any computation: a long study must not fail at its very end
+        args = parser.parse_args(argv)
+        command = args.command
+        args.prog = parser.prog
+        check_outputs(args)  # before any computation: a long study must not fail at its very end
         return args.func(args)
+    except KeyboardInterrupt:
+        print(f"\n{parser.prog}{' ' + command if command else ''}: interrupted (Ctrl-C); nothing more was written", file=sys.stderr)
+        return 130
     except (ValueError, FileNotFoundError) as exc:
-        print(f"{parser.prog} {args.command}: error: {exc}", file=sys.stderr)
+        print(f"{parser.prog} {command}: error: {exc if isinstance(exc, ValueError) else _one_line(exc)}", file=sys.stderr)
         return 2
+    except OSError as exc:
+        print(f"{parser.prog} {command}: error: {_one_line(exc)}", file=sys.stderr)
+        return 1
+
+
+def _one_line(exc: BaseException) -> str:
+    """An ``OSError`` as one line: the system's words and the file (``[Errno 13] …`` and tracebacks left out)."""
+    if isinstance(exc, OSError) and exc.strerror:
+        names = [str(n) for n in (exc.filename, exc.filename2) if n]
+        return exc.strerror + (f": {' → '.join(names)}" if names else "")
+    return " ".join(str(exc).split()) or type(exc).__name__
 
 
 if __name__ == "__main__":

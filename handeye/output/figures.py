@@ -498,7 +498,7 @@ def figure_calibration_residuals(result):
                         fontsize=8, color="tab:red")
     top = np.nanmax(np.concatenate([pnp, held, [1e-9]]))
     ax.set_ylim(0, top * 1.3)  # headroom: the legend and the outlier marks sit above the tallest bar
-    ax.set_xticks(x, [v.image.split("/")[-1] for v in used], rotation=60, fontsize=8)
+    ax.set_xticks(x, [v.image for v in used], rotation=60, ha="right", rotation_mode="anchor", fontsize=8)  # relative names: unique
     ax.set_ylabel("reprojection RMS (px)")
     ax.set_xlabel("view (image file)")
     ax.legend(fontsize=8, loc="upper left", ncol=2, frameon=False)

@@ -41,6 +41,7 @@ inside (degrees in reports).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -55,6 +56,7 @@ from ..calibration.names import SOLVERS, TRANSLATION_METHODS
 from ..calibration.observability import observability_report
 from ..calibration.uncertainty import covariance_of_inverse
 from ..calibration.solvers import CONSISTENCY_ROTATION_DEG, CONSISTENCY_TRANSLATION_MM, calibrate_opencv, pose_spread
+from ..core.console import fit_width, progress_bar
 from ..core.metrics import x_error
 from ..core.transforms import invert_transform, invert_transforms
 from ..core.validation import Array, DegenerateMotionError
@@ -94,7 +96,7 @@ class ConventionError(ValueError):
 
 @dataclass
 class View:
-    """One image: whether it is used, why not, and its measurements."""
+    """One image: whether it is used, why not, and its measurements; `image` names it relative to the data set (:meth:`Dataset.view_name`)."""
 
     image: str
     used: bool
@@ -904,11 +906,11 @@ def detect_views(dataset: Dataset, target: Target, *, threads: int = DETECTION_T
     from concurrent.futures import ThreadPoolExecutor
 
     def one(path) -> View:
-        det = opencv.detect_target(opencv.read_gray(path), target, name=path.name)
+        name = dataset.view_name(path)  # relative to the data set's folder: unique, and the same in every report
+        det = opencv.detect_target(opencv.read_gray(path), target, name=name)
         if det.found:
-            return View(image=str(path.relative_to(dataset.root)) if path.is_relative_to(dataset.root) else str(path), used=True,
-                        image_points=det.image_points, object_points=det.object_points)
-        return View(image=path.name, used=False, reason=det.reason)
+            return View(image=name, used=True, image_points=det.image_points, object_points=det.object_points)
+        return View(image=name, used=False, reason=det.reason)
 
     if threads <= 1:
         return [one(path) for path in dataset.images]
@@ -974,21 +976,26 @@ class Measurements:
         return [v for v in self.views if v.used]
 
 
-def measure_views(dataset: Dataset) -> Measurements:
+def measure_views(dataset: Dataset, *, stage: Callable[[str], None] | None = None) -> Measurements:
     """Detect the target in every image, calibrate or take the intrinsics, solve every view's PnP and resolve the orderings.
+
+    `stage`, if given, is told the name of each step as it starts (``calibrate``'s progress bar).
 
     Raises
     ------
     DegenerateMotionError
         Fewer than 3 usable views (naming each skipped image's reason).
     """
+    stage = stage or (lambda label: None)
     target = dataset.target
     warn: list[str] = []
+    stage(f"detecting the target in {dataset.n_views} images")
     views = detect_views(dataset, target)
     used = [v for v in views if v.used]
     if len(used) < 3:
         raise DegenerateMotionError(f"`{dataset.root}`: expected the target in at least 3 images, found it in {len(used)} of {len(views)}: "
                                     + "; ".join(f"{v.image}: {v.reason}" for v in views if not v.used))
+    stage("intrinsics and the board pose of every view" if dataset.camera is None else "the board pose of every view")
     camera, source, rms = intrinsics_for(dataset, views, warn)
     for v in used:
         v.T_target2cam = opencv.extrinsics_from_points(v.image_points, v.object_points, camera)
@@ -1015,11 +1022,12 @@ def measure_views(dataset: Dataset) -> Measurements:
 
 
 def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = False, rng: np.random.Generator,
-                      bootstrap: int = 100, criterion: str = DEFAULT_CRITERION) -> CalibrationResult:
+                      bootstrap: int = 100, criterion: str = DEFAULT_CRITERION, progress: bool = False) -> CalibrationResult:
     """Run the whole pipeline of the module docstring on a loaded data set.
 
     `criterion` is what ``auto`` ranks by (:data:`CRITERIA`): the held-out board-pose error (mm, the default)
-    or the held-out reprojection error (px).
+    or the held-out reprojection error (px).  `progress`: a bar of the stages on stderr
+    (:func:`handeye.core.console.progress_bar`: only when stderr is a terminal).
 
     Raises
     ------
@@ -1032,9 +1040,46 @@ def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = F
         raise ValueError(f"`criterion`: expected one of {', '.join(CRITERIA)}, got {criterion!r}")
     if isinstance(bootstrap, bool) or not isinstance(bootstrap, (int, np.integer)) or bootstrap < 2:
         raise ValueError(f"`bootstrap`: expected a whole number of resamples ≥ 2 (a σ needs two), got {bootstrap!r}")
-    measured = measure_views(dataset)
+    names = method_names(dataset)
+    if method != "auto":
+        if method not in names:
+            raise ValueError(f"`method`: expected 'auto' or one of {', '.join(names)}, got {method!r}")
+        names = [method]
+    # the stages: detection, PnP, conventions, one per method, the robot-pose corrections, the bootstrap
+    with progress_bar(desc="calibrate", total=5 + len(names), unit="step", enabled=progress, leave=False) as bar:
+        return _calibrate_stages(dataset, names, method=method, force=force, rng=rng, bootstrap=bootstrap, criterion=criterion,
+                                 stage=_stage_reporter(bar))
+
+
+def method_names(dataset: Dataset) -> list[str]:
+    """The methods ``calibrate`` runs on `dataset`: the paper's three with a touch (eye-in-hand), OpenCV's seven, the two BAs."""
+    names = list(SOLVERS) + [ROBUST_BA, FULL_BA]
+    if dataset.p_touch_base_mm is not None and dataset.setup == "eye_in_hand":
+        names = list(TRANSLATION_METHODS[:3]) + names
+    return names
+
+
+def _stage_reporter(bar: Any) -> Callable[[str | None], None]:
+    """``stage(label)``: the previous stage is done (the bar advances), `label` starts (None: the last one ended)."""
+    started: list[str] = []
+
+    def stage(label: str | None) -> None:
+        if started:
+            bar.update()
+        if label is not None:
+            started.append(label)
+            bar.set_description_str(f"calibrate: {label}")
+
+    return stage
+
+
+def _calibrate_stages(dataset: Dataset, names: list[str], *, method: str, force: bool, rng: np.random.Generator, bootstrap: int,
+                      criterion: str, stage: Callable[[str | None], None]) -> CalibrationResult:
+    """:func:`calibrate_dataset` once its arguments are checked, telling `stage` each step as it starts."""
+    measured = measure_views(dataset, stage=stage)
     views, used, camera, G = measured.views, measured.used, measured.camera, measured.Ts_gripper2base
     source, rms, summary, warn = measured.intrinsics_source, measured.intrinsics_rms_px, measured.symmetry_summary, list(measured.warnings)
+    stage("checking the conventions of the poses")
     conventions = check_conventions(dataset, views, camera)
     if not conventions["declared_ok"]:
         msg = convention_message(conventions, dataset)
@@ -1047,16 +1092,13 @@ def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = F
     poor = rotation_richness_warning(G, [v.image for v in used])
     if poor:
         warn.append(poor)
-    names = list(SOLVERS) + [ROBUST_BA, FULL_BA]
-    if dataset.p_touch_base_mm is not None and dataset.setup == "eye_in_hand":
-        names = list(TRANSLATION_METHODS[:3]) + names
-    if method != "auto":
-        if method not in names:
-            raise ValueError(f"`method`: expected 'auto' or one of {', '.join(names)}, got {method!r}")
-        names = [method]
     priors = full_model_priors(dataset, used, warn)  # ba_full's, and the full model's uncertainty whatever the method
-    results = [evaluate(m, setup=dataset.setup, Ts_gripper2base=G, views=used, camera=camera, p_touch_base_mm=dataset.p_touch_base_mm,
-                        priors=priors) for m in names]
+    results = []
+    for m in names:
+        stage(f"{m} and its {len(used)} leave-one-out refits")
+        results.append(evaluate(m, setup=dataset.setup, Ts_gripper2base=G, views=used, camera=camera,
+                                p_touch_base_mm=dataset.p_touch_base_mm, priors=priors))
+    stage(f"{FULL_BA}'s robot-pose corrections")
     corrections = None
     full = next((m for m in results if m.name == FULL_BA and m.fit is not None), None)
     if full is not None:
@@ -1091,6 +1133,7 @@ def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = F
     for k in outlier_views(best.holdout_per_view_px):
         used[k].holdout_flag = f"held-out error {best.holdout_per_view_px[k]:.2f} px is an outlier (median {np.nanmedian(best.holdout_per_view_px):.2f} px)"
         warn.append(f"view {used[k].image}: {used[k].holdout_flag}")
+    stage(f"the uncertainty ({bootstrap} bootstrap resamples of {recommended})")
     unc = model_uncertainty(dataset, used, G, camera, priors, full=next((m for m in results if m.name == FULL_BA), None))
     unc["bootstrap"] = uncertainty_from_bootstrap(recommended, setup=dataset.setup, Ts_gripper2base=G, views=used, camera=camera,
                                                   T_ref=best.T_cam2mount, board_ref=best.T_target2holder, rng=rng, resamples=bootstrap,
@@ -1105,13 +1148,17 @@ def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = F
     if recommended in TRANSLATION_METHODS and dataset.touch_sigma_mm is None:
         warn.append(f"uncertainty: {recommended} takes X's translation from the touched origin, whose error is not in the bootstrap: "
                     "declare it as [touch] sigma_mm (1σ per axis, mm)")
+    stage(None)
     return CalibrationResult(dataset=dataset, views=views, camera=camera, intrinsics_source=source, intrinsics_rms_px=rms,
                              observability=report, conventions=conventions, methods=results, recommended=recommended, why=why,
                              uncertainty=unc, warnings=warn, symmetry_summary=summary, robot_corrections=corrections)
 
 
 def format_result(result: CalibrationResult) -> str:
-    """The console summary."""
+    """The console summary, :data:`~handeye.core.console.WIDTH` columns wide (longer sentences wrapped, never cut).
+
+    Views are named by their image's path relative to the data set's folder (:attr:`View.image`).
+    """
     d = result.to_dict()
     key = "T_cam2gripper" if result.setup == "eye_in_hand" else "T_cam2base"
     n_used = sum(v.used for v in result.views)
@@ -1123,7 +1170,7 @@ def format_result(result: CalibrationResult) -> str:
     f = lambda x, n=3: "—" if x is None or not np.isfinite(x) else f"{x:.{n}f}"  # noqa: E731
     for m in result.methods:
         if m.refused:
-            lines.append(f"{m.name:16s} refused: {m.refused[:100]}")
+            lines.append(f"{m.name:16s} refused: {m.refused}")
             continue
         lines.append(f"{m.name:16s} {f(m.holdout_reprojection_px):>11s} {f(m.holdout_translation_mm, 2):>11s} {f(m.holdout_rotation_deg):>10s} "
                      f"{f(m.consistency_translation_mm, 2):>9s} {f(m.consistency_rotation_deg):>8s}")
@@ -1131,6 +1178,9 @@ def format_result(result: CalibrationResult) -> str:
     u, b = d["uncertainty"], d["uncertainty"]["bootstrap"]
     fmt3 = lambda v: "—" if v is None else "[" + ", ".join(f"{x:.3g}" for x in v) + "]"  # noqa: E731
     lines += ["", f"recommended: {result.why}", f"{key} (mm):"] + ["    " + " ".join(f"{x + 0.0:10.4f}" for x in row) for row in T]
+    vec = lambda v: "[" + ", ".join(f"{x + 0.0:.6f}" for x in v) + "]"  # noqa: E731
+    lines += [f"{key} as the JSON holds it:", f"    translation_m   (x, y, z; m)  {vec(d['translation_m'])}",
+              f"    quaternion_xyzw (x, y, z, w)  {vec(d['quaternion_xyzw'])}"]
     iv = u["interval_99_7"]
     model = "full model" if result.recommended == FULL_BA else f"full model, {FULL_BA}'s answer"
     boot = "bootstrap" if result.recommended == FULL_BA else f"bootstrap of {result.recommended}"
@@ -1141,11 +1191,12 @@ def format_result(result: CalibrationResult) -> str:
                if iv["rotation_deg"] is not None else f"{100 * iv['probability']:.2f} % per axis: {iv['source']}")]
     rc = result.robot_corrections
     if rc is not None:
+        w = max(len("view"), *(len(row["image"]) for row in rc["views"]))  # whole names: relative to the data set, unique
         lines += ["", f"robot-pose corrections inferred by {FULL_BA} (prior σ {rc['sigma_position_mm']:.3g} mm, {rc['sigma_rotation_deg']:.3g}° "
                       f"per axis; pixel σ {rc['pixel_sigma_px']:.3g} px from the PnP residuals):",
-                  f"  {'view':24s} {'|δp| mm':>8s} {'|δω| °':>8s} {'Mahalanobis':>11s}"]
+                  f"  {'view':{w}s} {'|δp| mm':>8s} {'|δω| °':>8s} {'Mahalanobis':>11s}"]
         for row in rc["views"]:
-            lines.append(f"  {row['image'][-24:]:24s} {row['position_norm_mm']:8.3f} {row['rotation_norm_deg']:8.4f} "
+            lines.append(f"  {row['image']:{w}s} {row['position_norm_mm']:8.3f} {row['rotation_norm_deg']:8.4f} "
                          f"{f(row['mahalanobis'], 1):>11s}" + ("  flagged" if row["flagged"] else ""))
         lines.append(f"  {rc['rule']}; {len(rc['flagged'])} of {len(rc['views'])} views flagged")
         lines.append(f"  whole fit: χ² = {rc['chi2']:.0f} for {rc['chi2_dof']} degrees of freedom ({100 * CORRECTION_QUANTILE:g} % limit {rc['chi2_limit']:.0f}): "
@@ -1155,7 +1206,7 @@ def format_result(result: CalibrationResult) -> str:
         lines += ["", "views skipped:"] + [f"  {v.image}: {v.reason}" for v in skipped]
     if result.warnings:
         lines += ["", "warnings:"] + [f"  {w}" for w in result.warnings]
-    return "\n".join(lines)
+    return fit_width("\n".join(lines))
 
 
 __all__ = ["CalibrationResult", "ConventionError", "Measurements", "MethodResult", "View", "measure_views", "calibrate_dataset", "check_conventions", "evaluate",

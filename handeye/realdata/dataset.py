@@ -42,7 +42,8 @@
                                      # published: an assumption). Without the table ba_full takes the package's
                                      # nominal arm (handeye.experiments.noise.NOMINAL) and a warning says so
 
-The pose file's lines: a header row, then one row per view; blank lines and lines starting with ``#`` are
+The views are taken in the natural order of their images' names relative to the folder (``img2`` before
+``img10``), which also name them in every report; the pose file's lines: a header row, then one row per view; blank lines and lines starting with ``#`` are
 skipped; row numbers in messages count data rows from 1, line numbers count every line of the file.
 
 :func:`load_dataset` checks all of it before any computation and raises :class:`DatasetError` naming the file,
@@ -138,7 +139,8 @@ class Dataset:
     camera : CameraSpec or None
         None: the intrinsics are to be calibrated from the images (Zhang).
     images : tuple of Path
-        One image per view, in the pose file's order.
+        One image per view, in the natural order of their names (``img2`` before ``img10``; :meth:`view_name`),
+        whatever the order of the pose file's rows or of ``[poses] images``.
     Ts_gripper2base : ndarray, shape (n, 4, 4)
         Robot poses, gripper (tool flange / TCP) frame → base frame, mm; inverted if the file held base2gripper.
         Read-only, as is `p_touch_base_mm`.
@@ -171,6 +173,18 @@ class Dataset:
     @property
     def n_views(self) -> int:
         return len(self.images)
+
+    def view_name(self, path: Path) -> str:
+        """A view's name: its image's path relative to :attr:`root` (``pose_00/image.png``), or the whole path outside it.
+
+        Unique within a data set (an image named twice is refused), and the same in the console, the JSON and the plots.
+        """
+        return view_name_of(path, self.root)
+
+    @property
+    def view_names(self) -> list[str]:
+        """Every view's name (:meth:`view_name`), in the views' order."""
+        return [self.view_name(p) for p in self.images]
 
     def image_size(self) -> tuple[int, int]:
         """(width, height) in pixels, the same for every image (read from the file headers with Pillow)."""
@@ -303,7 +317,14 @@ def _camera_from_table(t: _Table, root: Path) -> CameraSpec:
 
 
 def _natural_key(path: str) -> list:
+    """Sort key that puts ``img2`` before ``img10``: digit runs compare as numbers (re.split alternates text, digits)."""
     return [int(part) if part.isdigit() else part for part in re.split(r"(\d+)", path)]
+
+
+def view_name_of(path: Path, root: Path) -> str:
+    """`path` relative to the folder `root` with ``/`` separators, or the whole path if it lies outside."""
+    path = Path(path)
+    return path.relative_to(root).as_posix() if path.is_relative_to(root) else path.as_posix()
 
 
 def _image_path(cell: str, root: Path, where: str, seen: dict[Path, str], label: str) -> Path:
@@ -477,6 +498,8 @@ def load_dataset(folder: str | os.PathLike) -> Dataset:
     camera_table = top.table("camera")
     camera = None if camera_table is None else _camera_from_table(camera_table, root)
     images, Ts_gripper2base, declared = _poses_from_table(top.table("poses"), root)
+    order = sorted(range(len(images)), key=lambda k: _natural_key(view_name_of(images[k], root)))  # stable: names are unique
+    images, Ts_gripper2base = [images[k] for k in order], Ts_gripper2base[order]
     touch = top.table("touch")
     p_touch, touch_sigma = None, None
     if touch is not None:
