@@ -27,6 +27,7 @@ import numpy as np
 from ..calibration.names import METHODS, SOLVERS
 from ..calibration.observability import observability_report
 from ..calibration.solvers import HandEyeConsistencyWarning, HandEyeSolution, calibrate_opencv
+from ..core.console import fit_width
 from ..vision import opencv
 from ..world.scene import paper_scene
 from .designs import Design, rotation_design, run_method, supported_methods, translation_design
@@ -153,24 +154,26 @@ def degenerate_by_reason(result: dict[str, Any]) -> list[tuple[str, list[str]]]:
 def format_table(result: dict[str, Any]) -> str:
     """The comparison as a plain-text table (RMS, 95th percentile, both bounds; the JSON holds the rest).
 
-    ``CRB`` is the pixel-noise-only bound (— with any arm error), ``full`` the full-model bound.
+    ``CRB`` is the pixel-noise-only bound (— with any arm error), ``full`` the full-model bound.  The table
+    fits :data:`~handeye.core.console.WIDTH` columns; the notes below it wrap.
     """
     f = lambda x, d=3: "—" if x is None else f"{x:.{d}f}"  # noqa: E731
-    lines = [f"{'method':16s} {'design':13s} {'rot RMS':>8s} {'rot p95':>8s} {'rot CRB':>8s} {'rot full':>8s} "
-             f"{'t RMS':>8s} {'t p95':>8s} {'t CRB':>8s} {'t full':>8s} {'fail':>5s}",
-             f"{'':16s} {'':13s} {'(deg)':>8s} {'(deg)':>8s} {'(deg)':>8s} {'(deg)':>8s} {'(mm)':>8s} {'(mm)':>8s} {'(mm)':>8s} {'(mm)':>8s}"]
+    stats = ("RMS", "p95", "CRB", "full")
+    lines = [f"{'':16s} {'':12s} {'rotation (deg)':^32s}  {'translation (mm)':^32s}".rstrip(),
+             f"{'method':16s} {'design':12s}" + "".join(f" {h:>7s}" for h in stats) + " " + "".join(f" {h:>7s}" for h in stats)
+             + f" {'fail':>4s}"]
     for r in result["methods"]:
-        lines.append(f"{r['name']:16s} {r['design']:13s} {f(r['rotation_rms_deg']):>8s} {f(r['rotation_p95_deg']):>8s} "
-                     f"{f(r['rotation_crb_deg']):>8s} {f(r['rotation_full_bound_deg']):>8s} {f(r['translation_rms_mm'], 2):>8s} "
-                     f"{f(r['translation_p95_mm'], 2):>8s} {f(r['translation_crb_mm'], 2):>8s} {f(r['translation_full_bound_mm'], 2):>8s} "
-                     f"{r['failures']:5d}")
+        rot = (r["rotation_rms_deg"], r["rotation_p95_deg"], r["rotation_crb_deg"], r["rotation_full_bound_deg"])
+        tra = (r["translation_rms_mm"], r["translation_p95_mm"], r["translation_crb_mm"], r["translation_full_bound_mm"])
+        lines.append(f"{r['name']:16s} {r['design']:12s}" + "".join(f" {f(x):>7s}" for x in rot) + " "
+                     + "".join(f" {f(x, 2):>7s}" for x in tra) + f" {r['failures']:4d}")
     groups = degenerate_by_reason(result)
     if groups:
         lines += ["", "cannot run (observability report):"]
         for reason, names in groups:
             lines.append(f"  {', '.join(names)}:")
             lines.append(f"      {reason}")
-    return "\n".join(lines)
+    return fit_width("\n".join(lines))
 
 
 def _raw_solution(design: Design, Ts_target2cam: Any, method: str) -> tuple[HandEyeSolution | None, str | None]:

@@ -27,6 +27,7 @@ import numpy as np
 from ..calibration.full_model import INTRINSICS, default_touches, full_model_crb, variance_shares
 from ..calibration.names import SOLVERS
 from ..calibration.uncertainty import XCovariance
+from ..core.console import fit_width
 from ..core.metrics import x_error
 from ..core.transforms import invert_transform
 from ..core.validation import Array
@@ -395,27 +396,32 @@ def achievable_table(*, noise_cells: dict[str, NoiseModel] | None = None, trials
 
 
 def format_achievable(result: dict[str, Any]) -> str:
-    """Plain-text achievable-accuracy table: per cell, the bound and each estimator's RMS (deg / mm)."""
+    """Plain-text achievable-accuracy table: per cell, the bound and each estimator's RMS (deg / mm).
+
+    Each protocol's name has a line of its own and its numbers the line below, so that the table fits
+    :data:`~handeye.core.console.WIDTH` columns without cutting a name; the sentences above it wrap.
+    """
     s = result["settings"]
     lines = [f"handeye achievable — {s['trials']} trials per row, seed {s['seed']}; X is the paper's X (gripper → camera)",
-             "RMS rotation error (deg) / RMS translation error (mm); bound: the full-model Cramér–Rao bound (every noise source);",
-             "best OpenCV: the lowest RMS rotation of OpenCV's seven solvers; — : the method does not apply to the design", ""]
+             "RMS rotation error (deg) / RMS translation error (mm); bound: the full-model Cramér–Rao bound",
+             "(every noise source); best OpenCV: the lowest RMS rotation of OpenCV's seven solvers;",
+             "— : the method does not apply to the design", ""]
     fmt = lambda m: "—" if m is None or m["rotation_deg"]["rms"] is None else f"{m['rotation_deg']['rms']:.3f} / {m['translation_mm']['rms']:.2f}"  # noqa: E731
     for cell, entry in result["cells"].items():
-        lines.append(f"{cell} noise:")
-        head = f"  {'protocol':66s} {'img':>3s} {'bound':>15s} {'ba_full':>15s} {'best OpenCV':>24s} {'paper':>15s}  largest share"
-        lines.append(head)
+        lines += [f"{cell} noise:", "  protocol (its numbers on the line below)",
+                  f"  {'images':>6s} {'bound':>15s} {'ba_full':>15s} {'best OpenCV':>24s} {'paper':>15s}  largest share"]
         for row in entry["rows"]:
             ms = row["methods"]
             b = row["bound"]
             best = row["best_opencv"]
             cv = "—" if best is None else f"{best} {fmt(ms[best])}"
             top = max(row["shares"], key=lambda k: row["shares"][k]["rotation"])
-            lines.append(f"  {row['protocol'][:66]:66s} {row['images']:3d} {b['rotation_deg']:6.3f} / {b['translation_mm']:6.2f} "
-                         f"{fmt(ms.get('ba_full')):>15s} {cv:>24s} {fmt(ms.get('paper')):>15s}  {top} {100 * row['shares'][top]['rotation']:.0f} %")
+            lines += [f"  {row['protocol']}",
+                      f"  {row['images']:6d} {b['rotation_deg']:6.3f} / {b['translation_mm']:6.2f} {fmt(ms.get('ba_full')):>15s} "
+                      f"{cv:>24s} {fmt(ms.get('paper')):>15s}  {top} {100 * row['shares'][top]['rotation']:.0f} %"]
         lines.append("")
     lines.append(f"computed in {result['seconds']:.0f} s")
-    return "\n".join(lines)
+    return fit_width("\n".join(lines))
 
 
 #: The goals of the advice: the quantity of a result compared (a key of a method's summary).

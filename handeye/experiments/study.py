@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from ..core.console import fit_width
 from ..core.metrics import ax_xb_residual, camera_motion_from_extrinsics, x_error
 from ..core.transforms import invert_transform, transform_from
 from ..core.validation import Array
@@ -559,19 +560,24 @@ def table1_emulation(scene: Scene, noise: NoiseModel, *, trials: int, seed: int)
 
 
 def format_study(result: dict[str, Any]) -> str:
-    """Plain-text summary: RMS rotation/translation per factor level and method, the realistic cell, Table 1."""
+    """Plain-text summary: RMS rotation, then RMS translation, per factor level and method; the realistic cell, Table 1.
+
+    The tables fit :data:`~handeye.core.console.WIDTH` columns (one quantity per table); the sentences wrap.
+    """
     methods = list(STUDY_METHODS)
-    lines = [f"handeye study ({result['preset']}: {result['trials']} trials per point, seed {result['seed']})",
-             "RMS rotation error of X (deg) / RMS translation error (mm), one factor varied, the others nominal:", ""]
-    lines.append(f"{'factor':26s} {'value':>8s} " + " ".join(f"{m:>17s}" for m in methods))
+    widths = [max(len(m), 7) for m in methods]
     cells = list(dict.fromkeys((r["factor"], r["display_value"]) for r in result["sweeps"]))
     label = lambda f: f.replace("_rad", "_deg")  # noqa: E731 - the jitter is shown in degrees
-    for factor, value in cells:
-        rows = {r["method"]: r for r in result["sweeps"] if r["factor"] == factor and r["display_value"] == value}
-        f = lambda r: "—" if r["rotation_deg"]["rms"] is None else f"{r['rotation_deg']['rms']:6.3f} / {r['translation_mm']['rms']:7.2f}"  # noqa: E731
-        lines.append(f"{label(factor):26s} {value:8g} " + " ".join(f"{f(rows[m]):>17s}" for m in methods))
-    for s in result.get("skipped", []):
-        lines.append(f"{label(s['factor']):26s} {s['display_value']:8g} skipped: {s['reason'][:80]}")
+    lines = [f"handeye study ({result['preset']}: {result['trials']} trials per point, seed {result['seed']})"]
+    for quantity, title, digits in (("rotation_deg", "RMS rotation error of X (deg)", 3), ("translation_mm", "RMS translation error of X (mm)", 2)):
+        lines += ["", f"{title}, one factor varied, the others nominal:",
+                  f"{'factor':24s} {'value':>8s}" + "".join(f" {m:>{w}s}" for m, w in zip(methods, widths))]
+        for factor, value in cells:
+            rows = {r["method"]: r for r in result["sweeps"] if r["factor"] == factor and r["display_value"] == value}
+            f = lambda r: "—" if r[quantity]["rms"] is None else f"{r[quantity]['rms']:.{digits}f}"  # noqa: E731
+            lines.append(f"{label(factor):24s} {value:8g}" + "".join(f" {f(rows[m]):>{w}s}" for m, w in zip(methods, widths)))
+    if result.get("skipped"):
+        lines += ["", "levels skipped:"] + [f"{label(s['factor']):24s} {s['display_value']:8g} {s['reason']}" for s in result["skipped"]]
     lines += ["", "realistic cell (every source at once): " + ", ".join(
         f"{r['method']} {r['rotation_deg']['rms']:.3f}° / {r['translation_mm']['rms']:.2f} mm" for r in result["realistic"])]
     head = result.get("headline")
@@ -582,13 +588,14 @@ def format_study(result: dict[str, Any]) -> str:
         num = lambda x, f: "—" if x is None else format(x, f)  # noqa: E731
         for cell in HEADLINE_CELLS:
             for r in head.get(cell, []):
-                lines.append(f"  {cell:9s} {r['design']:12s} rotation {num(r['rotation_deg']['rms'], '.4f')}° (bound {num(r['rotation_bound_deg'], '.4f')}°, "
-                             f"{ratio(r['rotation_rms_over_bound'])}), translation {num(r['translation_mm']['rms'], '.2f')} mm "
-                             f"(bound {num(r['translation_bound_mm'], '.2f')} mm, {ratio(r['translation_rms_over_bound'])})"
+                lines.append(f"  {cell:9s} {r['design']:12s} rotation    {num(r['rotation_deg']['rms'], '.4f')}° "
+                             f"(bound {num(r['rotation_bound_deg'], '.4f')}°, {ratio(r['rotation_rms_over_bound'])})"
                              + (f", {r['failures']} failed" if r["failures"] else ""))
+                lines.append(f"  {'':9s} {'':12s} translation {num(r['translation_mm']['rms'], '.2f')} mm "
+                             f"(bound {num(r['translation_bound_mm'], '.2f')} mm, {ratio(r['translation_rms_over_bound'])})")
     t = result["table1"]
     lines += ["", "Table 1 emulated (the paper's check on the paper's design, realistic noise):",
               f"  largest |rotation entry| of err: median {t['check_max_rotation_entry']['median']:.4f} (paper prints {t['paper_printed']['max_rotation_entry']})",
               f"  largest |translation| of err: median {t['check_max_translation_mm']['median']:.2f} mm (paper prints {t['paper_printed']['max_translation_mm']} mm)",
               f"  true error of X meanwhile: median {t['true_rotation_error_deg']['median']:.2f}°, {t['true_translation_error_mm']['median']:.1f} mm"]
-    return "\n".join(lines)
+    return fit_width("\n".join(lines))

@@ -26,16 +26,35 @@ Result = TypeVar("Result")
 MIN_JOBS_FOR_POOL = 20
 
 
+def _ignore_interrupt() -> None:
+    """A worker's initializer: Ctrl-C is the parent's to handle (one message), not every worker's (a traceback each)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 @contextlib.contextmanager
 def worker_pool(workers: int) -> Iterator[Executor | None]:
-    """A process pool of `workers` processes (None for one worker), shut down on exit."""
+    """A process pool of `workers` processes (None for one worker), shut down on exit.
+
+    The workers ignore Ctrl-C; on any error in the parent the trials not yet started are cancelled, and on Ctrl-C
+    the workers are stopped at once (so that the command ends in a moment, not when the running trials end).
+    """
     if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
         raise ValueError(f"`workers`: expected a whole number ≥ 1, got {workers!r}")
     if workers == 1:
         yield None
         return
-    with ProcessPoolExecutor(max_workers=int(workers)) as pool:
+    pool = ProcessPoolExecutor(max_workers=int(workers), initializer=_ignore_interrupt)
+    try:
         yield pool
+    except BaseException as exc:
+        if isinstance(exc, KeyboardInterrupt):  # the user wants out now: the running trials' results are not wanted either
+            for process in list((getattr(pool, "_processes", None) or {}).values()):
+                process.terminate()
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
 
 
 def run_trials(trial: Callable[[Job], Result], jobs: Sequence[Job], *, pool: Executor | None = None, progress: bool = False,

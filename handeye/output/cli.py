@@ -125,6 +125,13 @@ def _in_folder(paths: list[Path], staged: Path, folder: str) -> list[Path]:
     return [Path(folder) / Path(p).relative_to(staged) for p in paths]
 
 
+def _print(text: str = "") -> None:
+    """Print a report line (or lines) on stdout, wrapped to :data:`~handeye.core.console.WIDTH` columns."""
+    from ..core.console import fit_width
+
+    print(fit_width(text))
+
+
 def _write_json(path: str | None, data: object) -> None:
     """Write `data` as indented JSON to `path` (if given), atomically, and say so.
 
@@ -134,7 +141,7 @@ def _write_json(path: str | None, data: object) -> None:
         import json
 
         _write_text_atomic(path, json.dumps(data, indent=1, ensure_ascii=False) + "\n")
-        print(f"JSON written to {path}")
+        _print(f"JSON written to {path}")
 
 
 def _reproduce(args: argparse.Namespace) -> int:
@@ -145,10 +152,10 @@ def _reproduce(args: argparse.Namespace) -> int:
         raise ValueError(f"`--paper`: expected a TOML file of the paper's printed numbers (the form of paper_data/paper.toml), "
                          f"got {args.paper!r}, which does not exist")
     report = build_report(load_paper(args.paper))
-    print(format_report(report))
+    _print(format_report(report))
     if args.json:
         _write_text_atomic(args.json, report.to_json() + "\n")
-        print(f"\nJSON report written to {args.json}")
+        _print(f"\nJSON report written to {args.json}")
     return 0
 
 
@@ -180,9 +187,9 @@ def _save_dataset(args: argparse.Namespace) -> int:
                                   design=args.design, n_views=args.views, pose_format=args.pose_format, unit=args.unit,
                                   angles=args.angles, frame=args.frame, intrinsics="zhang" if args.intrinsics == "zhang" else "given",
                                   noise=noise, sensor_noise=args.sensor_noise, overwrite=args.overwrite)
-    print(f"simulated data set written to {out} ({args.setup}, {args.target}, {args.design}, {args.views} views, "
+    _print(f"simulated data set written to {out} ({args.setup}, {args.target}, {args.design}, {args.views} views, "
           f"poses as {args.pose_format} in {args.unit}, {args.frame}); ground truth in {out}/truth.json")
-    print(f"calibrate it with:  {args.prog} calibrate {out}")
+    _print(f"calibrate it with:  {args.prog} calibrate {out}")
     return 0
 
 
@@ -197,7 +204,7 @@ def _calibrate(args: argparse.Namespace) -> int:
     # a ConventionError (another reading of the poses fits far better) is a ValueError: main() says it, exit status 2
     result = calibrate_dataset(dataset, method=args.method, force=args.force, rng=np.random.default_rng(args.seed),
                                bootstrap=args.bootstrap, criterion=args.rank_by, progress=True)
-    print(format_result(result))
+    _print(format_result(result))
     _write_json(args.json, result.to_dict())
     if args.plots:
         from .figures import write_calibration_plots
@@ -206,7 +213,7 @@ def _calibrate(args: argparse.Namespace) -> int:
             paths = _in_folder(write_calibration_plots(result, staged), staged, args.plots)
             bar.update()
         for path in paths:
-            print(f"plot written to {path}")
+            _print(f"plot written to {path}")
     return 0
 
 
@@ -225,23 +232,23 @@ def _simulate(args: argparse.Namespace) -> int:
                               orthonormalisation=args.orthonormalisation)
     res = simulate_protocol(config, rng=np.random.default_rng(args.seed))
     fmt = lambda M: "\n".join("    " + " ".join(f"{x + 0.0:10.4f}" for x in row) for row in np.asarray(M))  # noqa: E731
-    print(f"handeye simulate — the paper's protocol on a simulated {res.scene.arm.name} (seed {args.seed})")
-    print(f"moves {config.move_mm[0]:g} mm along a, {config.move_mm[1]:g} mm along a' (base frame); corners: {config.corners}; "
+    _print(f"handeye simulate — the paper's protocol on a simulated {res.scene.arm.name} (seed {args.seed})")
+    _print(f"moves {config.move_mm[0]:g} mm along a, {config.move_mm[1]:g} mm along a' (base frame); corners: {config.corners}; "
           f"intrinsics: {config.intrinsics}; orthonormalisation of eq. 11: {config.orthonormalisation}")
     if res.calibration_rms_px is not None:
-        print(f"Zhang calibration: {config.n_calibration_views} views, reprojection RMS {res.calibration_rms_px:.3f} px")
-    print(f"corner error against the true projections: {res.corner_rms_px:.4f} px RMS; detector orders: {', '.join(res.corner_orders)}")
+        _print(f"Zhang calibration: {config.n_calibration_views} views, reprojection RMS {res.calibration_rms_px:.3f} px")
+    _print(f"corner error against the true projections: {res.corner_rms_px:.4f} px RMS; detector orders: {', '.join(res.corner_orders)}")
     for k, W in enumerate(res.Ts_target2cam):
-        print(f"W{k + 1} (T_target2cam at position {'ABC'[k]}):\n{fmt(W)}")
-    print(f"X_true (paper's X = T_gripper2cam):\n{fmt(res.X_true)}")
-    print(f"X_est:\n{fmt(res.X_est)}")
-    print(f"X_est⁻¹ (OpenCV's T_cam2gripper):\n{fmt(invert_transform(res.X_est, check=False))}")
-    print(f"rotation error {res.rotation_error_deg:.4f}°, translation error {res.translation_error_mm:.3f} mm")
+        _print(f"W{k + 1} (T_target2cam at position {'ABC'[k]}):\n{fmt(W)}")
+    _print(f"X_true (paper's X = T_gripper2cam):\n{fmt(res.X_true)}")
+    _print(f"X_est:\n{fmt(res.X_est)}")
+    _print(f"X_est⁻¹ (OpenCV's T_cam2gripper):\n{fmt(invert_transform(res.X_est, check=False))}")
+    _print(f"rotation error {res.rotation_error_deg:.4f}°, translation error {res.translation_error_mm:.3f} mm")
     if args.save_images:
         with _staged_folder(args.save_images) as staged:
             for k, img in enumerate(res.images):
                 write_image(staged / f"position_{'ABC'[k]}.png", img)
-        print(f"{len(res.images)} images written to {args.save_images}" if res.images
+        _print(f"{len(res.images)} images written to {args.save_images}" if res.images
               else "no images to save (corners were projected, not rendered)")
     _write_json(args.json, res.to_dict())
     return 0
@@ -253,12 +260,12 @@ def _compare(args: argparse.Namespace) -> int:
     noise = _noise_from_args(args)
     result = compare(trials=args.trials, noise=noise, seed=args.seed, n_images=args.images, workers=args.workers, progress=not args.quiet)
     s = result["settings"]
-    print(f"handeye compare — {s['trials']} trials, {s['n_images']} images per design, seed {s['seed']}, OpenCV {s['opencv']}")
-    print(f"noise: corners {noise.pixel_sigma_px:g} px per coordinate, touch {noise.touch_sigma_mm:g} mm, arm repeatability "
+    _print(f"handeye compare — {s['trials']} trials, {s['n_images']} images per design, seed {s['seed']}, OpenCV {s['opencv']}")
+    _print(f"noise: corners {noise.pixel_sigma_px:g} px per coordinate, touch {noise.touch_sigma_mm:g} mm, arm repeatability "
           f"{noise.repeatability_sigma_mm:g} mm, orientation jitter {noise.jitter_sigma_deg:g}° (σ per axis)")
-    print("X is the paper's X (gripper → camera); errors against the truth; CRB: Cramér–Rao bound of the design under pixel noise "
+    _print("X is the paper's X (gripper → camera); errors against the truth; CRB: Cramér–Rao bound of the design under pixel noise "
           "alone (— where other noise is present)")
-    print(format_table(result))
+    _print(format_table(result))
     _write_json(args.json, result)
     return 0
 
@@ -267,11 +274,11 @@ def _study(args: argparse.Namespace) -> int:
     from ..experiments.study import format_study, results_text, run_study
 
     result = run_study("full" if args.full else "quick", seed=args.seed, workers=args.workers, progress=not args.quiet, trials=args.trials)
-    print(format_study(result))
+    _print(format_study(result))
     _write_json(args.json, result)
     if args.save_results:
         _write_text_atomic(args.save_results, results_text(result), "--save-results")
-        print(f"results written to {args.save_results} (read them with handeye.experiments.study.load_results)")
+        _print(f"results written to {args.save_results} (read them with handeye.experiments.study.load_results)")
     return 0
 
 
@@ -279,7 +286,7 @@ def _achievable(args: argparse.Namespace) -> int:
     from ..experiments.planning import achievable_table, format_achievable
 
     result = achievable_table(trials=args.trials, seed=args.seed, workers=args.workers, progress=not args.quiet)
-    print(format_achievable(result))
+    _print(format_achievable(result))
     _write_json(args.json, result)
     return 0
 
@@ -443,7 +450,9 @@ def main(argv: list[str] | None = None) -> int:
         check_outputs(args)  # before any computation: a long study must not fail at its very end
         return args.func(args)
     except KeyboardInterrupt:
-        print(f"\n{parser.prog}{' ' + command if command else ''}: interrupted (Ctrl-C); nothing more was written", file=sys.stderr)
+        from ..core.console import stderr_is_terminal
+
+        print(f"{chr(10) if stderr_is_terminal() else ''}{parser.prog}{' ' + command if command else ''}: interrupted (Ctrl-C); nothing more was written", file=sys.stderr)
         return 130
     except (ValueError, FileNotFoundError) as exc:
         print(f"{parser.prog} {command}: error: {exc if isinstance(exc, ValueError) else _one_line(exc)}", file=sys.stderr)

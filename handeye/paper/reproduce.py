@@ -22,6 +22,7 @@ from .method import ROTATION_METHODS, basis_from_directions
 from .data import SYMBOLS, Paper, load_paper
 from .procedure import INPUTS, input_values, paper_procedure
 from .propagation import first_order_bound
+from ..core.console import fit_width
 from ..core.validation import Array
 
 
@@ -221,9 +222,12 @@ def _matrix_lines(M: Array | None, width: int = 10) -> list[str]:
 
 
 def format_report(report: Report) -> str:
-    """Plain-text report: one block per quantity (printed | recomputed), then the errata."""
+    """Plain-text report: one block per quantity (printed | recomputed), then the errata.
+
+    :data:`~handeye.core.console.WIDTH` columns wide: the notes and the errata's sentences wrap, never cut.
+    """
     out = ["handeye — reproduction of 'A hand-eye calibration method for 6 DOF robot' (Liu, He, Ping, Qi)",
-           "Every recomputed number comes from the printed inputs (paper_data/paper.toml) through handeye.method.", ""]
+           "Every recomputed number comes from the printed inputs (paper_data/paper.toml) via handeye.method.", ""]
     counts = {v: sum(q.verdict == v for q in report.quantities) for v in ("reproduced", "differs", "not recomputable")}
     out.append("Summary: " + ", ".join(f"{n} {v}" for v, n in counts.items()) + f"; {len(report.errata)} errata findings")
     out.append("")
@@ -249,6 +253,7 @@ def format_report(report: Report) -> str:
         out += ["", f"Reading of a, a′ ({len(report.readings)} readings; the rows above use {readings_of_a.READINGS[0].name})"]
         for r in report.readings:
             verdicts = ", ".join(f"{c.name} {'pass' if c.passed else 'FAIL'}" for c in r.checks)
-            out.append(f"  {r.reading.name:24s} R[2,2] {r.R_gripper2cam[2, 2] + 0.0:6.3f}  |T| {np.linalg.norm(r.t_gripper2cam):7.1f} mm  {verdicts}")
+            out += [f"  {r.reading.name:24s} R[2,2] {r.R_gripper2cam[2, 2] + 0.0:6.3f}  |T| {np.linalg.norm(r.t_gripper2cam):7.1f} mm",
+                    f"    checks: {verdicts}"]
         out.append("  " + readings_of_a.reading_verdict(report.readings))
-    return "\n".join(out)
+    return fit_width("\n".join(out))
