@@ -41,6 +41,7 @@ inside (degrees in reports).
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -56,7 +57,7 @@ from ..calibration.names import SOLVERS, TRANSLATION_METHODS
 from ..calibration.observability import observability_report
 from ..calibration.uncertainty import covariance_of_inverse
 from ..calibration.solvers import CONSISTENCY_ROTATION_DEG, CONSISTENCY_TRANSLATION_MM, calibrate_opencv, pose_spread
-from ..core.console import fit_width, progress_bar
+from ..core.console import WIDTH, fit_width, progress_bar
 from ..core.metrics import x_error
 from ..core.transforms import invert_transform, invert_transforms
 from ..core.validation import Array, DegenerateMotionError
@@ -1170,7 +1171,8 @@ def format_result(result: CalibrationResult) -> str:
     f = lambda x, n=3: "—" if x is None or not np.isfinite(x) else f"{x:.{n}f}"  # noqa: E731
     for m in result.methods:
         if m.refused:
-            lines.append(f"{m.name:16s} refused: {m.refused}")
+            lines += textwrap.wrap(f"{m.name:16s} refused: {m.refused}", width=WIDTH, subsequent_indent=" " * 17,
+                                   break_long_words=False, break_on_hyphens=False)  # continuations under "refused"
             continue
         lines.append(f"{m.name:16s} {f(m.holdout_reprojection_px):>11s} {f(m.holdout_translation_mm, 2):>11s} {f(m.holdout_rotation_deg):>10s} "
                      f"{f(m.consistency_translation_mm, 2):>9s} {f(m.consistency_rotation_deg):>8s}")
