@@ -58,10 +58,10 @@ def test_compare_json_schema(tmp_path, capsys):
     assert {(m["name"], m["design"]) for m in data["methods"]} >= {("ba_full", "translations"), ("ba_full", "rotations")}
     for d in data["degenerate"]:
         assert d["reason"] and d["design"] in compare.DESIGNS
-    out = capsys.readouterr().out
+    out = " ".join(capsys.readouterr().out.split())  # the notes wrap at 100 columns
     assert "cannot run" in out
     # grouped by reason: each reason printed once
-    reasons = [r for r, _ in compare.degenerate_by_reason(data)]
+    reasons = [" ".join(r.split()) for r, _ in compare.degenerate_by_reason(data)]
     assert all(out.count(r) == 1 for r in reasons)
 
 
@@ -93,5 +93,6 @@ def test_the_reader_table_has_both_bounds():
     # regression: ba_full runs on both designs and each row holds its own design's trials
     by_design = {r["design"]: r for r in res["methods"] if r["name"] == "ba_full"}
     assert by_design["translations"]["rotation_rms_deg"] > 2 * by_design["rotations"]["rotation_rms_deg"]
-    header = compare.format_table(res).splitlines()[0]
-    assert "rot full" in header and "t full" in header and "rot CRB" in header
+    groups, header = compare.format_table(res).splitlines()[:2]
+    assert groups.split() == ["rotation", "(deg)", "translation", "(mm)"]
+    assert header.split()[2:] == ["RMS", "p95", "CRB", "full"] * 2 + ["fail"]

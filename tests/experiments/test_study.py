@@ -122,7 +122,7 @@ def test_study_cli(tmp_path, monkeypatch, capsys):
     assert data["headline"]["method"] == "ba_full"
     for cell in ("nominal", "realistic"):  # the headline cells run ba_full on both designs
         assert [r["design"] for r in data["headline"][cell]] == ["translations", "rotations"]
-    out = capsys.readouterr().out
+    out = " ".join(capsys.readouterr().out.split())  # the report wraps at 100 columns
     assert "Table 1 emulated" in out and "jitter_sigma_deg" in out  # the jitter is shown in degrees
     assert "ba_full: headline cells only, its cost per trial" in out and "realistic rotations" in out
     assert f"results written to {saved}" in out

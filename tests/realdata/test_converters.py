@@ -1,5 +1,6 @@
 """Converters (ROS-Industrial, ViSP) write a folder that load_dataset reads back; OpenCV FileStorage camera files."""
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +19,11 @@ CAL_DATA = ROS_I / "cal_data.yaml"
 CHESSBOARD = {"type": "chessboard", "inner_corners": [8, 6], "square_mm": 30.0}
 
 
+def _in_natural_order(entries):
+    """cal_data.yaml's entries in the order load_dataset takes the views: by image name, digit runs as numbers."""
+    return sorted(entries, key=lambda e: [int(p) if p.isdigit() else p for p in re.split(r"(\d+)", Path(e["image"]).name)])
+
+
 def test_ros_industrial_set_converts_and_loads(tmp_path):
     out = dataset_from_ros_industrial(CAL_DATA, target=target_from_ros_industrial(CAL_DATA), out_dir=tmp_path / "ros",
                                       camera=camera_from_ros_industrial(CAL_DATA))
@@ -25,7 +31,7 @@ def test_ros_industrial_set_converts_and_loads(tmp_path):
     assert ds.n_views == 15 and ds.setup == "eye_in_hand"  # static_camera: false
     assert ds.declared["format"] == "xyz_quat_xyzw" and ds.declared["unit"] == "m" and ds.declared["frame"] == "gripper2base"
     assert ds.Ts_gripper2base[0, 0, 3] == pytest.approx(716.9496300523684, abs=1e-9)  # x: 0.7169496300523684 m
-    entries = yaml.safe_load(CAL_DATA.read_text())["data"]
+    entries = _in_natural_order(yaml.safe_load(CAL_DATA.read_text())["data"])  # the views' order (images/2.png before 10)
     for T, entry in zip(ds.Ts_gripper2base, entries):
         pose = yaml.safe_load((ROS_I / entry["pose"]).read_text())
         np.testing.assert_allclose(T[:3, 3], [1000 * pose[k] for k in "xyz"], rtol=0, atol=1e-9)
@@ -43,7 +49,7 @@ def test_ros_industrial_images_by_reference(tmp_path):
     assert not (out / "images").exists()
     ds = load_dataset(out)
     assert ds.camera is None
-    assert [p.resolve() for p in ds.images] == [(ROS_I / e["image"]).resolve() for e in yaml.safe_load(CAL_DATA.read_text())["data"]]
+    assert [p.resolve() for p in ds.images] == [(ROS_I / e["image"]).resolve() for e in _in_natural_order(yaml.safe_load(CAL_DATA.read_text())["data"])]
     first_row = (out / "poses.csv").read_text().splitlines()[1]
     assert first_row.startswith("../") and first_row.split(",")[0].endswith("images/0.png")
 

@@ -103,7 +103,7 @@ def test_a_robot_pose_off_by_5_mm_is_flagged(case, tmp_path):
     assert res.views[3].correction_flag and any(res.views[3].image in w and "Mahalanobis" in w for w in res.warnings)
     d = res.to_dict()
     assert d["robot_corrections"]["views"][3]["flagged"] and d["views"][3]["robot_correction_flag"]
-    text = calibrate.format_result(res)
+    text = " ".join(calibrate.format_result(res).split())  # the report wraps at 100 columns
     assert "robot-pose corrections inferred by ba_full" in text and "1 of 8 views flagged" in text
     assert "whole fit: χ² = " in text
 
