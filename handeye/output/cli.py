@@ -90,8 +90,10 @@ def _write_text_atomic(path: str, text: str, option: str = "--json") -> None:
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)  # the permissions of a plain open(), not mkstemp's 0600
         os.replace(tmp, p)
-    except BaseException:
+    except BaseException as exc:
         Path(tmp).unlink(missing_ok=True)
+        if isinstance(exc, OSError) and exc.strerror and not exc.filename:  # say which file (main: one line, status 1)
+            raise OSError(exc.errno, exc.strerror, str(p)) from None
         raise
 
 

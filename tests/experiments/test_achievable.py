@@ -87,7 +87,10 @@ def test_format_names_every_row_and_marks_what_does_not_apply(table):
     text = planning.format_achievable(table)
     for r in table["cells"]["nominal"]["rows"]:
         assert r["protocol"] in text
-    rotation_lines = [line for line in text.splitlines() if "rotations," in line]
+    lines = text.splitlines()
+    assert all(len(line) <= 100 for line in lines)
+    # a protocol's name has its own line, its numbers the next one
+    rotation_lines = [lines[k + 1] for k, line in enumerate(lines) if line.startswith("  rotations,")]
     assert len(rotation_lines) == len(planning.ROTATION_VIEWS) and all(line.split()[-4] == "—" for line in rotation_lines)  # the paper column
 
 

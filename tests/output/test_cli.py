@@ -131,7 +131,7 @@ def test_an_oserror_is_one_line_with_status_1_and_leaves_no_partial_file(tmp_pat
     out = tmp_path / "report.json"
     assert main(["reproduce", "--json", str(out)]) == 1
     err = capsys.readouterr().err
-    assert err == "handeye reproduce: error: No space left on device\n" or err.endswith(" reproduce: error: No space left on device\n")
+    assert err.endswith(f" reproduce: error: No space left on device: {out}\n") and len(err.splitlines()) == 1
     assert list(tmp_path.iterdir()) == []  # neither the file nor its temporary
 
 
