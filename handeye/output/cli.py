@@ -3,7 +3,9 @@
 What every command promises (:func:`main`): bad input ends with one line naming the option and exit status 2;
 a file system error (``OSError``) with one line and status 1; Ctrl-C with one line and status 130 — never a
 traceback, and never a partial file (outputs are written to a temporary name in their folder, then renamed).
-Every output path is checked writable before any work (:data:`OUTPUT_OPTIONS`).
+Every output path is checked writable before any work (:data:`OUTPUT_OPTIONS`).  Each JSON a command writes
+has a JSON Schema (draft 2020-12) in ``handeye/output/schemas/<command>.schema.json`` (the study's results file:
+``study_results.schema.json``).
 """
 
 from __future__ import annotations

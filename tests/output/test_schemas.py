@@ -4,11 +4,10 @@ import copy
 import json
 from pathlib import Path
 
+import jsonschema  # the dev extra's: a missing validator fails here rather than skipping the check
 import pytest
 
 import handeye.output
-
-jsonschema = pytest.importorskip("jsonschema")
 
 SCHEMAS = Path(handeye.output.__file__).parent / "schemas"
 ROOT = Path(__file__).resolve().parents[2]
