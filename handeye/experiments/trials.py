@@ -1,7 +1,7 @@
 """Running Monte Carlo trials and summarising their errors, the same way in every experiment.
 
 * :func:`worker_pool` and :func:`run_trials` — one process-pool helper and one trial loop with one
-  progress bar (``tqdm``, on stderr);
+  progress bar (:func:`handeye.core.console.progress_bar`: on stderr, off when it is not a terminal);
 * :func:`errors_deg_mm` — the error of an estimate against the truth, (degrees, mm);
 * :func:`summarise_errors` — median, RMS and 95th percentile with bootstrap 95 % intervals.
 """
@@ -15,9 +15,8 @@ from typing import Any, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike
-from tqdm import tqdm
-
 from ..core.metrics import x_error
+from ..core.console import progress_bar
 from ..core.validation import Array
 
 Job = TypeVar("Job")
@@ -27,16 +26,35 @@ Result = TypeVar("Result")
 MIN_JOBS_FOR_POOL = 20
 
 
+def _ignore_interrupt() -> None:
+    """A worker's initializer: Ctrl-C is the parent's to handle (one message), not every worker's (a traceback each)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 @contextlib.contextmanager
 def worker_pool(workers: int) -> Iterator[Executor | None]:
-    """A process pool of `workers` processes (None for one worker), shut down on exit."""
+    """A process pool of `workers` processes (None for one worker), shut down on exit.
+
+    The workers ignore Ctrl-C; on any error in the parent the trials not yet started are cancelled, and on Ctrl-C
+    the workers are stopped at once (so that the command ends in a moment, not when the running trials end).
+    """
     if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
         raise ValueError(f"`workers`: expected a whole number ≥ 1, got {workers!r}")
     if workers == 1:
         yield None
         return
-    with ProcessPoolExecutor(max_workers=int(workers)) as pool:
+    pool = ProcessPoolExecutor(max_workers=int(workers), initializer=_ignore_interrupt)
+    try:
         yield pool
+    except BaseException as exc:
+        if isinstance(exc, KeyboardInterrupt):  # the user wants out now: the running trials' results are not wanted either
+            for process in list((getattr(pool, "_processes", None) or {}).values()):
+                process.terminate()
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
 
 
 def run_trials(trial: Callable[[Job], Result], jobs: Sequence[Job], *, pool: Executor | None = None, progress: bool = False,
@@ -51,7 +69,7 @@ def run_trials(trial: Callable[[Job], Result], jobs: Sequence[Job], *, pool: Exe
         results = pool.map(trial, jobs, chunksize=chunk)
     else:
         results = map(trial, jobs)
-    return list(tqdm(results, total=len(jobs), desc=desc, disable=not progress, leave=False, unit="trial"))
+    return list(progress_bar(results, total=len(jobs), desc=desc, enabled=progress, unit="trial"))
 
 
 def errors_deg_mm(estimate: ArrayLike, truth: ArrayLike) -> tuple[float, float]:
