@@ -60,11 +60,16 @@ def progress_bar(iterable: Iterable | None = None, *, desc: str, total: int | No
 WIDTH = 100
 
 
+#: A number and the unit after it (kept together when a line is wrapped).
+_NUMBER_UNIT = re.compile(r"(\d) (?=(?:%|°|mm|px|deg|s|m)(?![A-Za-z]))")
+
+
 def fit_width(text: str, width: int = WIDTH) -> str:
     """`text` with every line longer than `width` wrapped at spaces, continuations indented 2 more than the line.
 
     A line's leading spaces (and a list marker such as ``"12. "`` or ``"- "``) set the continuation's indent;
-    a single word longer than the width is left whole rather than cut.
+    a single word longer than the width is left whole rather than cut, and a number stays on the line of its
+    unit (``99.9 %``, ``3.2 mm``).
     """
     out = []
     for line in text.split("\n"):
@@ -74,8 +79,10 @@ def fit_width(text: str, width: int = WIDTH) -> str:
         indent = re.match(r" *", line).group()
         marker = re.match(r" *(\d+\.|[-•*]) ", line)
         hang = " " * (len(marker.group()) if marker else len(indent) + 2)
-        out.extend(textwrap.wrap(line[len(indent):], width=width, initial_indent=indent, subsequent_indent=hang,
-                                 break_long_words=False, break_on_hyphens=False))
+        glued = _NUMBER_UNIT.sub("\\1\N{NO-BREAK SPACE}", line[len(indent):])  # textwrap breaks at ASCII spaces only
+        out.extend(part.replace("\N{NO-BREAK SPACE}", " ")
+                   for part in textwrap.wrap(glued, width=width, initial_indent=indent, subsequent_indent=hang,
+                                             break_long_words=False, break_on_hyphens=False))
     return "\n".join(out)
 
 

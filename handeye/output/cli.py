@@ -438,7 +438,7 @@ def build_parser() -> argparse.ArgumentParser:
     book.add_argument("dir", metavar="DIR", nargs="?", default="build/book",
                       help="the book's folder (default build/book); a book built earlier there is replaced, any other content refused")
     book.add_argument("--source", metavar="DIR", default=None,
-                      help="the project's folder with README.md, notebooks/, figures/ (default: the checkout the package runs from)")
+                      help="the project's folder with README.md, docs/, notebooks/, figures/ (default: the checkout the package runs from)")
     book.set_defaults(func=_book)
     return parser
 

@@ -28,7 +28,7 @@ from ..core.validation import Array
 
 @dataclass
 class QuantityReport:
-    """One row of the report (see the JSON schema in the README)."""
+    """One row of the report (its JSON shape: docs/json.md; schema: handeye/output/schemas/reproduce.schema.json)."""
 
     name: str
     source: str
@@ -149,7 +149,7 @@ def _t_note(rc: _Recomputation, printed: Array, variants: dict[str, Array], tol:
             f"|eP| = {np.linalg.norm(rc.recomputed['eP']):.0f} mm; other variants within it: {', '.join(within) or 'none'}")
 
 
-#: Variants shown next to a derived quantity, in order (see the JSON schema in the README).
+#: Variants shown next to a derived quantity, in order (its JSON shape: docs/json.md; schema: handeye/output/schemas/reproduce.schema.json).
 VARIANTS = {"B": (_uncorrected_inputs,), "R": (_other_rotation_methods,), "X": (_other_rotation_methods,),
             "T": (_other_rotation_methods, _printed_r, _other_touch_views), "eP": (_cp_of_w1,)}
 

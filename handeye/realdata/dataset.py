@@ -42,9 +42,10 @@
                                      # published: an assumption). Without the table ba_full takes the package's
                                      # nominal arm (handeye.experiments.noise.NOMINAL) and a warning says so
 
-The views are taken in the natural order of their images' names relative to the folder (``img2`` before
-``img10``), which also name them in every report; the pose file's lines: a header row, then one row per view; blank lines and lines starting with ``#`` are
-skipped; row numbers in messages count data rows from 1, line numbers count every line of the file.
+The pose file's lines: a header row, then one row per view; blank lines and lines starting with ``#`` are
+skipped; row numbers in messages count data rows from 1, line numbers count every line of the file. The views
+are taken in the natural order of their images' paths relative to the folder (``img2`` before ``img10``), and
+those paths name them in every report.
 
 :func:`load_dataset` checks all of it before any computation and raises :class:`DatasetError` naming the file,
 the row (and line) or key, what was expected and what arrived.  Inside, everything is in mm and radians and

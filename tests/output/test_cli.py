@@ -222,6 +222,15 @@ def test_fit_width_wraps_at_spaces_and_keeps_the_indent():
     assert fit_width(text).replace("\n", " ").split() == text.replace("\n", " ").split()  # nothing lost
 
 
+def test_fit_width_keeps_a_number_with_its_unit():
+    # the break would fall between "99.9" and "%" (column 100), as it did in calibrate's χ² warning
+    line = "  " + "w" * 93 + " 99.9 % of the views, 3.2 mm and 0.5 px"
+    lines = fit_width(line).split("\n")
+    assert lines[1].lstrip().startswith("99.9 %")
+    assert all("\N{NO-BREAK SPACE}" not in part for part in lines)
+    assert fit_width(line).replace("\n", " ").split() == line.split()
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["reproduce", "simulate", "compare", "achievable", "study", "calibrate"])
 def test_every_console_line_fits_100_columns(command_runs, name):
