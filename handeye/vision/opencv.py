@@ -2,11 +2,19 @@
 
 OpenCV conventions met here: ``solvePnP`` returns the board → camera pose (``T_target2cam``,
 the paper's W); ``calibrateCamera`` returns ``K`` and ``(k1, k2, p1, p2, k3)``.
+
+Another machine, emulated: with ``HANDEYE_EMULATE_CORNER_JITTER_PX=1e-5`` in the environment, every point
+array a detector returns (:func:`detect_corners`, and :func:`detect_target` for chessboards, ChArUco
+boards and circle grids) is moved by that many pixels in a seeded random direction per point
+(``HANDEYE_EMULATE_CORNER_JITTER_SEED``, 0 by default) — the size of the differences between two CPUs'
+renderings and sub-pixel refinements.  Off by default; docs/reproducibility.md says what it is for.
 """
 
 from __future__ import annotations
 
 import itertools
+import os
+import zlib
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -23,6 +31,59 @@ def _cv2():
     import cv2  # imported lazily: importing handeye does no work
 
     return cv2
+
+
+# ---------------------------------------------------------------- emulating another machine
+#: Environment variable: move every point a detector returns by this many pixels (a random direction per point),
+#: to emulate another CPU, whose last-bit differences in rendering and sub-pixel refinement move corners by
+#: ~1e-5 px.  Unset, empty or 0: off (the default).  Read at every detection, never at import.
+JITTER_ENV = "HANDEYE_EMULATE_CORNER_JITTER_PX"
+#: Environment variable: the seed of that jitter (an integer, 0 by default).
+JITTER_SEED_ENV = "HANDEYE_EMULATE_CORNER_JITTER_SEED"
+
+
+def jitter_from_env() -> tuple[float, int]:
+    """``(amplitude_px, seed)`` of the emulated corner jitter, read from the environment now.
+
+    Returns ``(0.0, 0)`` when :data:`JITTER_ENV` is unset or empty (no jitter).
+
+    Raises
+    ------
+    ValueError
+        If either variable is not a number (naming the variable and what it holds).
+    """
+    raw, raw_seed = os.environ.get(JITTER_ENV, "").strip(), os.environ.get(JITTER_SEED_ENV, "").strip()
+    try:
+        amplitude = float(raw) if raw else 0.0
+    except ValueError:
+        raise ValueError(f"`{JITTER_ENV}`: expected a number of pixels (e.g. 1e-5), got {raw!r}") from None
+    if not np.isfinite(amplitude) or amplitude < 0:
+        raise ValueError(f"`{JITTER_ENV}`: expected a finite number of pixels ≥ 0, got {raw!r}")
+    try:
+        seed = int(raw_seed) if raw_seed else 0
+    except ValueError:
+        raise ValueError(f"`{JITTER_SEED_ENV}`: expected an integer seed, got {raw_seed!r}") from None
+    return amplitude, seed
+
+
+def jittered_points(points: ArrayLike, *, amplitude_px: float, rng: np.random.Generator) -> Array:
+    """`points` (n, 2) each moved by exactly `amplitude_px` pixels in a random direction (uniform on the circle)."""
+    uv = check_array(points, "points", (None, 2))
+    angle = rng.uniform(0.0, 2.0 * np.pi, size=len(uv))
+    return uv + amplitude_px * np.column_stack([np.cos(angle), np.sin(angle)])
+
+
+def _as_on_another_machine(points: Array, image: np.ndarray) -> Array:
+    """`points` jittered as :data:`JITTER_ENV` asks (unchanged when it is off).
+
+    The generator is seeded with :data:`JITTER_SEED_ENV` and the image's bytes, so the same image gets the same
+    jitter whatever the order of the calls (parallel workers, caches).
+    """
+    amplitude, seed = jitter_from_env()
+    if amplitude == 0.0:
+        return points
+    rng = np.random.default_rng([seed, zlib.crc32(np.ascontiguousarray(image).tobytes()), len(points)])
+    return jittered_points(points, amplitude_px=amplitude, rng=rng)
 
 
 def detect_corners(image: ArrayLike, board: Checkerboard, *, name: str = "image", subpix_window: int = 7) -> Array:
@@ -50,7 +111,7 @@ def detect_corners(image: ArrayLike, board: Checkerboard, *, name: str = "image"
             "(board partly outside the image, too blurred, or too small)")
     criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 50, 1e-4)
     corners = cv2.cornerSubPix(img, corners, (subpix_window, subpix_window), (-1, -1), criteria)
-    return corners.reshape(-1, 2).astype(np.float64)
+    return _as_on_another_machine(corners.reshape(-1, 2).astype(np.float64), img)
 
 
 #: The four orders a detector can return the inner corners of a board with 8 × 6 inner corners in:
@@ -298,7 +359,8 @@ def _detect_chessboard(img: np.ndarray, target, name: str):
         found, corners = cv2.findChessboardCornersSB(img, target.size, flags=cv2.CALIB_CB_NORMALIZE_IMAGE | cv2.CALIB_CB_ACCURACY)
         if not found:
             return tg.not_found(f"{exc}; findChessboardCornersSB finds none either")
-        uv, notes = corners.reshape(-1, 2).astype(np.float64), ("findChessboardCornersSB (findChessboardCorners failed)",)
+        uv = _as_on_another_machine(corners.reshape(-1, 2).astype(np.float64), img)
+        notes = ("findChessboardCornersSB (findChessboardCorners failed)",)
     n = len(uv)
     return tg.Detection(True, None, uv, target.object_points, np.arange(n, dtype=np.int64), notes=notes)
 
@@ -325,7 +387,7 @@ def _detect_charuco(img: np.ndarray, target, *, min_corners: int = 4):
                             f"at least {min_corners} needed (board not in view, wrong dictionary or size)")
     obj, uv = board.matchImagePoints(corners, ids)
     ids = np.asarray(ids, dtype=np.int64).ravel()
-    obj, uv = obj.reshape(-1, 3).astype(np.float64), uv.reshape(-1, 2).astype(np.float64)
+    obj, uv = obj.reshape(-1, 3).astype(np.float64), _as_on_another_machine(uv.reshape(-1, 2).astype(np.float64), img)
     centred = obj[:, :2] - obj[:, :2].mean(axis=0)
     if np.linalg.svd(centred, compute_uv=False)[-1] < 1e-6 * target.pitch_mm:
         return tg.not_found(f"ChArUco: the {len(ids)} corners seen are collinear (no pose from a line)")
@@ -348,6 +410,7 @@ def _detect_circles(img: np.ndarray, target):
         if not found:
             continue
         uv, sizes = tg.refine_dots(img, centres.reshape(-1, 2).astype(np.float64), dark=dark)
+        uv = _as_on_another_machine(uv, img)
         det = tg.Detection(True, None, uv, target.object_points, np.arange(len(uv), dtype=np.int64), notes=(how,), sizes_px=sizes)
         misfit = tg.plane_misfit(det)
         if misfit <= tg.PLANE_MISFIT:
