@@ -1,6 +1,8 @@
-"""The figures: committed files are what `python -m handeye figures` writes now (byte for byte), one colour per method
+"""The figures: committed files are what `python -m handeye figures` writes now (byte for byte, or to a stated
+tolerance where a figure draws numbers that come through rendered images and detection), one colour per method
 everywhere, tick labels and point labels that do not overlap, legends that hide no data, a unit on every axis."""
 
+import re
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -16,6 +18,44 @@ from handeye.world.scene import paper_scene
 NAMES = [*FIGURES, *STUDY_FIGURES]
 
 COMMITTED = Path(__file__).resolve().parents[2] / "figures"
+
+#: Figures that draw numbers coming through rendered images, corner detection, Zhang calibration and PnP (Figure 4's
+#: simulated panel): their last digits differ between machines (docs/reproducibility.md), so what a reader sees is
+#: compared to a tolerance — the SVG's drawing with every coordinate to SVG_ATOL_PT, the PNG's pixels to
+#: PNG_LEVELS — and every other figure byte for byte.
+TOLERANT_FIGURES = {"fig4_extrinsics"}
+#: Moving every detected corner by 1e-5 px (HANDEYE_EMULATE_CORNER_JITTER_PX) moves Figure 4's SVG coordinates by
+#: at most 1.2e-4 pt (seeds 1 and 2): 1.2e-3 pt at the 1e-4 px allowed between machines
+#: (handeye.output.display.CROSS_MACHINE_CORNER_PX); 0.01 pt leaves a factor of 8 on top.  A changed drawing (a line
+#: more or less, another label, colour or style) changes the SVG's text, which stays exact.
+SVG_ATOL_PT = 0.01
+#: The same corner moves change at most 1 gray level in ~120 PNG pixels (antialiased edges; 10× the move: ≤ 10 levels).
+#: A marker may also snap to the neighbouring pixel (Agg draws markers on whole pixels): at most 0.05 % of the
+#: pixels (300 of Figure 4's 600,000; its three origin dots have ~100 edge pixels) may differ by more.
+PNG_LEVELS, PNG_FRACTION_BEYOND = 16, 5e-4
+_SVG_NUMBER = re.compile(r"-?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
+
+
+def svg_difference(committed: str, fresh: str) -> str | None:
+    """None if two SVGs draw the same up to SVG_ATOL_PT in every number, else what differs."""
+    a, b = _SVG_NUMBER.findall(committed), _SVG_NUMBER.findall(fresh)
+    if _SVG_NUMBER.sub("#", committed) != _SVG_NUMBER.sub("#", fresh) or len(a) != len(b):
+        return "the drawing differs (elements, text or style), not only its coordinates"
+    worst = max((abs(float(x) - float(y)) for x, y in zip(a, b)), default=0.0)
+    return None if worst <= SVG_ATOL_PT else f"a coordinate moved by {worst:.3g} pt (tolerance {SVG_ATOL_PT} pt)"
+
+
+def png_difference(committed: Path, fresh: Path) -> str | None:
+    """None if two PNGs agree to PNG_LEVELS gray levels in all but PNG_FRACTION_BEYOND of the pixels, else what differs."""
+    from PIL import Image
+
+    a = np.asarray(Image.open(committed).convert("RGBA"), dtype=int)
+    b = np.asarray(Image.open(fresh).convert("RGBA"), dtype=int)
+    if a.shape != b.shape:
+        return f"size {a.shape[1]} × {a.shape[0]} px against {b.shape[1]} × {b.shape[0]} px"
+    beyond = int((np.abs(a - b).max(axis=2) > PNG_LEVELS).sum())
+    allowed = PNG_FRACTION_BEYOND * a.shape[0] * a.shape[1]
+    return None if beyond <= allowed else f"{beyond} pixels differ by more than {PNG_LEVELS} levels (at most {allowed:.0f} may)"
 
 
 @pytest.fixture(scope="module")
@@ -38,7 +78,34 @@ def test_every_figure_is_written_as_png_and_svg(fresh):
 def test_committed_figure_is_not_stale(fresh, name):
     committed = COMMITTED / name
     assert committed.exists(), f"{committed} is missing: run `python -m handeye figures`"
-    assert committed.read_bytes() == fresh[name].read_bytes(), f"{name} is stale: run `python -m handeye figures`"
+    stem, ext = name.rsplit(".", 1)
+    if stem in TOLERANT_FIGURES:
+        why = svg_difference(committed.read_text(), fresh[name].read_text()) if ext == "svg" else png_difference(committed, fresh[name])
+        assert why is None, f"{name} is stale ({why}): run `python -m handeye figures`"
+    else:
+        assert committed.read_bytes() == fresh[name].read_bytes(), f"{name} is stale: run `python -m handeye figures`"
+
+
+def test_the_tolerant_comparison_sees_a_changed_drawing_and_passes_a_moved_coordinate():
+    svg = '<path d="M 10.000000 20.500000 L 30.250000 40.000000" style="stroke: #1f77b4"/>'
+    assert svg_difference(svg, svg.replace("20.500000", "20.503000")) is None
+    assert "moved by 0.03 pt" in svg_difference(svg, svg.replace("20.500000", "20.530000"))
+    assert "drawing differs" in svg_difference(svg, svg.replace("#1f77b4", "#ff7f0e"))
+    assert "drawing differs" in svg_difference(svg, svg.replace(" L 30.250000 40.000000", ""))
+
+
+def test_the_pixel_comparison_passes_antialiasing_and_sees_a_changed_figure(tmp_path):
+    from PIL import Image
+
+    rng = np.random.default_rng(11)
+    base = rng.integers(0, 256, size=(100, 200, 3), dtype=np.uint8)
+    paths = {}
+    for label, img in (("base", base), ("aa", np.clip(base.astype(int) + rng.integers(-3, 4, base.shape), 0, 255)),
+                       ("changed", np.where(np.arange(200)[None, :, None] < 20, 255 - base, base))):
+        paths[label] = tmp_path / f"{label}.png"
+        Image.fromarray(np.asarray(img, dtype=np.uint8)).save(paths[label])
+    assert png_difference(paths["base"], paths["aa"]) is None
+    assert "pixels differ by more than 16 levels" in png_difference(paths["base"], paths["changed"])
 
 
 @pytest.mark.slow
