@@ -5,7 +5,7 @@ A cell tagged ``last-digit`` shows numbers that come through rendered images, de
 each printed at a precision its cross-machine difference stays below (docs/reproducibility.md derives them from the
 sensitivities).  Such a number can still round the other way on another machine, so nbval compares these cells with
 every printed number allowed to differ by one unit in its last printed digit — exactly a rounding flip — and
-everything else (text, other digits, the number of numbers) exact.
+everything else (text, integers, the number of numbers) exact.
 """
 
 import re
@@ -14,7 +14,8 @@ import pytest
 
 #: The tag of a cell whose numbers may differ by one unit in their last printed digit.
 LAST_DIGIT_TAG = "last-digit"
-_NUMBER = re.compile(r"[-−]?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?")
+#: A printed number (not the digits inside a name such as W1 or DICT_5X5_100).
+_NUMBER = re.compile(r"(?<![\w.])[-−]?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?")
 
 
 def pytest_collectstart(collector):
@@ -29,20 +30,27 @@ def _unit(token: str) -> float:
     return 10.0 ** (int(exponent or 0) - decimals)
 
 
+def _is_decimal(token: str) -> bool:
+    """A number printed with a decimal point or an exponent; integers (counts, indices) must match exactly."""
+    return "." in token or "e" in token.lower()
+
+
 def _value(token: str) -> float:
     return float(token.replace("−", "-"))
 
 
 def within_last_digit(test: str, ref: str) -> bool:
-    """True if `test` is `ref` up to whitespace and up to one unit in the last printed digit of each number.
+    """True if `test` is `ref` up to spacing and up to one unit in the last printed digit of each number.
 
-    Both numbers must be printed to the same digit (a fixed format: numpy's trailing-zero stripping is not one).
+    Both numbers must be printed to the same digit (a fixed format: numpy's trailing-zero stripping is not one);
+    integers (counts, indices, image numbers) and the digits in names must agree exactly.
     """
     t_nums, r_nums = _NUMBER.findall(test), _NUMBER.findall(ref)
-    t_text, r_text = (" ".join(_NUMBER.sub("#", s).split()) for s in (test, ref))
+    t_text, r_text = (" ".join(_NUMBER.sub(" # ", s).split()) for s in (test, ref))  # spacing around numbers: alignment
     if t_text != r_text or len(t_nums) != len(r_nums):
         return False
-    return all(_unit(a) == _unit(b) and abs(_value(a) - _value(b)) <= _unit(a) * (1 + 1e-9) for a, b in zip(t_nums, r_nums))
+    return all(a == b or (_is_decimal(a) and _unit(a) == _unit(b) and abs(_value(a) - _value(b)) <= _unit(a) * (1 + 1e-9))
+               for a, b in zip(t_nums, r_nums))
 
 
 def _reconcile(test_outputs, ref_outputs):

@@ -1,4 +1,5 @@
-"""Display helpers for the notebooks: rounded matrices, figures shown inline as PNG.
+"""Display helpers for the notebooks: rounded matrices, fixed-format numbers at a reproducible precision, figures
+shown inline as PNG.
 
 Notebooks import these instead of defining helpers in cells.  Figures are rendered to PNG bytes
 here (with reproducible metadata) and displayed as images, so a notebook's stored output holds the
