@@ -439,14 +439,14 @@ def recommend(methods: list[MethodResult], *, criterion: str = DEFAULT_CRITERION
     lowest = min(score(m) for m in candidates)
     tied = [m for m in candidates if score(m) <= lowest * (1 + TIE_FRACTION)]
     best = tied[0]
-    why = f"{best.name}: lowest {label} ({score(best):.3f} {unit} RMS over the left-out views"
+    why = f"{best.name}: lowest {label} ({score(best):.2f} {unit} RMS over the left-out views"  # as the table shows it
     if len(tied) > 1:
         others = ", ".join(m.name for m in tied[1:])
         why += f"; tied within {TIE_FRACTION:.1%} with {others}, chosen as listed first"
     else:
         ranked = sorted(candidates, key=score)
         if len(ranked) > 1:
-            why += f"; next {ranked[1].name} {score(ranked[1]):.3f} {unit}"
+            why += f"; next {ranked[1].name} {score(ranked[1]):.2f} {unit}"
     return best.name, why + ")"
 
 
@@ -1129,7 +1129,7 @@ def _calibrate_stages(dataset: Dataset, names: list[str], *, method: str, force:
         m = results[0]
         attr, label, unit = CRITERIA[criterion]
         value = getattr(m, attr)
-        why = f"{method}: asked for (--method)" + (f"; {label} {value:.3f} {unit} RMS over the left-out views" if value is not None else "")
+        why = f"{method}: asked for (--method)" + (f"; {label} {value:.2f} {unit} RMS over the left-out views" if value is not None else "")
     best = next(m for m in results if m.name == recommended)
     for k in outlier_views(best.holdout_per_view_px):
         used[k].holdout_flag = f"held-out error {best.holdout_per_view_px[k]:.2f} px is an outlier (median {np.nanmedian(best.holdout_per_view_px):.2f} px)"
@@ -1174,7 +1174,9 @@ def format_result(result: CalibrationResult) -> str:
             lines += textwrap.wrap(f"{m.name:16s} refused: {m.refused}", width=WIDTH, subsequent_indent=" " * 17,
                                    break_long_words=False, break_on_hyphens=False)  # continuations under "refused"
             continue
-        lines.append(f"{m.name:16s} {f(m.holdout_reprojection_px):>11s} {f(m.holdout_translation_mm, 2):>11s} {f(m.holdout_rotation_deg):>10s} "
+        # held-out px to 0.01 px: on a simulated set the 3rd decimal moved by 3 units when every corner moved
+        # by 1e-4 px (docs/reproducibility.md), 10× the largest difference seen between two CPUs
+        lines.append(f"{m.name:16s} {f(m.holdout_reprojection_px, 2):>11s} {f(m.holdout_translation_mm, 2):>11s} {f(m.holdout_rotation_deg):>10s} "
                      f"{f(m.consistency_translation_mm, 2):>9s} {f(m.consistency_rotation_deg):>8s}")
     T = np.asarray(d[key])
     u, b = d["uncertainty"], d["uncertainty"]["bootstrap"]

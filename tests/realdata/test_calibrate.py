@@ -253,8 +253,8 @@ def test_recommend_ranks_by_the_held_out_board_pose_error_by_default():
 
     reproj = MethodResult(name="ba_reprojection", holdout_reprojection_px=0.20, holdout_translation_mm=0.40)
     full = MethodResult(name="ba_full", holdout_reprojection_px=0.22, holdout_translation_mm=0.18)
-    assert recommend([reproj, full]) == ("ba_full", "ba_full: lowest held-out board-pose error (0.180 mm RMS over the left-out views; "
-                                                    "next ba_reprojection 0.400 mm)")
+    assert recommend([reproj, full]) == ("ba_full", "ba_full: lowest held-out board-pose error (0.18 mm RMS over the left-out views; "
+                                                    "next ba_reprojection 0.40 mm)")
     assert recommend([reproj, full], criterion="reprojection_px")[0] == "ba_reprojection"
     with pytest.raises(ValueError, match=r"`criterion`: expected one of translation_mm, reprojection_px, got 'mm'"):
         recommend([reproj, full], criterion="mm")
