@@ -17,9 +17,9 @@ README = REPO / "README.md"
 DOCS = sorted((REPO / "docs").glob("*.md"))
 PAGES = [README, REPO / "CONTRIBUTING.md", *DOCS]
 
-# Pages other helpers write (issue 17); the README and the docs index link to them. Until they are merged a link to
-# them may dangle: test_pages_written_elsewhere_exist skips, naming them, so the gap is visible in `pytest -rs`.
-WRITTEN_ELSEWHERE = ("docs/reproducibility.md", "docs/from_opencv.md")
+# The pages of the two readers the README routes beyond its own paths: the reviewer of stored outputs and the
+# OpenCV user; both must exist and be linked from the README and the docs index.
+ROUTED_PAGES = ("docs/reproducibility.md", "docs/from_opencv.md")
 
 MAX_README_LINES = 150  # the issue's target: a README a newcomer reads in a minute
 MAX_PARAGRAPH_LINES = 6  # the issue's target, counted in lines of 120 characters (a long line counts as several)
@@ -95,8 +95,6 @@ def broken_links(path: Path, root: Path = REPO) -> list[str]:
         resolved = (path.parent / target).resolve() if target else path
         inside = resolved == root or root in resolved.parents
         where = f"{path.relative_to(root).as_posix()}:{k}: {url}"
-        if inside and not resolved.exists() and resolved.relative_to(root).as_posix() in WRITTEN_ELSEWHERE:
-            continue
         if not inside or not resolved.exists():
             broken.append(f"{where} (no such file)")
         elif anchor and resolved.suffix == ".md" and anchor not in anchors_of(resolved):
@@ -161,13 +159,10 @@ def test_every_relative_link_and_anchor_resolves(page):
     assert broken_links(page) == []
 
 
-def test_pages_written_elsewhere_exist():
-    missing = [name for name in WRITTEN_ELSEWHERE if not (REPO / name).is_file()]
+def test_the_routed_pages_exist_and_the_readme_links_them():
+    assert all((REPO / name).is_file() for name in ROUTED_PAGES)
     linked = {_rel((README.parent / url.partition("#")[0]).resolve()) for _, url in links_of(README)}
-    assert set(WRITTEN_ELSEWHERE) <= linked  # the README routes readers to both
-    if missing:
-        pytest.skip(f"not merged yet (written by other helpers of issue 17), linked from README.md and docs/README.md: "
-                    f"{', '.join(missing)}")
+    assert set(ROUTED_PAGES) <= linked  # the README routes readers to both
 
 
 @pytest.mark.parametrize("page", PAGES, ids=_rel)
@@ -181,7 +176,7 @@ def test_every_docs_page_is_in_the_docs_index_and_the_index_in_the_readme():
     index = REPO / "docs" / "README.md"
     listed = {_rel((index.parent / url.partition("#")[0]).resolve()) for _, url in links_of(index)}
     assert {_rel(p) for p in DOCS if p != index} <= listed
-    assert set(WRITTEN_ELSEWHERE) <= listed
+    assert set(ROUTED_PAGES) <= listed
     assert "docs/README.md" in {_rel((README.parent / url.partition("#")[0]).resolve()) for _, url in links_of(README)}
 
 
