@@ -42,6 +42,10 @@ ROTATION_ATOL = 1e-5
 #: Closest board distance (mm) taken as real: no camera images a calibration target from under 10 mm, while the
 #: same poses in metres put it 0.1–3 "mm" away.
 MIN_TARGET_DISTANCE_MM = 10.0
+#: Farthest median board distance (mm) taken as real: a board a camera can locate for hand-eye calibration sits
+#: 0.1–3 m away (20 m leaves a wide margin), while the same poses in millimetres passed with ``unit='m'`` put it
+#: 100–3000 "m" away.
+MAX_TARGET_DISTANCE_MM = 20_000.0
 
 
 def method_from_opencv(method: str | int) -> str:
@@ -69,11 +73,20 @@ def rotations_from_opencv(Rs: ArrayLike | Sequence[ArrayLike], name: str) -> Arr
 
     Parameters
     ----------
-    Rs : list of array_like, each shape (3, 3) or (3, 1) / (3,); or array_like, shape (n, 3, 3) or (n, 3, 1)
+    Rs : list of array_like, each shape (3, 3) or (3, 1) / (3,); or ndarray, shape (n, 3, 3), (n, 3, 1) or (n, 3)
         As ``cv2.calibrateHandEye`` takes them: rotation matrices, or rotation vectors (axis × angle, rad).
+        An (n, 3) array is n rotation vectors, one per row, except for n = 3: a (3, 3) array is one
+        rotation matrix as much as three rotation vectors, so it is refused (a list, or the vectors
+        stacked as (3, 3, 1), say which).
     name : str
         The argument's name, for the messages.
     """
+    if isinstance(Rs, np.ndarray) and Rs.ndim == 2 and Rs.shape[1] == 3:
+        if Rs.shape[0] == 3:
+            raise ValueError(f"`{name}`: expected a list of rotations (one per view) or an array stacking them, got one "
+                             "(3, 3) array, which is either one rotation matrix (one view) or three rotation vectors; "
+                             "pass a list, or stack rotation matrices as (n, 3, 3) and rotation vectors as (n, 3, 1)")
+        Rs = list(Rs)  # n rotation vectors, one per row
     out = []
     for i, R in enumerate(_items(Rs, name, "3 × 3 rotation matrices or 3 × 1 rotation vectors")):
         if np.shape(R) in ((3,), (3, 1), (1, 3)):
@@ -131,13 +144,19 @@ def _check_lengths(**lists: Array) -> int:
 
 
 def _check_unit(ts_target2cam_mm: Array, unit: str) -> None:
-    """Refuse board distances no camera images at: metres passed with ``unit='mm'``."""
+    """Refuse board distances no camera images at: metres passed with ``unit='mm'``, millimetres with ``unit='m'``."""
     distance = float(np.median(np.linalg.norm(ts_target2cam_mm, axis=1)))
+    shown = f"{distance:.3g} mm" if unit == "mm" else f"{distance / UNITS[unit]:.3g} m"
     if distance < MIN_TARGET_DISTANCE_MM:
         hint = ("metres? pass unit='m' (both lists in the same unit)" if unit == "mm" else
-            "pass the translations in metres, or in mm with unit='mm'")
+                "pass the translations in metres, or in mm with unit='mm'")
         raise ValueError(f"`t_target2cam`: expected the target at least {MIN_TARGET_DISTANCE_MM:g} mm from the camera, got a median "
-                         f"distance of {distance:.3g} mm with unit = {unit!r}; {hint}")
+                         f"distance of {shown} with unit = {unit!r}; {hint}")
+    if distance > MAX_TARGET_DISTANCE_MM:
+        hint = ("millimetres? pass unit='mm' (both lists in the same unit)" if unit == "m" else
+                "pass the translations in millimetres, or in metres with unit='m'")
+        raise ValueError(f"`t_target2cam`: expected the target at most {MAX_TARGET_DISTANCE_MM / 1000:g} m from the camera, got a "
+                         f"median distance of {shown} with unit = {unit!r}; {hint}")
 
 
 def calibrate_hand_eye(R_gripper2base: ArrayLike | Sequence[ArrayLike], t_gripper2base: ArrayLike | Sequence[ArrayLike],
@@ -151,7 +170,8 @@ def calibrate_hand_eye(R_gripper2base: ArrayLike | Sequence[ArrayLike], t_grippe
     R_gripper2base, t_gripper2base : list of array_like, each shape (3, 3) and (3, 1)
         The robot poses (gripper → base) as the controller reports them, one per view; an array
         stacking them, shape (n, 3, 3) and (n, 3) or (n, 3, 1), also does.  A rotation may be a 3 × 1
-        rotation vector, as OpenCV allows.
+        rotation vector, as OpenCV allows; stacked rotation vectors are (n, 3, 1), or (n, 3) for n ≠ 3
+        (a (3, 3) array is refused: one rotation matrix, or three rotation vectors?).
     R_target2cam, t_target2cam : list of array_like, each shape (3, 3) and (3, 1)
         The target → camera extrinsics of the same views (``cv2.solvePnP``'s ``rvec``, ``tvec``).
     method : str or int
@@ -160,8 +180,10 @@ def calibrate_hand_eye(R_gripper2base: ArrayLike | Sequence[ArrayLike], t_grippe
         (default ``"park"``; OpenCV's default is Tsai, which drops pose pairs rotated by less than
         17° or more than 116° and returns the identity when fewer than two remain).
     setup : {"eye_in_hand", "eye_to_hand"}
-        ``"eye_to_hand"`` (camera fixed, target on the gripper): pass the robot poses as they are,
-        not inverted as OpenCV's recipe does; the result is then ``(R_cam2base, t_cam2base)``.
+        ``"eye_to_hand"`` (camera fixed, target on the gripper): pass the robot poses as the controller
+        reports them; the result is then ``(R_cam2base, t_cam2base)``.  OpenCV's eye-to-hand recipe, the
+        inverted robot poses (base → gripper) with the default setup, gives the same answer; the two
+        together (inverted poses and ``"eye_to_hand"``) are refused.
     unit : {"mm", "m"}
         The unit of both translation lists; the result's translation is in the same unit.  The checks'
         tolerances are in millimetres, hence the question.
@@ -186,7 +208,8 @@ def calibrate_hand_eye(R_gripper2base: ArrayLike | Sequence[ArrayLike], t_grippe
     ValueError
         Malformed or mismatched lists, fewer than 3 views, an unknown method, setup or unit, robot and
         camera translations in different units, the target nearer than any camera focuses (metres
-        passed as mm), or (with `strict`) lists that fit far better read another way.
+        passed as mm) or farther than 20 m (millimetres passed with ``unit='m'``), or (with `strict`)
+        lists that fit far better read another way.
 
     Examples
     --------

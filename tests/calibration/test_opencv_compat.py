@@ -83,12 +83,60 @@ def test_every_input_shape_opencv_takes_gives_the_same_answer(eye_in_hand):
         np.testing.assert_allclose(other[1], reference[1], atol=atol)
 
 
+def test_stacked_rotation_vectors_are_accepted_as_rows_or_columns(eye_in_hand):
+    """Rotation vectors stacked (n, 3), one per row, as translations are, or (n, 3, 1): the list's answer."""
+    G, W, _ = eye_in_hand
+    reference = he.calibrate_hand_eye(*_lists(G, W))
+    rows_g = np.stack([he.rotvec_from_matrix(g[:3, :3]) for g in G])
+    rows_w = np.stack([he.rotvec_from_matrix(w[:3, :3]) for w in W])
+    for shape in ((len(G), 3), (len(G), 3, 1)):
+        R, t = he.calibrate_hand_eye(rows_g.reshape(shape), G[:, :3, 3], rows_w.reshape(shape), W[:, :3, 3])
+        np.testing.assert_allclose(R, reference[0], atol=1e-9)  # the matrices rebuilt from rotation vectors: 1e-9 as above
+        np.testing.assert_allclose(t, reference[1], atol=1e-9)
+
+
+def test_a_3_by_3_array_is_refused_as_ambiguous_with_both_ways_out(eye_in_hand):
+    """With 3 views, (3, 3) could be one rotation matrix or three rotation vectors: refused, saying how to stack them;
+    the ways the message names work."""
+    G, W, _ = eye_in_hand
+    G, W = G[:3], W[:3]
+    rows_g = np.stack([he.rotvec_from_matrix(g[:3, :3]) for g in G])
+    rows_w = np.stack([he.rotvec_from_matrix(w[:3, :3]) for w in W])
+    with pytest.raises(ValueError, match=r"^`R_gripper2base`: expected a list of rotations .* got one \(3, 3\) array, which is either "
+                                         r"one rotation matrix \(one view\) or three rotation vectors; pass a list, or stack .* "
+                                         r"rotation vectors as \(n, 3, 1\)$"):
+        he.calibrate_hand_eye(rows_g, G[:, :3, 3], rows_w, W[:, :3, 3])
+    reference = he.calibrate_hand_eye(*_lists(G, W))
+    for way in (lambda r: r.reshape(3, 3, 1), list):
+        R, t = he.calibrate_hand_eye(way(rows_g), G[:, :3, 3], way(rows_w), W[:, :3, 3])
+        np.testing.assert_allclose(R, reference[0], atol=1e-9)
+        np.testing.assert_allclose(t, reference[1], atol=1e-9)
+
+
 def test_eye_to_hand_returns_t_cam2base():
     d = simulated_design(setup="eye_to_hand")
     W = np.stack([he.invert_transform(d.T_cam2mount) @ G @ d.T_target2holder for G in d.Ts_gripper2base])
     R, t = he.calibrate_hand_eye(*_lists(d.Ts_gripper2base, W), setup="eye_to_hand")
     np.testing.assert_allclose(R, d.T_cam2mount[:3, :3], atol=1e-8)
     np.testing.assert_allclose(t.ravel(), d.T_cam2mount[:3, 3], atol=1e-6)
+
+
+def test_opencvs_eye_to_hand_recipe_gives_the_setup_answer_and_the_two_together_are_refused(rng):
+    """OpenCV's recipe (inverted robot poses, default setup) is the same AX = XB problem: the same T_cam2base as
+    setup="eye_to_hand" with the poses as reported, no warning, on noisy poses too; inverting AND declaring is refused."""
+    d = simulated_design(setup="eye_to_hand")
+    W = _noisy(np.stack([he.invert_transform(d.T_cam2mount) @ G @ d.T_target2holder for G in d.Ts_gripper2base]), rng)
+    Gi = np.stack([he.invert_transform(g) for g in d.Ts_gripper2base])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        recipe = he.calibrate_hand_eye(*_lists(Gi, W))
+        declared = he.calibrate_hand_eye(*_lists(d.Ts_gripper2base, W), setup="eye_to_hand")
+    np.testing.assert_allclose(recipe[0], declared[0], atol=SAME)  # the same solver on the same inverted poses
+    np.testing.assert_allclose(recipe[1], declared[1], atol=1e-9)  # mm, at ~1600 mm
+    np.testing.assert_allclose(recipe[1].ravel(), d.T_cam2mount[:3, 3], atol=5.0)  # 0.3 mm / 0.05° noise, 1.6 m away: 0.5–1.7 mm on seeds 0–4
+    with pytest.raises(ValueError, match=r"calibrate_hand_eye\('park', eye_to_hand\): the pose lists do not fit .*"
+                                         r"the robot poses are inverted .*or the setup is eye_in_hand"):
+        he.calibrate_hand_eye(*_lists(Gi, W), setup="eye_to_hand")
 
 
 def test_metres_with_unit_m_give_the_mm_answer_in_metres(eye_in_hand):
@@ -108,6 +156,14 @@ def test_metres_passed_as_mm_are_refused_with_the_fix(eye_in_hand):
         he.calibrate_hand_eye(Rg, [t / 1000 for t in tg], Rw, [t / 1000 for t in tw])
 
 
+def test_millimetres_passed_with_unit_m_are_refused_with_the_fix(eye_in_hand):
+    """In mm read as metres the board sits ~300 m from the camera, which no calibration images; refused above 20 m."""
+    G, W, _ = eye_in_hand
+    with pytest.raises(ValueError, match=r"^`t_target2cam`: expected the target at most 20 m from the camera, got a median "
+                                         r"distance of \d+ m with unit = 'm'; millimetres\? pass unit='mm'"):
+        he.calibrate_hand_eye(*_lists(G, W), unit="m")
+
+
 def test_robot_in_metres_camera_in_mm_is_refused(eye_in_hand):
     """OpenCV returns a wrong X silently; here the mix of units is named, with the user's argument names."""
     G, W, _ = eye_in_hand
@@ -125,7 +181,7 @@ def test_pure_translations_are_refused_before_solving():
 
 
 def test_inverted_robot_poses_are_refused_and_named(eye_in_hand):
-    """T_base2gripper passed as the robot poses (OpenCV's eye-to-hand recipe, or a slip): OpenCV answers; here it is named."""
+    """T_base2gripper passed as an eye-in-hand set's robot poses (a slip): OpenCV answers; here it is named."""
     G, W, _ = eye_in_hand
     Gi = np.stack([he.invert_transform(g) for g in G])
     with pytest.raises(ValueError, match=r"calibrate_hand_eye\('park', eye_in_hand\): the pose lists do not fit .*"
@@ -162,7 +218,8 @@ def test_consistent_data_raise_no_warning(eye_in_hand, rng):
 @pytest.mark.parametrize("change, message", [
     (lambda L: (L[0][:5], L[1], L[2], L[3]), r"expected one entry per view in each, got R_gripper2base = 5, t_gripper2base = 10"),
     (lambda L: tuple(x[:2] for x in L), r"`R_gripper2base`: expected at least 3 views \(2 motions\), got 2"),
-    (lambda L: (L[0][0], L[1], L[2], L[3]), r"`R_gripper2base`: expected a list of 3 × 3 rotation matrices .* got \(3, 3\)"),
+    (lambda L: (L[0][0], L[1], L[2], L[3]), r"`R_gripper2base`: expected a list of rotations .* got one \(3, 3\) array"),
+    (lambda L: (L[0][0][0], L[1], L[2], L[3]), r"`R_gripper2base`: expected a list of 3 × 3 rotation matrices .* got \(3,\)"),
     (lambda L: (L[0], L[1], [1.01 * r for r in L[2]], L[3]), r"`R_target2cam\[0\]`: expected a rotation matrix with orthonormal columns"),
     (lambda L: (L[0], L[0], L[2], L[3]), r"`t_gripper2base\[0\]`: expected a translation of shape \(3, 1\) or \(3,\), got shape \(3, 3\)"),
 ])
@@ -180,15 +237,18 @@ def test_unknown_setup_and_unit_are_refused(eye_in_hand):
         he.calibrate_hand_eye(*_lists(G, W), unit="cm")
 
 
-def test_the_docs_page_example_runs_and_shows_both_outcomes(capsys):
-    """docs/from_opencv.md's "Try it" block, run as written: the recovered t_cam2gripper, then the mix-up named."""
+def test_the_docs_page_example_runs_and_shows_each_outcome(capsys):
+    """docs/from_opencv.md's "Try it" block, run as written: the recovered t_cam2gripper, the mix-up named, then
+    eye-to-hand's t_cam2base by OpenCV's recipe and by `setup`, both the truth."""
     import re
     from pathlib import Path
 
     page = (Path(__file__).resolve().parents[2] / "docs" / "from_opencv.md").read_text(encoding="utf-8")
     (code,) = re.findall(r"```python\n(.*?)```", page.split("## Try it", 1)[1], flags=re.S)
     exec(compile(code, "docs/from_opencv.md", "exec"), {})
-    first, second = capsys.readouterr().out.splitlines()
+    first, second, third = capsys.readouterr().out.splitlines()
     truth = simulated_design().T_cam2mount[:3, 3]
     assert first == f"{np.round(truth, 3)} {np.round(truth, 3)}"
     assert "the robot poses are inverted" in second
+    truth = np.round(simulated_design(setup="eye_to_hand").T_cam2mount[:3, 3], 3)
+    assert third == f"{truth} {truth} {truth}"
