@@ -164,7 +164,8 @@ def test_a_source_without_notebooks_is_refused(tmp_path):
 def test_cli_bad_folder_is_status_2(tmp_path, capsys):
     (tmp_path / "x").write_text("")
     assert main(["book", str(tmp_path / "x")]) == 2
-    assert "book: error: `DIR`: expected a folder for the book" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "book: error: `DIR`: expected a folder" in err and "which is a file" in err and err.count("\n") == 1
 
 
 # ----------------------------------------------------------------------------------------- the built book
