@@ -45,12 +45,17 @@ def worker_pool(workers: int) -> Iterator[Executor | None]:
     if workers == 1:
         yield None
         return
+    import multiprocessing
+
+    # The executor has no public list of its worker processes (``_processes`` is private and may change): they are
+    # this process's multiprocessing children that did not exist before the pool (started lazily, when jobs arrive).
+    before = set(multiprocessing.active_children())
     pool = ProcessPoolExecutor(max_workers=int(workers), initializer=_ignore_interrupt)
     try:
         yield pool
     except BaseException as exc:
         if isinstance(exc, KeyboardInterrupt):  # the user wants out now: the running trials' results are not wanted either
-            for process in list((getattr(pool, "_processes", None) or {}).values()):
+            for process in set(multiprocessing.active_children()) - before:
                 process.terminate()
         pool.shutdown(wait=False, cancel_futures=True)
         raise

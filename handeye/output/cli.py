@@ -1,8 +1,11 @@
-"""Command line: ``handeye reproduce | simulate | calibrate | compare | study | achievable | figures | book``.
+"""The handeye command line: reproduce the paper's numbers, simulate, calibrate your own arm, compare the methods.
 
+The commands: ``reproduce``, ``simulate``, ``calibrate``, ``compare``, ``study``, ``achievable``, ``figures`` and
+``book`` (the first paragraph above is ``handeye --help``'s description: plain text, no markup).
 What every command promises (:func:`main`): bad input ends with one line naming the option and exit status 2;
-a file system error (``OSError``) with one line and status 1; Ctrl-C with one line and status 130 — never a
-traceback, and never a partial file (outputs are written to a temporary name in their folder, then renamed).
+a file system error (``OSError``) with one line and status 1; Ctrl-C with one line and status 130; a reader
+that stops reading (``| head``) with nothing more and status 141 — never a traceback, and never a partial file
+or an empty folder (outputs are written to a temporary name, then renamed).
 Every output path is checked writable before any work (:data:`OUTPUT_OPTIONS`).  Each JSON a command writes
 has a JSON Schema (draft 2020-12) in ``handeye/output/schemas/<command>.schema.json`` (the study's results file:
 ``study_results.schema.json``).
@@ -12,7 +15,9 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import errno
 import os
+import shlex
 import sys
 from collections.abc import Iterator
 from pathlib import Path
@@ -29,14 +34,21 @@ def prog_from_argv0(argv0: str) -> str:
 
 
 def _probe_writable(folder: Path, option: str, path: str) -> None:
-    """Create and remove a file in the existing `folder`; ``ValueError`` naming `option` if the system refuses."""
+    """Create and remove a file in the existing `folder`; ``ValueError`` naming `option` if the system refuses.
+
+    "Not writable" is said only when the system refuses the permission (``EACCES``, ``EPERM``, ``EROFS``); any other
+    refusal (``/proc``: "No such file or directory") is quoted as the system's words.
+    """
     import tempfile
 
     try:
         fd, tmp = tempfile.mkstemp(prefix=".handeye-probe.", dir=folder)
     except OSError as exc:
-        raise ValueError(f"`{option}`: expected a place that can be written, got {path!r}: folder {str(folder)!r} "
-                         f"is not writable ({exc.strerror or exc})") from None
+        if exc.errno in (errno.EACCES, errno.EPERM, errno.EROFS):
+            why = f"folder {str(folder)!r} is not writable ({exc.strerror or exc})"
+        else:
+            why = f"a file cannot be created in folder {str(folder)!r} (the system says: {exc.strerror or exc})"
+        raise ValueError(f"`{option}`: expected a place that can be written, got {path!r}: {why}") from None
     os.close(fd)
     os.unlink(tmp)
 
@@ -47,6 +59,11 @@ def _check_output_path(path: str, option: str = "--json") -> Path:
     if p.is_dir():
         raise ValueError(f"`{option}`: expected a file path, got {path!r}, which is a folder")
     if not p.parent.is_dir():
+        existing = p.parent
+        while not existing.exists() and existing != existing.parent:
+            existing = existing.parent
+        if existing.exists() and not existing.is_dir():  # /tmp/afile/x.json: the system would say "Not a directory"
+            raise ValueError(f"`{option}`: expected a file in an existing folder, got {path!r}, inside {str(existing)!r}, which is a file")
         raise ValueError(f"`{option}`: expected a file in an existing folder, got {path!r} (folder {str(p.parent)!r} does not exist)")
     _probe_writable(p.parent, option, path)
     return p
@@ -99,27 +116,51 @@ def _write_text_atomic(path: str, text: str, option: str = "--json") -> None:
         raise
 
 
+def _move_files_into(src: Path, dst: Path) -> None:
+    """Rename every file below `src` to the same place below the existing folder `dst` (sub-folders created)."""
+    for f in sorted(src.rglob("*")):
+        target = dst / f.relative_to(src)
+        if f.is_dir():
+            target.mkdir(exist_ok=True)
+        else:
+            os.replace(f, target)
+
+
 @contextlib.contextmanager
 def _staged_folder(folder: str) -> Iterator[Path]:
-    """A temporary folder inside `folder` (created) to write into; on success its files are renamed into `folder`.
+    """A temporary folder to write into; on success what it holds becomes `folder`, or is renamed into it.
 
-    Each file appears whole or not at all (``os.replace`` within one folder); on any error, Ctrl-C included,
-    the temporary folder is removed and `folder` keeps what it held.
+    A missing `folder` (and its missing parents) is staged in a hidden temporary folder beside it, in the nearest
+    folder that exists, and appears by one rename on success; an existing `folder` is staged inside itself and
+    receives its files one by one.  Each file appears whole or not at all (``os.replace`` within one file system);
+    on any error, Ctrl-C included, the temporary folder is removed: `folder` keeps what it held, and a folder
+    that did not exist is not created.
     """
     import shutil
     import tempfile
 
     out = Path(folder)
-    out.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=".handeye-", suffix=".tmp", dir=out))
+    if out.is_dir():
+        tmp = Path(tempfile.mkdtemp(prefix=".handeye-", suffix=".tmp", dir=out))
+        try:
+            yield tmp
+            _move_files_into(tmp, out)
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+        return
+    existing = out.absolute()
+    while not existing.exists():  # check_outputs has probed this one: it is a folder that takes new files
+        existing = existing.parent
+    first = out.absolute().relative_to(existing).parts[0]  # the missing folder below `existing` that the rename creates
+    tmp = Path(tempfile.mkdtemp(prefix=f".{first}.handeye-", suffix=".tmp", dir=existing))
     try:
-        yield tmp
-        for f in sorted(tmp.rglob("*")):
-            target = out / f.relative_to(tmp)
-            if f.is_dir():
-                target.mkdir(exist_ok=True)
-            else:
-                os.replace(f, target)
+        staged = tmp / out.absolute().relative_to(existing)
+        staged.mkdir(parents=True)  # a plain mkdir's permissions (mkdtemp's 0700 stays on `tmp`, which is not kept)
+        yield staged
+        if (existing / first).exists():  # created meanwhile by someone else: add the files to it
+            _move_files_into(tmp / first, existing / first)
+        else:
+            os.rename(tmp / first, existing / first)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 
@@ -145,7 +186,7 @@ def _write_json(path: str | None, data: object) -> None:
         import json
 
         _write_text_atomic(path, json.dumps(data, indent=1, ensure_ascii=False) + "\n")
-        _print(f"JSON written to {path}")
+        print(f"JSON written to {path}")  # not wrapped: a path with spaces stays on one line
 
 
 def _reproduce(args: argparse.Namespace) -> int:
@@ -159,7 +200,7 @@ def _reproduce(args: argparse.Namespace) -> int:
     _print(format_report(report))
     if args.json:
         _write_text_atomic(args.json, report.to_json() + "\n")
-        _print(f"\nJSON report written to {args.json}")
+        print(f"\nJSON report written to {args.json}")
     return 0
 
 
@@ -191,9 +232,10 @@ def _save_dataset(args: argparse.Namespace) -> int:
                                   design=args.design, n_views=args.views, pose_format=args.pose_format, unit=args.unit,
                                   angles=args.angles, frame=args.frame, intrinsics="zhang" if args.intrinsics == "zhang" else "given",
                                   noise=noise, sensor_noise=args.sensor_noise, overwrite=args.overwrite)
-    _print(f"simulated data set written to {out} ({args.setup}, {args.target}, {args.design}, {args.views} views, "
-          f"poses as {args.pose_format} in {args.unit}, {args.frame}); ground truth in {out}/truth.json")
-    _print(f"calibrate it with:  {args.prog} calibrate {out}")
+    print(f"simulated data set written to {out}")  # the paths not wrapped: one with spaces stays on one line
+    _print(f"  {args.setup}, {args.target}, {args.design}, {args.views} views, poses as {args.pose_format} in {args.unit}, {args.frame}")
+    print(f"ground truth in {Path(out) / 'truth.json'}")
+    print(f"calibrate it with:  {args.prog} calibrate {shlex.quote(str(out))}")
     return 0
 
 
@@ -217,7 +259,7 @@ def _calibrate(args: argparse.Namespace) -> int:
             paths = _in_folder(write_calibration_plots(result, staged), staged, args.plots)
             bar.update()
         for path in paths:
-            _print(f"plot written to {path}")
+            print(f"plot written to {path}")  # not wrapped: a path with spaces stays on one line
     return 0
 
 
@@ -252,7 +294,7 @@ def _simulate(args: argparse.Namespace) -> int:
         with _staged_folder(args.save_images) as staged:
             for k, img in enumerate(res.images):
                 write_image(staged / f"position_{'ABC'[k]}.png", img)
-        _print(f"{len(res.images)} images written to {args.save_images}" if res.images
+        print(f"{len(res.images)} images written to {args.save_images}" if res.images
               else "no images to save (corners were projected, not rendered)")
     _write_json(args.json, res.to_dict())
     return 0
@@ -282,7 +324,8 @@ def _study(args: argparse.Namespace) -> int:
     _write_json(args.json, result)
     if args.save_results:
         _write_text_atomic(args.save_results, results_text(result), "--save-results")
-        _print(f"results written to {args.save_results} (read them with handeye.experiments.study.load_results)")
+        print(f"results written to {args.save_results}")  # not wrapped: a path with spaces stays on one line
+        _print("  read them with handeye.experiments.study.load_results")
     return 0
 
 
@@ -382,7 +425,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.set_defaults(func=_simulate)
 
     cal = sub.add_parser("calibrate", help="calibrate a real arm from its own images and robot poses (a dataset.toml folder)")
-    cal.add_argument("folder", metavar="DIR", help="folder with dataset.toml (see handeye.realdata.dataset)")
+    cal.add_argument("folder", metavar="DIR", help="folder with dataset.toml (its format: docs/calibrate.md in the project)")
     cal.add_argument("--method", default="auto", help="auto (the lowest held-out error, see --rank-by; default) or a method name")
     cal.add_argument("--rank-by", choices=("translation_mm", "reprojection_px"), default="translation_mm",
                      help="what auto ranks by: the held-out board-pose error (mm; default) or the held-out reprojection error (px)")
@@ -443,32 +486,54 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: The exit status when the reader of stdout went away (``handeye compare | head -2``): 128 + SIGPIPE, as a shell shows it.
+EXIT_BROKEN_PIPE = 141
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run a command; its exit status: 0, 2 for bad input, 1 for a file system error, 130 for Ctrl-C.
+    """Run a command; its exit status: 0, 2 for bad input, 1 for a file system error, 130 for Ctrl-C, 141 for a closed pipe.
 
     Bad input (a ``ValueError`` naming the argument, or a missing input file) ends with its message and
     status 2; any other ``OSError`` (a disk full, a folder that became read-only) with one line and status 1;
-    Ctrl-C with one line and status 130.  None of them prints a traceback.
+    Ctrl-C with one line and status 130; stdout's reader gone (``| head``) silently with status 141 (what
+    the Python documentation recommends, "Note on SIGPIPE").  None of them prints a traceback.
     """
-    parser = build_parser()
+    prog = prog_from_argv0(sys.argv[0])  # known before the parser is built: Ctrl-C may come during its imports
     command = None
     try:
+        parser = build_parser()
         args = parser.parse_args(argv)
         command = args.command
-        args.prog = parser.prog
+        args.prog = prog
         check_outputs(args)  # before any computation: a long study must not fail at its very end
-        return args.func(args)
+        status = args.func(args)
+        sys.stdout.flush()  # a closed pipe is seen here, not at the interpreter's exit ("Exception ignored …")
+        return status
     except KeyboardInterrupt:
         from ..core.console import stderr_is_terminal
 
-        print(f"{chr(10) if stderr_is_terminal() else ''}{parser.prog}{' ' + command if command else ''}: interrupted (Ctrl-C); nothing more was written", file=sys.stderr)
+        print(f"{chr(10) if stderr_is_terminal() else ''}{prog}{' ' + command if command else ''}: interrupted (Ctrl-C); nothing more was written", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # before OSError: the reader has what it wanted, nothing to say
+        _silence_stdout()
+        return EXIT_BROKEN_PIPE
     except (ValueError, FileNotFoundError) as exc:
-        print(f"{parser.prog} {command}: error: {exc if isinstance(exc, ValueError) else _one_line(exc)}", file=sys.stderr)
+        print(f"{prog} {command}: error: {exc if isinstance(exc, ValueError) else _one_line(exc)}", file=sys.stderr)
         return 2
     except OSError as exc:
-        print(f"{parser.prog} {command}: error: {_one_line(exc)}", file=sys.stderr)
+        print(f"{prog} {command}: error: {_one_line(exc)}", file=sys.stderr)
         return 1
+
+
+def _silence_stdout() -> None:
+    """Point stdout's file descriptor at ``os.devnull``: the interpreter's last flush then fails no more."""
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, ValueError, OSError):  # not a file (a test's StringIO), or closed: nothing is flushed to a pipe
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, fd)
+    os.close(devnull)
 
 
 def _one_line(exc: BaseException) -> str:

@@ -878,7 +878,7 @@ class CalibrationResult:
           (:func:`robot_corrections`, or null), ``warnings``.
         """
         T = self.best.T_cam2mount
-        q = Rotation.from_matrix(T[:3, :3]).as_quat()  # x, y, z, w
+        q = Rotation.from_matrix(T[:3, :3]).as_quat(canonical=True)  # x, y, z, w with w ≥ 0 (q and -q: one rotation)
         names = ("T_cam2gripper", "T_gripper2cam") if self.setup == "eye_in_hand" else ("T_cam2base", "T_base2cam")
         cam = self.camera
         return {

@@ -72,7 +72,7 @@ from ..world.camera import PinholeCamera
 from .formats import (ANGLE_FORMATS, ANGLE_UNITS, POSE_COLUMNS, POSE_FORMATS, UNIT_SCALES_MM, DatasetError,
                       camera_from_opencv_yaml, check_euler_sequence, transform_from_row)
 
-__all__ = ["ARUCO_DICTIONARY_SIZES", "CameraSpec", "Dataset", "DatasetError", "TargetSpec", "load_dataset"]
+__all__ = ["ARUCO_DICTIONARY_SIZES", "CameraSpec", "Dataset", "DatasetError", "TargetSpec", "load_dataset", "natural_key"]
 
 SETUPS = ("eye_in_hand", "eye_to_hand")
 FRAMES = ("gripper2base", "base2gripper")
@@ -317,8 +317,11 @@ def _camera_from_table(t: _Table, root: Path) -> CameraSpec:
         raise DatasetError(f"{where} {exc}") from None
 
 
-def _natural_key(path: str) -> list:
-    """Sort key that puts ``img2`` before ``img10``: digit runs compare as numbers (re.split alternates text, digits)."""
+def natural_key(path: str) -> list:
+    """Sort key that puts ``img2`` before ``img10``: digit runs compare as numbers (re.split alternates text, digits).
+
+    :func:`load_dataset` takes the views in this order of their images' paths relative to the folder (:func:`view_name_of`).
+    """
     return [int(part) if part.isdigit() else part for part in re.split(r"(\d+)", path)]
 
 
@@ -354,7 +357,7 @@ def _listed_images(t: _Table, root: Path) -> list[Path] | None:
             matches = [p for p in root.glob(value) if p.is_file()]
         except (ValueError, NotImplementedError):
             raise DatasetError(f"{t.where('images')}: expected a glob relative to {root}, got {value!r}") from None
-        cells = sorted((p.relative_to(root).as_posix() for p in matches), key=_natural_key)
+        cells = sorted((p.relative_to(root).as_posix() for p in matches), key=natural_key)
         if not cells:
             raise DatasetError(f"{t.where('images')}: expected the glob {value!r} to match image files in {root}, it matches none")
     elif isinstance(value, list) and all(isinstance(x, str) for x in value):
@@ -499,7 +502,7 @@ def load_dataset(folder: str | os.PathLike) -> Dataset:
     camera_table = top.table("camera")
     camera = None if camera_table is None else _camera_from_table(camera_table, root)
     images, Ts_gripper2base, declared = _poses_from_table(top.table("poses"), root)
-    order = sorted(range(len(images)), key=lambda k: _natural_key(view_name_of(images[k], root)))  # stable: names are unique
+    order = sorted(range(len(images)), key=lambda k: natural_key(view_name_of(images[k], root)))  # stable: names are unique
     images, Ts_gripper2base = [images[k] for k in order], Ts_gripper2base[order]
     touch = top.table("touch")
     p_touch, touch_sigma = None, None

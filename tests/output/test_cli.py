@@ -38,9 +38,11 @@ def test_achievable_is_a_command_and_refuses_too_few_trials(capsys):
 
 # --- issue 17, item 4: the command line users expect ------------------------------------------------------------
 
+import errno
 import io
 import json
 import os
+import shlex
 import signal
 import subprocess
 import sys
@@ -135,6 +137,17 @@ def test_an_oserror_is_one_line_with_status_1_and_leaves_no_partial_file(tmp_pat
     assert list(tmp_path.iterdir()) == []  # neither the file nor its temporary
 
 
+def test_ctrl_c_while_the_parser_is_built_is_one_line_with_status_130(monkeypatch, capsys):
+    """The first fraction of a second (build_parser imports numpy): no traceback either."""
+    def interrupted():
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli, "build_parser", interrupted)
+    assert main(["reproduce"]) == 130
+    err = capsys.readouterr().err
+    assert err.strip() == f"{cli.prog_from_argv0(sys.argv[0])}: interrupted (Ctrl-C); nothing more was written"
+
+
 def test_ctrl_c_is_one_line_with_status_130(monkeypatch, capsys):
     import handeye.paper.reproduce as reproduce_module
 
@@ -150,9 +163,14 @@ def test_ctrl_c_is_one_line_with_status_130(monkeypatch, capsys):
 @pytest.mark.slow
 def test_ctrl_c_during_a_parallel_run_stops_at_once_without_a_traceback():
     """A real SIGINT to `compare` with two worker processes: one line, status 130, within a second or two."""
+    if not Path("/proc/self/stat").is_file():
+        pytest.skip("the worker processes are found in /proc")
     p = subprocess.Popen([PYTHON, "-m", "handeye", "compare", "--trials", "2000", "--workers", "2"], stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE, text=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    time.sleep(6)  # past the imports, inside the trials
+    deadline = time.monotonic() + 120  # past the imports, inside the trials: its two workers have started (however loaded the machine)
+    while len(_children_of(p.pid)) < 2:
+        assert p.poll() is None and time.monotonic() < deadline, "compare ended or never started its workers"
+        time.sleep(0.05)
     t0 = time.perf_counter()
     p.send_signal(signal.SIGINT)
     out, err = p.communicate(timeout=60)
@@ -161,16 +179,89 @@ def test_ctrl_c_during_a_parallel_run_stops_at_once_without_a_traceback():
     assert time.perf_counter() - t0 < 5  # the workers are stopped, not waited for (≈ 10 s for their chunks)
 
 
+def _children_of(pid: int) -> list[int]:
+    """The processes whose parent is `pid` (field 4 of /proc/<pid>/stat, after the parenthesised name)."""
+    children = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:  # ended meanwhile
+            continue
+        if int(fields[1]) == pid:
+            children.append(int(stat.parent.name))
+    return children
+
+
 def test_staged_folder_leaves_nothing_on_failure_and_whole_files_on_success(tmp_path):
     target = tmp_path / "plots"
     with pytest.raises(KeyboardInterrupt):
         with cli._staged_folder(str(target)) as staged:
             (staged / "a.png").write_bytes(b"half")
             raise KeyboardInterrupt
-    assert list(target.iterdir()) == []
+    assert list(tmp_path.iterdir()) == []  # no empty `plots` left behind, and no temporary folder beside it
     with cli._staged_folder(str(target)) as staged:
         (staged / "a.png").write_bytes(b"whole")
+    assert [p.name for p in tmp_path.iterdir()] == ["plots"]
     assert [p.name for p in target.iterdir()] == ["a.png"] and (target / "a.png").read_bytes() == b"whole"
+    assert target.stat().st_mode & 0o777 == 0o777 & ~_umask()  # a plain mkdir's permissions, not mkdtemp's 0700
+
+
+def _umask() -> int:
+    umask = os.umask(0)
+    os.umask(umask)
+    return umask
+
+
+def test_staged_folder_creates_missing_parents_only_on_success(tmp_path):
+    target = tmp_path / "a" / "b" / "plots"
+    with pytest.raises(OSError):
+        with cli._staged_folder(str(target)) as staged:
+            (staged / "sub").mkdir()
+            (staged / "sub" / "a.png").write_bytes(b"half")
+            raise OSError(28, "No space left on device")
+    assert list(tmp_path.iterdir()) == []
+    with cli._staged_folder(str(target)) as staged:
+        (staged / "sub").mkdir()
+        (staged / "sub" / "a.png").write_bytes(b"whole")
+    assert [p.relative_to(tmp_path).as_posix() for p in sorted(tmp_path.rglob("*"))] == [
+        "a", "a/b", "a/b/plots", "a/b/plots/sub", "a/b/plots/sub/a.png"]
+
+
+def test_staged_folder_adds_to_an_existing_folder_file_by_file(tmp_path):
+    target = tmp_path / "figures"
+    target.mkdir()
+    (target / "keep.txt").write_text("mine")
+    (target / "a.png").write_bytes(b"old")
+    with pytest.raises(KeyboardInterrupt):
+        with cli._staged_folder(str(target)) as staged:
+            (staged / "a.png").write_bytes(b"half")
+            raise KeyboardInterrupt
+    assert sorted(p.name for p in target.iterdir()) == ["a.png", "keep.txt"] and (target / "a.png").read_bytes() == b"old"
+    with cli._staged_folder(str(target)) as staged:
+        (staged / "a.png").write_bytes(b"new")
+    assert sorted(p.name for p in target.iterdir()) == ["a.png", "keep.txt"] and (target / "a.png").read_bytes() == b"new"
+    assert list(tmp_path.iterdir()) == [target]
+
+
+def test_ctrl_c_while_the_interrupted_plots_folder_is_missing_leaves_nothing(tmp_path, monkeypatch, capsys):
+    """`calibrate --plots DIR` interrupted while the plots are drawn: DIR is not created (it was, empty, before)."""
+    import handeye.output.figures as figures_module
+
+    def interrupted(result, folder):
+        (Path(folder) / "residuals.png").write_bytes(b"half")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(figures_module, "write_calibration_plots", interrupted)
+    import handeye.realdata.calibrate as calibrate_module
+
+    class Result:
+        def to_dict(self):
+            return {}
+
+    monkeypatch.setattr(calibrate_module, "calibrate_dataset", lambda *args, **kwargs: Result())
+    monkeypatch.setattr(calibrate_module, "format_result", lambda result: "")
+    assert main(["calibrate", "datasets/ros-industrial-test_set_10x10", "--plots", str(tmp_path / "plots")]) == 130
+    assert "interrupted (Ctrl-C)" in capsys.readouterr().err and list(tmp_path.iterdir()) == []
 
 
 class _Terminal(io.StringIO):
@@ -251,3 +342,110 @@ def test_calibrate_prints_the_translation_and_quaternion_of_its_json(command_run
     assert parse(q) == pytest.approx(data["quaternion_xyzw"], abs=5e-7)
     names = [v["image"] for v in data["views"]]
     assert names == [f"images/{k}.png" for k in range(15)]  # relative to the data set, natural order
+
+
+# --- review of issue 17: what the user reads --------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("below", ["x.json", "sub/x.json"])
+def test_an_output_inside_a_file_says_so(tmp_path, below, capsys):
+    a_file = tmp_path / "afile"
+    a_file.write_text("x")
+    assert main(["reproduce", "--json", str(a_file / below)]) == 2
+    err = capsys.readouterr().err
+    assert f"got {str(a_file / below)!r}, inside {str(a_file)!r}, which is a file" in err and "does not exist" not in err
+
+
+def test_a_missing_folder_is_still_said_missing(tmp_path, capsys):
+    assert main(["reproduce", "--json", str(tmp_path / "nowhere" / "x.json")]) == 2
+    assert f"(folder {str(tmp_path / 'nowhere')!r} does not exist)" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("code, words", [(errno.ENOENT, "a file cannot be created in folder {folder!r} (the system says: "),
+                                         (errno.EACCES, "folder {folder!r} is not writable ("),
+                                         (errno.EROFS, "folder {folder!r} is not writable (")])
+def test_not_writable_is_said_only_when_the_system_refuses_the_permission(tmp_path, monkeypatch, code, words):
+    """/proc answers "No such file or directory" to a new file: "not writable (No such file …)" contradicted itself."""
+    import tempfile
+
+    def refused(*args, **kwargs):
+        raise OSError(code, os.strerror(code))
+
+    monkeypatch.setattr(tempfile, "mkstemp", refused)
+    with pytest.raises(ValueError) as exc:
+        cli._check_output_path(str(tmp_path / "x.json"))
+    message = str(exc.value)
+    assert words.format(folder=str(tmp_path)) + os.strerror(code) + ")" in message
+    assert ("not writable" in message) == (code != errno.ENOENT)
+
+
+@pytest.mark.skipif(not Path("/proc/self").is_dir(), reason="a Linux /proc")
+def test_proc_is_not_called_unwritable_for_a_missing_file(capsys):
+    assert main(["reproduce", "--json", "/proc/x.json"]) == 2
+    err = capsys.readouterr().err
+    assert "`--json`: expected a place that can be written, got '/proc/x.json': " in err and "not writable (No such" not in err
+
+
+def test_a_reader_that_stops_reading_ends_the_command_silently_with_status_141():
+    """`handeye reproduce | head -2`: the pipe is closed before the report is written (its reader has gone)."""
+    p = subprocess.Popen([PYTHON, "-m", "handeye", "reproduce"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p.stdout.close()  # before the child has written anything (it is still importing): its first write meets a closed pipe
+    err = p.stderr.read().decode()
+    p.wait(timeout=120)
+    assert (p.returncode, err) == (141, "")  # 128 + SIGPIPE, what a shell shows
+
+
+def test_help_is_plain_text_without_markup():
+    text = build_parser().format_help()
+    description = text.split("\n\n")[1]
+    assert "``" not in text and ":func:" not in text and ":mod:" not in text
+    assert description.endswith(".") and description[0].isupper(), description
+
+
+def test_calibrate_help_points_to_the_format_page():
+    text = build_parser()._subparsers._group_actions[0].choices["calibrate"].format_help()
+    assert "docs/calibrate.md in the project" in " ".join(text.split())
+    assert (Path(__file__).resolve().parents[2] / "docs" / "calibrate.md").is_file()
+
+
+def test_a_long_path_with_spaces_is_printed_whole(tmp_path, capsys):
+    folder = tmp_path / ("a folder with spaces " * 4).strip()
+    folder.mkdir()
+    out = folder / "the report.json"
+    assert len(f"JSON report written to {out}") > WIDTH  # fit_width would have broken it at a space
+    assert main(["reproduce", "--json", str(out)]) == 0
+    assert f"\nJSON report written to {out}\n" in capsys.readouterr().out
+    assert main(["compare", "--trials", "2", "--workers", "1", "--quiet", "--json", str(out)]) == 0
+    assert f"\nJSON written to {out}\n" in capsys.readouterr().out
+
+
+def test_the_calibrate_hint_of_a_saved_data_set_quotes_its_path(tmp_path, capsys):
+    out = tmp_path / ("my data set " * 8).strip()
+    assert main(["simulate", "--save-dataset", str(out), "--views", "3"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    hint = next(line for line in lines if line.startswith("calibrate it with:"))
+    assert shlex.split(hint.split(":", 1)[1])[-2:] == ["calibrate", str(out)]
+    assert f"simulated data set written to {out}" in lines and f"ground truth in {out / 'truth.json'}" in lines
+
+
+@pytest.mark.slow
+def test_eye_to_hand_calibration_prints_a_quaternion_with_w_positive_and_plots_whole_paths(tmp_path, capsys):
+    """The simulated eye-to-hand camera (T_cam2base ≈ 156° about (0.51, 0.79, −0.33)): scipy gives w = −0.21 unless canonical."""
+    import numpy as np
+    from scipy.spatial.transform import Rotation
+
+    from handeye.realdata.simulated import write_simulated_dataset
+
+    folder = write_simulated_dataset(tmp_path / "e2h", rng=np.random.default_rng(3), setup="eye_to_hand", n_views=5)
+    truth = np.array(json.loads((folder / "truth.json").read_text())["T_cam2base"])
+    assert Rotation.from_matrix(truth[:3, :3]).as_quat()[3] < -0.1  # what the JSON held before as_quat(canonical=True)
+    plots = tmp_path / ("the plots of a calibration " * 4).strip()
+    assert main(["calibrate", str(folder), "--bootstrap", "5", "--json", str(tmp_path / "e2h.json"), "--plots", str(plots)]) == 0
+    out = capsys.readouterr().out
+    data = json.loads((tmp_path / "e2h.json").read_text())
+    q = np.array(data["quaternion_xyzw"])
+    assert q[3] > 0.1  # the same rotation, the sign that has w ≥ 0
+    np.testing.assert_allclose(Rotation.from_quat(q).as_matrix(), np.array(data["T_cam2base"])[:3, :3], atol=2e-6)  # T to 6 decimals
+    assert f"[{', '.join(f'{x:.6f}' for x in q)}]" in out  # the console shows the JSON's quaternion
+    written = [line.removeprefix("plot written to ") for line in out.splitlines() if line.startswith("plot written to ")]
+    assert written and all(Path(p).is_file() and Path(p).parent == plots for p in written)

@@ -1,6 +1,5 @@
 """Converters (ROS-Industrial, ViSP) write a folder that load_dataset reads back; OpenCV FileStorage camera files."""
 
-import re
 from pathlib import Path
 
 import numpy as np
@@ -9,7 +8,7 @@ import yaml
 from PIL import Image
 from scipy.spatial.transform import Rotation
 
-from handeye.realdata.dataset import CameraSpec, DatasetError, load_dataset
+from handeye.realdata.dataset import CameraSpec, DatasetError, load_dataset, natural_key
 from handeye.realdata.formats import (camera_from_opencv_yaml, camera_from_ros_industrial, dataset_from_ros_industrial,
                                       dataset_from_visp, pose_vector_from_visp_file, read_opencv_yaml,
                                       target_from_ros_industrial)
@@ -20,8 +19,12 @@ CHESSBOARD = {"type": "chessboard", "inner_corners": [8, 6], "square_mm": 30.0}
 
 
 def _in_natural_order(entries):
-    """cal_data.yaml's entries in the order load_dataset takes the views: by image name, digit runs as numbers."""
-    return sorted(entries, key=lambda e: [int(p) if p.isdigit() else p for p in re.split(r"(\d+)", Path(e["image"]).name)])
+    """cal_data.yaml's entries in the order load_dataset takes the views: the package's own key on the image paths.
+
+    load_dataset sorts on the path relative to the converted folder, ``images/<name>`` as in cal_data.yaml (the
+    first test checks it); by reference, on the paths into the ROS-I folder, which share their prefix.
+    """
+    return sorted(entries, key=lambda e: natural_key(e["image"]))
 
 
 def test_ros_industrial_set_converts_and_loads(tmp_path):
