@@ -5,7 +5,8 @@ The commands: ``reproduce``, ``simulate``, ``calibrate``, ``compare``, ``study``
 What every command promises (:func:`main`): bad input ends with one line naming the option and exit status 2;
 a file system error (``OSError``) with one line and status 1; Ctrl-C with one line and status 130; a reader
 that stops reading (``| head``) with nothing more and status 141 — never a traceback, and never a partial file
-or an empty folder (outputs are written to a temporary name, then renamed).
+(outputs are written to a temporary name, then renamed; a missing ``--plots``, ``--save-images`` or ``--outdir``
+folder appears only when its files are complete, :func:`_staged_folder`).
 Every output path is checked writable before any work (:data:`OUTPUT_OPTIONS`).  Each JSON a command writes
 has a JSON Schema (draft 2020-12) in ``handeye/output/schemas/<command>.schema.json`` (the study's results file:
 ``study_results.schema.json``).
@@ -148,13 +149,14 @@ def _staged_folder(folder: str) -> Iterator[Path]:
         finally:
             shutil.rmtree(tmp, ignore_errors=True)
         return
-    existing = out.absolute()
+    full = Path(os.path.abspath(out))  # "a/../b" as "b": the folders below `existing` are then the ones created
+    existing = full
     while not existing.exists():  # check_outputs has probed this one: it is a folder that takes new files
         existing = existing.parent
-    first = out.absolute().relative_to(existing).parts[0]  # the missing folder below `existing` that the rename creates
+    first = full.relative_to(existing).parts[0]  # the missing folder below `existing` that the rename creates
     tmp = Path(tempfile.mkdtemp(prefix=f".{first}.handeye-", suffix=".tmp", dir=existing))
     try:
-        staged = tmp / out.absolute().relative_to(existing)
+        staged = tmp / full.relative_to(existing)
         staged.mkdir(parents=True)  # a plain mkdir's permissions (mkdtemp's 0700 stays on `tmp`, which is not kept)
         yield staged
         if (existing / first).exists():  # created meanwhile by someone else: add the files to it

@@ -38,6 +38,7 @@ def test_achievable_is_a_command_and_refuses_too_few_trials(capsys):
 
 # --- issue 17, item 4: the command line users expect ------------------------------------------------------------
 
+import contextlib
 import errno
 import io
 import json
@@ -167,13 +168,21 @@ def test_ctrl_c_during_a_parallel_run_stops_at_once_without_a_traceback():
         pytest.skip("the worker processes are found in /proc")
     p = subprocess.Popen([PYTHON, "-m", "handeye", "compare", "--trials", "2000", "--workers", "2"], stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE, text=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    deadline = time.monotonic() + 120  # past the imports, inside the trials: its two workers have started (however loaded the machine)
-    while len(_children_of(p.pid)) < 2:
-        assert p.poll() is None and time.monotonic() < deadline, "compare ended or never started its workers"
-        time.sleep(0.05)
-    t0 = time.perf_counter()
-    p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=60)
+    try:
+        deadline = time.monotonic() + 120  # past the imports, inside the trials: its two workers have started (however loaded)
+        while len(_children_of(p.pid)) < 2:
+            assert p.poll() is None and time.monotonic() < deadline, "compare ended or never started its workers"
+            time.sleep(0.05)
+        t0 = time.perf_counter()
+        p.send_signal(signal.SIGINT)
+        out, err = p.communicate(timeout=60)
+    finally:  # a failure leaves no run behind: its workers, then itself
+        if p.poll() is None:
+            for pid in _children_of(p.pid):
+                with contextlib.suppress(ProcessLookupError):  # ended meanwhile
+                    os.kill(pid, signal.SIGKILL)
+            p.kill()
+            p.communicate()
     assert p.returncode == 130 and "Traceback" not in err, err
     assert err.strip() == "python -m handeye compare: interrupted (Ctrl-C); nothing more was written"
     assert time.perf_counter() - t0 < 5  # the workers are stopped, not waited for (≈ 10 s for their chunks)
@@ -225,6 +234,9 @@ def test_staged_folder_creates_missing_parents_only_on_success(tmp_path):
         (staged / "sub" / "a.png").write_bytes(b"whole")
     assert [p.relative_to(tmp_path).as_posix() for p in sorted(tmp_path.rglob("*"))] == [
         "a", "a/b", "a/b/plots", "a/b/plots/sub", "a/b/plots/sub/a.png"]
+    with cli._staged_folder(str(tmp_path / "x" / ".." / "c")) as staged:  # "x/../c" is "c": no "x" is created
+        (staged / "a.png").write_bytes(b"whole")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a", "c"] and (tmp_path / "c" / "a.png").read_bytes() == b"whole"
 
 
 def test_staged_folder_adds_to_an_existing_folder_file_by_file(tmp_path):
