@@ -69,12 +69,25 @@ def run_trials(trial: Callable[[Job], Result], jobs: Sequence[Job], *, pool: Exe
     `trial` must be a module-level function (it is pickled to the worker processes).
     """
     jobs = list(jobs)
-    if pool is not None and len(jobs) >= MIN_JOBS_FOR_POOL:
-        chunk = max(1, len(jobs) // (8 * getattr(pool, "_max_workers", 2)))
-        results = pool.map(trial, jobs, chunksize=chunk)
-    else:
-        results = map(trial, jobs)
-    return list(progress_bar(results, total=len(jobs), desc=desc, enabled=progress, unit="trial"))
+    if pool is None or len(jobs) < MIN_JOBS_FOR_POOL:
+        return list(progress_bar(map(trial, jobs), total=len(jobs), desc=desc, enabled=progress, unit="trial"))
+    chunk = max(1, len(jobs) // (8 * getattr(pool, "_max_workers", 2)))
+    # Chunks submitted one by one, not pool.map: on Ctrl-C map's iterator cancels its futures from this thread while
+    # the pool's own thread, seeing the workers stopped (worker_pool), marks them failed — a race that ends in
+    # InvalidStateError and a hang at exit on Python 3.11.  Untouched here, only the pool's thread settles them.
+    futures = [pool.submit(_run_chunk, trial, jobs[k:k + chunk]) for k in range(0, len(jobs), chunk)]
+    results: list[Result] = []
+    with progress_bar(total=len(jobs), desc=desc, enabled=progress, unit="trial") as bar:
+        for future in futures:
+            part = future.result()
+            results.extend(part)
+            bar.update(len(part))
+    return results
+
+
+def _run_chunk(trial: Callable[[Job], Result], jobs: Sequence[Job]) -> list[Result]:
+    """``[trial(job) for job in jobs]`` in a worker process (one pickling round trip per chunk, as ``map``'s chunksize)."""
+    return [trial(job) for job in jobs]
 
 
 def errors_deg_mm(estimate: ArrayLike, truth: ArrayLike) -> tuple[float, float]:
