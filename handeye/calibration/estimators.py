@@ -24,8 +24,9 @@ from scipy.optimize import least_squares
 
 from ..world.camera import Checkerboard, PinholeCamera, distort_normalized
 from ..paper.method import point_in_gripper_from_touch, rotation_from_translations, translation_from_touch
-from ..core.transforms import geodesic_angle, invert_transform, matrix_from_rotvec, rotvec_from_matrix, transform_from
+from ..core.transforms import invert_transform, matrix_from_rotvec, rotvec_from_matrix, transform_from
 from ..core.metrics import target2cam_from_poses
+from ..core.motions import is_pure_translation, is_translation, pose_pair_angles
 from ..core.validation import Array, DegenerateMotionError, check_array, check_rotation, check_transform, check_transforms, check_vector
 from .names import TRANSLATION_METHODS, check_method
 
@@ -74,12 +75,13 @@ def board_point_shifts(Ts_target2cam: ArrayLike, p_target: ArrayLike) -> Array:
     return ps_cam[1:] - ps_cam[0]
 
 
-def _check_pure_translations(Ts_gripper2base: Array, tol_rad: float = np.radians(0.5)) -> None:
-    for i in range(1, len(Ts_gripper2base)):
-        ang = geodesic_angle(Ts_gripper2base[0, :3, :3], Ts_gripper2base[i, :3, :3])
-        if ang > tol_rad:
-            raise DegenerateMotionError(
-                f"`Ts_gripper2base`: expected pure translations, got pose {i} rotated by {np.degrees(ang):.2f}° from pose 0")
+def _check_pure_translations(Ts_gripper2base: Array) -> None:
+    """Refuse poses that are not pure translations (:func:`~handeye.core.motions.is_pure_translation`), naming the first pair."""
+    if not is_pure_translation(Ts_gripper2base):
+        i, j, angles = pose_pair_angles(Ts_gripper2base)
+        k = int(np.argmin(is_translation(angles)))  # the first pair (in the order (0, 1), (0, 2), …) that rotates
+        raise DegenerateMotionError(
+            f"`Ts_gripper2base`: expected pure translations, got pose {j[k]} rotated by {np.degrees(angles[k]):.2f}° from pose {i[k]}")
 
 
 def project(camera: PinholeCamera, T_target2cam: Array, points: Array) -> Array:

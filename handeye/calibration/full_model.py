@@ -40,7 +40,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
-from ..core.transforms import geodesic_angle, invert_transform, skews, transform_from
+from ..core.motions import PURE_TRANSLATION_TOL_RAD, is_pure_translation  # noqa: F401  (re-exported: one tolerance, one test)
+from ..core.transforms import invert_transform, skews, transform_from
 from ..core.validation import Array, DegenerateMotionError, check_array, check_transform, check_transforms, check_vector
 from ..world.camera import Checkerboard, PinholeCamera
 from .uncertainty import XCovariance
@@ -51,8 +52,6 @@ SOURCES = ("pixel", "repeatability", "jitter", "touch", "intrinsics")
 INTRINSICS = ("fx", "fy", "cx", "cy", "k1")
 #: Pixel σ the estimator uses when the noise model says 0 (corners trusted to a thousandth of a pixel).
 PIXEL_SIGMA_FLOOR_PX = 1e-3
-#: Largest orientation spread (rad) of a design that counts as pure translations (as the translation estimators).
-PURE_TRANSLATION_TOL_RAD = float(np.radians(0.5))
 
 
 @dataclass(frozen=True)
@@ -110,12 +109,6 @@ class FullModelPriors:
                    jitter_sigma_rad=float(noise.jitter_sigma_rad),
                    touch_sigma_mm=float(noise.touch_sigma_mm) if n_touches else None, n_touches=max(int(n_touches), 1),
                    intrinsics_sigma=tuple(float(x) for x in noise.intrinsics_sigma(camera)))
-
-
-def is_pure_translation(Ts_gripper2base: ArrayLike) -> bool:
-    """Whether every pose has the orientation of the first (within :data:`PURE_TRANSLATION_TOL_RAD`)."""
-    Ts = np.asarray(Ts_gripper2base, dtype=float)
-    return all(geodesic_angle(Ts[0, :3, :3], T[:3, :3]) <= PURE_TRANSLATION_TOL_RAD for T in Ts[1:])
 
 
 def default_touches(Ts_gripper2base: ArrayLike) -> int:

@@ -31,12 +31,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..core.motions import PURE_TRANSLATION_TOL_RAD, is_translation, rotation_angles
 from ..core.transforms import invert_transforms, skew
 from ..core.validation import Array, check_transforms
 from .names import SOLVERS, TRANSLATION_METHODS
 
-#: Below this pair rotation (rad) a motion counts as a pure translation.
-ROTATION_TOL = np.radians(0.5)
 #: Below this pair translation (mm) a pure-translation motion counts as static.
 TRANSLATION_TOL_MM = 0.5
 #: Rotations smaller than this (rad) determine R only weakly: flagged as small.
@@ -139,8 +138,8 @@ def _hat(eta: Array) -> Array:
 
 
 #: Relative singular-value threshold of the determinacy test: a direction constrained only by
-#: rotations smaller than ROTATION_TOL (|R − I| ≈ θ) counts as undetermined, as in the classification.
-NULL_RTOL = 2 * np.sin(ROTATION_TOL / 2)
+#: rotations smaller than PURE_TRANSLATION_TOL_RAD (|R − I| ≈ θ) counts as undetermined, as in the classification.
+NULL_RTOL = 2 * np.sin(PURE_TRANSLATION_TOL_RAD / 2)
 
 
 def _null_space(M: Array, rtol: float = NULL_RTOL) -> Array:
@@ -189,12 +188,6 @@ def orbit_conditioning(motions: ArrayLike) -> tuple[float, Array]:
 
 
 
-def _angles(Rs: Array) -> Array:
-    """Rotation angles (rad, in [0, π]) of rotations (k, 3, 3): atan2 of |axis · sin θ| and cos θ, accurate at both ends."""
-    s = 0.5 * np.sqrt((Rs[:, 2, 1] - Rs[:, 1, 2]) ** 2 + (Rs[:, 0, 2] - Rs[:, 2, 0]) ** 2 + (Rs[:, 1, 0] - Rs[:, 0, 1]) ** 2)
-    return np.arctan2(s, 0.5 * (np.trace(Rs, axis1=1, axis2=2) - 1.0))
-
-
 def observability_report(*, Ts_gripper2base: ArrayLike) -> ObservabilityReport:
     """Classify a set of gripper poses and say which parts of X they determine (see the module docstring).
 
@@ -210,12 +203,13 @@ def observability_report(*, Ts_gripper2base: ArrayLike) -> ObservabilityReport:
     # every pair i < j, in the order (0, 1), (0, 2), …, (1, 2), …: M_gripper = T_gripper2base_j⁻¹ · T_gripper2base_i
     i, j = np.triu_indices(n, 1)
     motions = invert_transforms(Gs)[j] @ Gs[i]
-    angles = _angles(motions[:, :3, :3])
+    angles = rotation_angles(motions[:, :3, :3])
+    translations = is_translation(angles)
     # The errors no motion reveals commute with every motion; motions that commute with the motions from pose 0
     # commute with their products, i.e. with every pair motion.  So the n − 1 motions from pose 0 give the same
     # null space as all n(n − 1)/2 pairs, at O(n) instead of O(n²) cost (the pair angles below still use all pairs).
     star = motions[: n - 1].copy()
-    star[angles[: n - 1] < ROTATION_TOL, :3, :3] = np.eye(3)  # below the tolerance a motion is a translation, in both tests
+    star[translations[: n - 1], :3, :3] = np.eye(3)  # below the tolerance a motion is a translation, in both tests
     H = np.stack([_hat(e) for e in np.eye(6)])  # (6, 4, 4)
     commutators = np.einsum("kab,ebc->keac", star, H) - np.einsum("eab,kbc->keac", H, star)  # (n − 1, 6, 4, 4)
     # per motion the 12 entries of the top 3 × 4 block (row-major) are rows, the 6 error directions columns
@@ -231,14 +225,14 @@ def observability_report(*, Ts_gripper2base: ArrayLike) -> ObservabilityReport:
     free_w = _orth(null[:3].T) if null.size else np.zeros((0, 3))
     free_v = _orth(null[3:].T) if null.size else np.zeros((0, 3))
     moving = np.linalg.norm(trans_dirs, axis=1) > TRANSLATION_TOL_MM
-    if np.all(angles < ROTATION_TOL):
+    if np.all(translations):  # core.motions.is_pure_translation(Gs), from the angles at hand
         if not moving.any():
             cls = "static"
         else:
             rank = np.linalg.matrix_rank(trans_dirs[moving] / np.linalg.norm(trans_dirs[moving], axis=1, keepdims=True), tol=np.sin(np.radians(1.0)))
             cls = {1: "parallel_translations", 2: "coplanar_translations"}.get(rank, "pure_translations")
     else:
-        R = motions[angles >= ROTATION_TOL, :3, :3]
+        R = motions[~translations, :3, :3]
         w = np.stack([R[:, 2, 1] - R[:, 1, 2], R[:, 0, 2] - R[:, 2, 0], R[:, 1, 0] - R[:, 0, 1]], axis=1)
         norms = np.linalg.norm(w, axis=1)
         rot_axes = [w_k / nrm if nrm > 1e-12 else _axis_of_half_turn(R_k) for w_k, nrm, R_k in zip(w, norms, R)]
@@ -251,7 +245,7 @@ def observability_report(*, Ts_gripper2base: ArrayLike) -> ObservabilityReport:
             cls = "healthy"
     rot_ok, trans_ok = len(free_w) == 0, len(free_v) == 0
     kappa, centre = orbit_conditioning(motions)
-    concentric = bool(angles.max() >= ROTATION_TOL and kappa < CONCENTRIC_TOL)
+    concentric = bool(not np.all(translations) and kappa < CONCENTRIC_TOL)
     report = ObservabilityReport(classification=cls, rotation_determined=rot_ok, translation_determined=trans_ok,
                                  free_rotation_axes=free_w, free_translation_directions=free_v,
                                  pair_angles_deg=np.degrees(angles), n_poses=n, orbit_conditioning=kappa,

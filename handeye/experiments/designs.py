@@ -22,8 +22,10 @@ from ..calibration.methods import estimate_x
 from ..calibration.observability import observability_report
 from ..calibration.names import METHODS
 from ..core.metrics import target2cam_from_poses
+from ..core.motions import is_pure_translation
 from ..core.transforms import invert_transform, matrix_from_rotvec, transform_from
 from ..core.validation import Array
+from ..paper.data import PAPER_MOVES_MM
 from ..world.camera import BoardOutOfViewError, Checkerboard, PinholeCamera, project_points
 from ..world.scene import Scene
 
@@ -54,7 +56,7 @@ class Design:
                 raise BoardOutOfViewError(f"design {self.name!r}, view {k}: {exc}") from None
 
 
-def translation_design(scene: Scene, n_images: int = 3, move_mm: tuple[float, float] = (37.0, 55.0)) -> Design:
+def translation_design(scene: Scene, n_images: int = 3, move_mm: tuple[float, float] = PAPER_MOVES_MM) -> Design:
     """The paper's design: A, +move along a (base y), +move along a' (base x), then −a, −a', … in turn."""
     steps = [np.array([0.0, move_mm[0], 0.0]), np.array([move_mm[1], 0.0, 0.0]),
              np.array([0.0, -move_mm[0], 0.0]), np.array([-move_mm[1] / 2, 0.0, 0.0])]
@@ -144,8 +146,9 @@ def supported_methods(design: Design) -> dict[str, tuple[bool, str]]:
     out = {m: report.support[m] for m in METHODS if m in report.support}
     healthy = report.rotation_determined and report.translation_determined
     out["ba_reprojection"] = (True, "") if healthy else (False, report.summary)
-    pure = report.classification in ("coplanar_translations", "pure_translations")
-    out["ba_full"] = (True, "") if healthy or pure else (False, report.summary)
+    # on pure translations ba_full takes the touch (run_method, default_touches): then R must be determined
+    touched = is_pure_translation(design.Ts_gripper2base) and report.rotation_determined
+    out["ba_full"] = (True, "") if healthy or touched else (False, report.summary)
     return out
 
 

@@ -31,6 +31,7 @@ from ..core.console import fit_width
 from ..core.metrics import x_error
 from ..core.transforms import invert_transform
 from ..core.validation import Array
+from ..paper.data import PAPER_MOVES_MM
 from ..world.camera import BoardOutOfViewError
 from ..world.scene import Scene, paper_scene
 from .designs import Design, rotation_design, run_method, supported_methods, translation_design
@@ -249,7 +250,7 @@ def translation_candidates(scene: Scene, *, max_images: int = 4) -> list[Protoco
         raise ValueError(f"`max_images`: expected a whole number ≥ 3 (two moves), got {max_images!r}")
     out = []
     for s in MOVE_SCALES:
-        moves = (37.0 * s, 55.0 * s)
+        moves = tuple(m * s for m in PAPER_MOVES_MM)
         three = translation_design(scene, 3, move_mm=moves)
         variants = [(f"moves × {s:g}", three)]
         if max_images >= 4:

@@ -16,6 +16,7 @@ import numpy as np
 
 from ..core.transforms import geodesic_angle, invert_transform, rotation_from_matrix
 from ..core.validation import Array, check_vector
+from ..paper.data import PAPER_MOVES_MM
 from ..paper.method import ROTATION_METHODS, TranslationTouchCalibration, calibrate_translations_touch, gripper_direction_from_base_motion
 from ..vision import opencv
 from ..world.camera import PinholeCamera, project_points
@@ -32,7 +33,7 @@ class SimulationConfig:
     Attributes
     ----------
     move_mm : (float, float)
-        Lengths of the translations along a and a' (the paper's |b| ≈ 37 and |b'| ≈ 55 mm).
+        Lengths of the translations along a and a' (default the paper's, :data:`~handeye.paper.data.PAPER_MOVES_MM`).
     noise : NoiseModel
         Arm, touch and added pixel errors.  The default is the nominal setting without added pixel
         noise: rendered corners carry their own (≈ 0.03 px).
@@ -53,7 +54,7 @@ class SimulationConfig:
         Views for the Zhang calibration.
     """
 
-    move_mm: tuple[float, float] = (37.0, 55.0)
+    move_mm: tuple[float, float] = PAPER_MOVES_MM
     noise: NoiseModel = replace(NOMINAL, pixel_sigma_px=0.0)
     corners: str = "rendered"
     intrinsics: str = "zhang"

@@ -31,7 +31,7 @@ from ..core.metrics import ax_xb_residual, camera_motion_from_extrinsics, x_erro
 from ..core.transforms import invert_transform, transform_from
 from ..core.validation import Array
 from ..paper.audit import claimed_table1_maxima, table1_gripper_moves
-from ..paper.data import load_paper
+from ..paper.data import PAPER_MOVES_MM, load_paper
 from ..world.camera import BoardOutOfViewError
 from ..world.scene import Scene, paper_scene, true_extrinsics
 from .designs import Design, rotation_design, run_method, translation_design
@@ -169,7 +169,7 @@ def designs_for(scene: Scene, cell: StudyCell) -> dict[str, Design]:
     Raises BoardOutOfViewError if no sign of the moves keeps the board in every view.
     """
     sc = scene_at_distance(scene, cell.board_distance_mm)
-    t = translation_design_in_view(sc, cell.n_images, move_mm=(37.0 * cell.move_scale, 55.0 * cell.move_scale))
+    t = translation_design_in_view(sc, cell.n_images, move_mm=tuple(m * cell.move_scale for m in PAPER_MOVES_MM))
     return {"translations": t, "rotations": rotation_design(sc, cell.n_images)}
 
 

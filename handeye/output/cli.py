@@ -381,6 +381,7 @@ def _book(args: argparse.Namespace) -> int:
 def build_parser() -> argparse.ArgumentParser:
     from .. import __version__
     from ..experiments.noise import NOMINAL
+    from ..paper.data import PAPER_MOVES_MM
 
     parser = argparse.ArgumentParser(prog=prog_from_argv0(sys.argv[0]), description=__doc__.split("\n\n")[0])
     parser.add_argument("--version", action="version", version=f"handeye {__version__}")
@@ -392,8 +393,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     sim = sub.add_parser("simulate", help="run the paper's protocol in a simulated scene with ground truth")
     sim.add_argument("--seed", type=int, default=0, help="seed of the random generator (default 0)")
-    sim.add_argument("--move-mm", type=float, nargs="+", default=[37.0, 55.0], metavar="MM",
-                     help="length of the translations along a and a' (one value for both; default 37 55)")
+    sim.add_argument("--move-mm", type=float, nargs="+", default=list(PAPER_MOVES_MM), metavar="MM",
+                     help="length of the translations along a and a' (one value for both; default "
+                          f"{' '.join(f'{m:g}' for m in PAPER_MOVES_MM)})")
     sim.add_argument("--pixel-noise", type=float, default=0.0, metavar="PX", help="std of noise added to each corner coordinate, px")
     sim.add_argument("--sensor-noise", type=float, default=2.0, metavar="GRAY", help="std of image noise when rendering, gray levels")
     sim.add_argument("--touch-noise-mm", type=float, default=NOMINAL.touch_sigma_mm, metavar="MM",

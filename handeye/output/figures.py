@@ -25,6 +25,7 @@ import numpy as np
 from ..core.transforms import invert_transform, rotation_from_matrix, transform_from
 from ..core.validation import Array
 from ..experiments.simulate import SimulationConfig, simulate_protocol
+from ..paper.data import PAPER_MOVES_MM
 from ..world.camera import Checkerboard
 from ..world.robot import link_frames
 from ..world.scene import Scene, paper_scene, true_extrinsics
@@ -337,7 +338,7 @@ def figure_images(images: list[np.ndarray], titles: list[str]):
 #: The study's factors on the axes: (label with unit, scale from the study's display value).
 FACTOR_AXES = {
     "pixel_sigma_px": ("corner noise σ (px per coordinate)", 1.0),
-    "move_scale": ("move length (× the paper's 37 / 55 mm)", 1.0),
+    "move_scale": (f"move length (× the paper's {' / '.join(f'{m:g}' for m in PAPER_MOVES_MM)} mm)", 1.0),
     "board_distance_mm": ("board distance at position A (mm)", 1.0),
     "touch_sigma_mm": ("touch error σ (mm per axis)", 1.0),
     "repeatability_sigma_mm": ("arm repeatability σ (mm per axis)", 1.0),

@@ -25,6 +25,13 @@ SYMBOLS = ("W1", "W2", "W3", "a", "a2", "A", "B", "R", "eR", "eT", "bP", "eP", "
            "AX1", "XB1", "err1", "AX2", "XB2", "err2")
 
 
+#: The paper's two moves of the arm (mm), along a and then a′ (the simulations' and the simulated data
+#: sets' default).  Not printed: the lengths of the board origin's shifts between the printed views,
+#: |t(W2) − t(W1)| = 37.3 mm and |t(W3) − t(W2)| = 54.5 mm (W1's garbled z entry repaired), to the
+#: mm; the method uses only their directions (tests/paper/test_data.py recomputes them).
+PAPER_MOVES_MM = (37.0, 55.0)
+
+
 def _decimals(text: str) -> int:
     return len(text.split(".")[1]) if "." in text else 0
 

@@ -66,6 +66,7 @@ from ..core.transforms import invert_transform, matrix_from_rotvec, transform_fr
 from ..core.validation import Array
 from ..experiments.designs import translation_design
 from ..experiments.noise import NOMINAL, RP_PER_SIGMA, MeasurementErrors, NoiseModel, actual_poses
+from ..paper.data import PAPER_MOVES_MM
 from ..vision import opencv
 from ..vision.targets import Target
 from ..world.camera import BoardOutOfViewError, PinholeCamera, project_points
@@ -90,7 +91,7 @@ TILT_DEG = 25.0
 #: How far the target centre moves in the camera frame from view to view (x, y sideways; z nearer/farther), mm.
 SPREAD_MM = (50.0, 30.0, 100.0)
 #: The paper's moves along a (base y) and a' (base x), mm.
-MOVE_MM = (37.0, 55.0)
+MOVE_MM = PAPER_MOVES_MM
 #: The printed target (with its white margin) stays this far inside the image, px.
 VIEW_MARGIN_PX = 10.0
 #: Neighbouring target points at least this far apart in the image, px.

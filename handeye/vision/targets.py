@@ -26,6 +26,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..core.motions import is_translation
 from ..core.transforms import rotvec_from_matrix
 from ..core.validation import Array, check_array, check_transforms
 from ..world.camera import Checkerboard
@@ -547,7 +548,7 @@ def _screw(M: Array) -> tuple[float, float, float]:
 
 def _translation_error(cam: tuple[float, float, float], grip: tuple[float, float, float]) -> float | None:
     """|Δ| of the translation invariant that is well defined for this motion (None if neither is)."""
-    if grip[0] < math.radians(0.5):
+    if is_translation(grip[0]):
         return abs(cam[2] - grip[2])  # pure translation: |t| is kept
     if grip[0] > math.radians(10.0):
         return abs(abs(cam[1]) - abs(grip[1]))  # the screw's slide along its axis (sign: axis direction)
@@ -603,8 +604,9 @@ def resolve_symmetries(Ts_target2cam: ArrayLike, Ts_gripper2base: ArrayLike, sym
         robot errors hundredths, while a wrong turn of a 90°/180° symmetry gives tens of degrees —
         exactly 90°/180° against a view reached by a pure translation.
     fit_mm : float
-        Default :data:`FIT_MM` (20 mm), on |t| for pure translations (below 0.5°) and on the slide along
-        the screw axis for turns above 10°.  Translations are in mm, as the target's pitch.
+        Default :data:`FIT_MM` (20 mm), on |t| for pure translations (rotation below
+        :data:`~handeye.core.motions.PURE_TRANSLATION_TOL_RAD`, 0.5°) and on the slide along the
+        screw axis for turns above 10°.  Translations are in mm, as the target's pitch.
 
     Returns
     -------

@@ -63,3 +63,35 @@ def test_rounding_orthonormality_bound_covers_rounded_rotations(rng):
         worst = max(worst, he.orthonormality_error(R))
     assert worst <= bound
     assert bound == pytest.approx(2 * np.sqrt(3) * 5e-4, rel=1e-3)
+
+
+def test_the_paper_moves_are_the_printed_shifts_to_the_mm(paper):
+    """PAPER_MOVES_MM is not printed: it is |t(W2) − t(W1)| and |t(W3) − t(W2)| (W1's z repaired), rounded."""
+    from handeye.paper.audit.repairs import corrections
+    from handeye.paper.data import PAPER_MOVES_MM
+
+    fixed = corrections(paper)
+    t = {k: fixed.get(k, paper.value(k))[:3, 3] for k in ("W1", "W2", "W3")}
+    lengths = (np.linalg.norm(t["W2"] - t["W1"]), np.linalg.norm(t["W3"] - t["W2"]))
+    np.testing.assert_allclose(lengths, PAPER_MOVES_MM, rtol=0, atol=0.5)  # to the mm
+
+
+def test_the_paper_moves_are_written_once():
+    """A second copy of 37 and 55 on one line of the package source fails here: import PAPER_MOVES_MM."""
+    import ast
+    import io
+    import tokenize
+    from pathlib import Path
+
+    package = Path(he.__file__).parent
+    copies = []
+    for path in sorted(package.rglob("*.py")):
+        numbers: list[float] = []
+        for tok in tokenize.generate_tokens(io.StringIO(path.read_text(encoding="utf-8")).readline):
+            if tok.type == tokenize.NUMBER:
+                numbers.append(ast.literal_eval(tok.string))
+            elif tok.type == tokenize.NEWLINE:  # end of a logical line; comments and strings never count
+                if 37.0 in numbers and 55.0 in numbers:
+                    copies.append(f"{path.relative_to(package)}:{tok.start[0]}")
+                numbers = []
+    assert [c.split(":")[0] for c in copies] == ["paper/data.py"], copies
