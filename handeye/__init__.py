@@ -84,7 +84,7 @@ from .paper.reproduce import Report, build_report, format_report
 #: Short names of the submodules (``he.camera`` is :mod:`handeye.world.camera`), imported on first use.
 SUBMODULES = {
     "transforms": "core.transforms", "validation": "core.validation", "metrics": "core.metrics", "numerics": "core.numerics",
-    "console": "core.console", "motions": "core.motions",
+    "console": "core.console", "motions": "core.motions", "setups": "core.setups",
     "method": "paper.method", "procedure": "paper.procedure", "propagation": "paper.propagation",
     "audit": "paper.audit", "reproduce": "paper.reproduce", "synthetic": "paper.synthetic", "readings": "paper.readings",
     "robot": "world.robot", "camera": "world.camera", "render": "world.render", "scene": "world.scene",

@@ -35,10 +35,9 @@ from numpy.typing import ArrayLike
 from ..vision import opencv
 from .names import SOLVERS
 from .observability import ObservabilityReport, observability_report
+from ..core.setups import SETUPS, Setup, setup_named
 from ..core.transforms import invert_transform, invert_transforms, rotvec_from_matrix
 from ..core.validation import Array, DegenerateMotionError, check_transform, check_transforms
-
-SETUPS = ("eye_in_hand", "eye_to_hand")
 
 #: Largest camera/robot ratio of typical translations (positions and motions both) accepted before the
 #: inputs are taken for mixed units (mm against m is a factor 1000).
@@ -293,11 +292,10 @@ def calibrate_opencv(
     """
     if method not in SOLVERS:
         raise ValueError(f"`method`: expected one of {SOLVERS}, got {method!r}")
-    if setup not in SETUPS:
-        raise ValueError(f"`setup`: expected one of {SETUPS}, got {setup!r}")
+    s = setup_named(setup)
     G, W = check_pose_pairs(Ts_gripper2base, Ts_target2cam)
     # the motion that matters: the camera's carrier, gripper (eye-in-hand) or base seen from the gripper
-    hand = G if setup == "eye_in_hand" else np.stack([invert_transform(g) for g in G])
+    hand = s.carriers(G)
     report = observability_report(Ts_gripper2base=hand)
     if check:
         _refuse_if_undetermined(report, method, rotation_only)
@@ -305,13 +303,13 @@ def calibrate_opencv(
     try:
         T = _solve(hand, W, method)
     except ValueError as exc:  # OpenCV gave up: say whether the lists fit read another way
-        hint = _failure_hint(G, W, setup=setup, method=method, rotation_only=rotation_only) if determined else ""
+        hint = _failure_hint(G, W, setup=s, method=method, rotation_only=rotation_only) if determined else ""
         raise ValueError(f"{exc}{hint}") from None
     if rotation_only:
         T[:3, 3] = np.nan
-    consistency = (_check_consistency(G, W, T, setup=setup, method=method, rotation_only=rotation_only, determined=determined)
+    consistency = (_check_consistency(G, W, T, setup=s, method=method, rotation_only=rotation_only, determined=determined)
                    if diagnose else None)
-    return HandEyeSolution(method=method, setup=setup, T_cam2mount=T, rotation_only=rotation_only, report=report,
+    return HandEyeSolution(method=method, setup=s.name, T_cam2mount=T, rotation_only=rotation_only, report=report,
                            consistency=consistency)
 
 
@@ -400,23 +398,18 @@ def board_on_gripper_consistency(*, Ts_gripper2base: ArrayLike, T_cam2base: Arra
     return pose_spread(invert_transforms(G) @ check_transform(T_cam2base, "T_cam2base", atol=1e-5) @ W)
 
 
-def _fixed_poses(G: Array, T: Array, W: Array, setup: str) -> Array:
-    """The board in the fixed frame per view: base (eye-in-hand) or gripper (eye-to-hand)."""
-    return G @ T @ W if setup == "eye_in_hand" else invert_transforms(G) @ T @ W
-
-
-def _reading_check(G: Array, W: Array, T: Array, setup: str) -> ConsistencyCheck:
+def _reading_check(G: Array, W: Array, T: Array, setup: Setup) -> ConsistencyCheck:
     """Scatter and plausibility of one reading of the lists, solved as `T` (camera → fixed)."""
     rotation_only = not np.all(np.isfinite(T[:3, 3]))
     T0 = T.copy()
     T0[:3, 3] = np.where(np.isfinite(T[:3, 3]), T[:3, 3], 0.0)  # NaN · 0 would spoil the rotation blocks too
-    board = _fixed_poses(G, T0, W, setup)
+    board = setup.targets_in_holder(Ts_gripper2base=G, T_cam2mount=T0, Ts_target2cam=W)  # fixed frame per view
     mm, deg = pose_spread(board)
     mm = float("nan") if rotation_only else mm
     distance = float(np.median(np.linalg.norm(W[:, :3, 3], axis=1)))
     tol_mm = CONSISTENCY_TRANSLATION_MM + np.radians(CONSISTENCY_ROTATION_DEG) * distance
     near, offset, board_distance = True, float("nan"), float("nan")
-    if setup == "eye_in_hand" and not rotation_only:
+    if setup.camera_on_gripper and not rotation_only:
         offset, board_distance = float(np.linalg.norm(T[:3, 3])), float(np.linalg.norm(board[:, :3, 3].mean(axis=0)))
         near = not (offset > CAMERA_OFFSET_RATIO * board_distance and offset > distance / CAMERA_OFFSET_RATIO)
     behind = int(np.sum(W[:, 2, 3] <= 0))
@@ -430,8 +423,8 @@ def _readings(G: Array, W: Array) -> dict[str, tuple[Array, Array]]:
     return {"robot_inverted": (Gi, W), "camera_inverted": (G, Wi), "both_inverted": (Gi, Wi), "swapped": (W, G)}
 
 
-def _try_reading(G: Array, W: Array, setup: str, method: str, rotation_only: bool) -> ConsistencyCheck | None:
-    hand = G if setup == "eye_in_hand" else invert_transforms(G)
+def _try_reading(G: Array, W: Array, setup: Setup, method: str, rotation_only: bool) -> ConsistencyCheck | None:
+    hand = setup.carriers(G)
     if not observability_report(Ts_gripper2base=hand).support[method][0]:
         return None
     try:
@@ -443,7 +436,7 @@ def _try_reading(G: Array, W: Array, setup: str, method: str, rotation_only: boo
     return _reading_check(G, W, T, setup)
 
 
-def _check_consistency(G: Array, W: Array, T: Array, *, setup: str, method: str, rotation_only: bool,
+def _check_consistency(G: Array, W: Array, T: Array, *, setup: Setup, method: str, rotation_only: bool,
                        determined: bool) -> ConsistencyCheck:
     """The declared reading's check; if it is off, try :data:`MIXUPS` and warn when one fits far better."""
     declared = _reading_check(G, W, T, setup)
@@ -457,7 +450,7 @@ def _check_consistency(G: Array, W: Array, T: Array, *, setup: str, method: str,
     return out
 
 
-def _diagnose(G: Array, W: Array, declared: ConsistencyCheck, *, setup: str, method: str,
+def _diagnose(G: Array, W: Array, declared: ConsistencyCheck, *, setup: Setup, method: str,
               rotation_only: bool) -> tuple[dict[str, ConsistencyCheck], list[str]]:
     """The readings of :data:`MIXUPS` that can be solved, and those that fit far better than `declared`."""
     tried = {name: _try_reading(g, w, setup, method, rotation_only) for name, (g, w) in _readings(G, W).items()}
@@ -474,7 +467,7 @@ def _diagnose(G: Array, W: Array, declared: ConsistencyCheck, *, setup: str, met
     return tried, suspects
 
 
-def _failure_hint(G: Array, W: Array, *, setup: str, method: str, rotation_only: bool) -> str:
+def _failure_hint(G: Array, W: Array, *, setup: Setup, method: str, rotation_only: bool) -> str:
     """When OpenCV fails on the declared lists: the mix-up that lets it solve, if one does (else "")."""
     if len(G) < MIN_VIEWS_FOR_DIAGNOSIS:
         return ""
@@ -483,8 +476,7 @@ def _failure_hint(G: Array, W: Array, *, setup: str, method: str, rotation_only:
     tried, suspects = _diagnose(G, W, declared, setup=setup, method=method, rotation_only=rotation_only)
     if not suspects:
         return ""
-    other = "eye_to_hand" if setup == "eye_in_hand" else "eye_in_hand"
-    names = [MIXUPS[k].format(setup=setup, other=other) + f" ({_spreads(tried[k])})" for k in suspects]
+    names = [MIXUPS[k].format(setup=setup.name, other=setup.other.name) + f" ({_spreads(tried[k])})" for k in suspects]
     return "; the lists do fit read another way, likely mix-up: " + "; or ".join(names)
 
 
@@ -492,10 +484,9 @@ def _spreads(c: ConsistencyCheck) -> str:
     return f"{c.translation_mm:.3g} mm / {c.rotation_deg:.3g}° RMS"
 
 
-def _mixup_message(check: ConsistencyCheck, tried: dict[str, ConsistencyCheck], setup: str, method: str, n: int) -> str:
-    where = "the base" if setup == "eye_in_hand" else "the gripper"
-    other = "eye_to_hand" if setup == "eye_in_hand" else "eye_in_hand"
-    head = f"calibrate_opencv({method!r}, {setup}): "
+def _mixup_message(check: ConsistencyCheck, tried: dict[str, ConsistencyCheck], setup: Setup, method: str, n: int) -> str:
+    where = f"the {setup.holder}"
+    head = f"calibrate_opencv({method!r}, {setup.name}): "
     if not np.isfinite(check.score):
         head += f"OpenCV's {method} returns NaN on the pose lists as declared"
     elif not check.consistent:
@@ -512,7 +503,7 @@ def _mixup_message(check: ConsistencyCheck, tried: dict[str, ConsistencyCheck], 
                    f"{check.board_distance_mm:.0f} mm from the base")
     if why:
         head += ", but implausibly: " + "; ".join(why)
-    names = [MIXUPS[k].format(setup=setup, other=other) + f" ({_spreads(tried[k])})" for k in check.suspected]
+    names = [MIXUPS[k].format(setup=setup.name, other=setup.other.name) + f" ({_spreads(tried[k])})" for k in check.suspected]
     body = (f"; likely mix-up: {names[0]}" if len(names) == 1 else
             "; likely one of these readings, which fit and which AX = XB cannot tell apart: " + "; or ".join(names))
     return head + body + ". The X returned is then wrong: fix the input and solve again."

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.setups import setup_named
 from ..core.transforms import invert_transform, rotation_from_matrix, transform_from
 from ..core.validation import Array
 from ..experiments.simulate import SimulationConfig, simulate_protocol
@@ -527,7 +528,7 @@ def figure_calibration_consistency(result):
                   label=f"{m.name} ({m.consistency_translation_mm:.1f} mm)" + (" — recommended" if best else ""), zorder=3 if best else 2)
         axes[0].scatter(d[:, 0], d[:, 1], **kw)
         axes[1].scatter(d[:, 0], d[:, 2], **kw)
-    frame = "base" if result.setup == "eye_in_hand" else "gripper"
+    frame = setup_named(result.setup).holder
     for ax, (i, j) in zip(axes, (("x", "y"), ("x", "z"))):
         ax.set_xlabel(f"{i} − mean ({frame} frame, mm)")
         ax.set_ylabel(f"{j} − mean ({frame} frame, mm)")
@@ -553,15 +554,14 @@ def figure_calibration_frames(result):
     plot_frame(np.eye(4), "", ax=ax, length=150)
     pts = [np.zeros(3)]
     board = mean_transform(target_poses_in_holder(setup=result.setup, Ts_gripper2base=G, T_cam2mount=T, Ts_target2cam=Ws))
-    cams = []
-    for k, g in enumerate(G):
-        cam = g @ T if result.setup == "eye_in_hand" else T
+    setup = setup_named(result.setup)
+    cams = list(setup.cameras_in_base(Ts_gripper2base=G, T_cam2mount=T))
+    for k, (g, cam) in enumerate(zip(G, cams)):
         plot_frame(g, "", ax=ax, length=50)
-        if result.setup == "eye_in_hand" or k == 0:
+        if setup.camera_on_gripper or k == 0:  # a camera on the base is drawn once
             plot_frame(cam, "", ax=ax, length=40)
         pts += [g[:3, 3], cam[:3, 3]]
-        cams.append(cam)
-    T_board = board if result.setup == "eye_in_hand" else G[0] @ board
+    T_board = setup.targets_in_base(Ts_gripper2base=G[:1], T_target2holder=board)[0]  # at the first view
     plot_frame(T_board, "", ax=ax, length=80)
     pts.append(T_board[:3, 3])
     _format_axes3d(ax, np.array(pts))
@@ -644,7 +644,7 @@ def _schematic_sketch(ax, setup: str, frames: dict[str, tuple[float, float]]) ->
     ax.plot([bx, elbow[0], gx], [by, elbow[1], gy], color=grey, lw=7, solid_capstyle="round", zorder=0)
     ax.plot([gx, gx], [gy, gy - 0.45], color=grey, lw=4, zorder=0)  # the tool
     cx, cy = frames["cam"]
-    if setup == "eye_in_hand":
+    if setup_named(setup).camera_on_gripper:
         ax.plot([gx, cx], [gy, cy], color=grey, lw=3, zorder=0)  # the bracket
         board = Rectangle((frames["target"][0] - 0.9, frames["target"][1] - 0.08), 1.8, 0.16, color="0.35", zorder=0)
         ax.plot([cx, cx - 0.35], [cy, cy - 1.4], color="0.85", lw=1, ls=":", zorder=0)  # field of view

@@ -58,6 +58,7 @@ from ..calibration.observability import observability_report
 from ..calibration.uncertainty import covariance_of_inverse
 from ..calibration.solvers import CONSISTENCY_ROTATION_DEG, CONSISTENCY_TRANSLATION_MM, calibrate_opencv, pose_spread
 from ..core.console import WIDTH, fit_width, progress_bar
+from ..core.setups import setup_named
 from ..core.metrics import x_error
 from ..core.transforms import invert_transform, invert_transforms
 from ..core.validation import Array, DegenerateMotionError
@@ -162,19 +163,19 @@ def target_poses_in_holder(*, setup: str, Ts_gripper2base: Array, T_cam2mount: A
     Eye-in-hand: ``T_target2base_i = T_gripper2base_i · T_cam2gripper · T_target2cam_i``; eye-to-hand:
     ``T_target2gripper_i = T_gripper2base_i⁻¹ · T_cam2base · T_target2cam_i``.
     """
-    return _carriers(setup, Ts_gripper2base) @ T_cam2mount @ Ts_target2cam
+    return setup_named(setup).targets_in_holder(Ts_gripper2base=Ts_gripper2base, T_cam2mount=T_cam2mount, Ts_target2cam=Ts_target2cam)
 
 
 def predicted_target2cam(*, setup: str, T_gripper2base: Array, T_cam2mount: Array, T_target2holder: Array) -> Array:
     """The board → camera pose a calibration predicts for a view from its robot pose alone."""
-    carrier = T_gripper2base if setup == "eye_in_hand" else invert_transform(T_gripper2base)
-    return invert_transform(T_cam2mount) @ invert_transform(carrier) @ T_target2holder
+    return setup_named(setup).predicted_target2cam(Ts_gripper2base=np.asarray(T_gripper2base)[None], T_cam2mount=T_cam2mount,
+                                                   T_target2holder=T_target2holder)[0]
 
 
 # ------------------------------------------------------------------ methods
 def _carriers(setup: str, Ts_gripper2base: Array) -> Array:
     """The motion that carries the camera relative to the board: gripper poses (eye-in-hand), or their inverses."""
-    return Ts_gripper2base if setup == "eye_in_hand" else invert_transforms(Ts_gripper2base)
+    return setup_named(setup).carriers(Ts_gripper2base)
 
 
 def solve_full_model(*, setup: str, Ts_gripper2base: Array, views: list[View], camera: PinholeCamera, priors: FullModelPriors,

@@ -62,6 +62,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.setups import setup_named
 from ..core.transforms import invert_transform, matrix_from_rotvec, transform_from
 from ..core.validation import Array
 from ..experiments.designs import translation_design
@@ -173,11 +174,9 @@ class SimulatedDesign:
     def Ts_target2cam(self, Ts_gripper2base: Array | None = None) -> Array:
         """Target → camera at `Ts_gripper2base` (default: the commanded poses), shape (n, 4, 4)."""
         Gs = self.Ts_gripper2base if Ts_gripper2base is None else np.asarray(Ts_gripper2base, dtype=float)
-        if self.setup == "eye_in_hand":  # T_gripper2cam · T_base2gripper · T_target2base
-            X = invert_transform(self.T_cam2mount)
-            return np.stack([X @ invert_transform(G) @ self.T_target2holder for G in Gs])
-        T_base2cam = invert_transform(self.T_cam2mount)  # T_base2cam · T_gripper2base · T_target2gripper
-        return np.stack([T_base2cam @ G @ self.T_target2holder for G in Gs])
+        # eye-in-hand T_gripper2cam · T_base2gripper · T_target2base; eye-to-hand T_base2cam · T_gripper2base · T_target2gripper
+        return setup_named(self.setup).predicted_target2cam(Ts_gripper2base=Gs, T_cam2mount=self.T_cam2mount,
+                                                            T_target2holder=self.T_target2holder)
 
 
 @functools.lru_cache(maxsize=1)
@@ -284,7 +283,7 @@ def _check_n_views(n_views: object, design: str) -> int:
 def _world(setup: str, target: Target) -> tuple[Array, Array, Callable[[Array], Array], Array]:
     """``(T_cam2mount, T_target2holder, gripper pose from a T_target2cam, IK start)`` of `setup` (module docstring)."""
     scene = _scene()
-    if setup == "eye_in_hand":
+    if setup_named(setup).camera_on_gripper:
         X = scene.T_gripper2cam
         T_cam2gripper = invert_transform(X)
         T_target2base = scene.T_gripper2base_A @ T_cam2gripper @ _reference_view(target)  # facing the camera at A
@@ -329,7 +328,7 @@ def simulated_design(*, setup: str = "eye_in_hand", target: str | Target = "ches
     setup = _check_choice(setup, "setup", SETUPS)
     tgt = _check_target(target)
     design = _check_choice(design, "design", DESIGNS)
-    if design == "translations" and setup != "eye_in_hand":
+    if design == "translations" and not setup_named(setup).camera_on_gripper:
         raise ValueError(f"`design`: 'translations' is the paper's eye-in-hand protocol (the touched origin is fixed in the base), "
                          f"got it with setup = {setup!r}; use design = 'rotations'")
     n = _check_n_views(n_views, design)
@@ -594,12 +593,9 @@ def _description(d: SimulatedDesign, intrinsics: str, noise: NoiseModel, sensor_
 
 def _truth(d: SimulatedDesign, Ts_true: Array, Ws_true: Array, names: list[str], given: PinholeCamera | None, noise: NoiseModel,
            sensor_noise: float, touch_true: Array | None, touch: Array | None, poses: dict) -> dict:
-    if d.setup == "eye_in_hand":
-        frames = {"T_cam2gripper": _matrix(d.T_cam2mount), "T_gripper2cam": _matrix(invert_transform(d.T_cam2mount)),
-                  "T_target2base": _matrix(d.T_target2holder)}
-    else:
-        frames = {"T_cam2base": _matrix(d.T_cam2mount), "T_base2cam": _matrix(invert_transform(d.T_cam2mount)),
-                  "T_target2gripper": _matrix(d.T_target2holder)}
+    s = setup_named(d.setup)
+    frames = {f"T_cam2{s.mount}": _matrix(d.T_cam2mount), f"T_{s.mount}2cam": _matrix(invert_transform(d.T_cam2mount)),
+              f"T_target2{s.holder}": _matrix(d.T_target2holder)}
     camera = {f.name: getattr(d.camera, f.name) for f in fields(d.camera)}
     camera["dist"] = list(camera["dist"])
     views = [{"image": name, "T_gripper2base_commanded": _matrix(G), "T_gripper2base_true": _matrix(T), "T_target2cam_true": _matrix(W),
