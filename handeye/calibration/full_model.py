@@ -34,7 +34,7 @@ X is ``T_gripper2cam`` (the paper's X; OpenCV's ``T_cam2gripper`` is its inverse
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -123,11 +123,235 @@ def default_touches(Ts_gripper2base: ArrayLike) -> int:
     return 1 if is_pure_translation(Ts_gripper2base) else 0
 
 
+@dataclass(frozen=True)
+class ParameterGroup:
+    """One named group of the full model's parameters.
+
+    Attributes
+    ----------
+    name : str
+        How the layout and its callers address the group.
+    size : int
+        Its numbers (per view for a per-view group).
+    per_view : bool
+        One copy per view (the view's own parameters) instead of one shared by every view.
+    source : str or None
+        The noise source (:data:`SOURCES`) whose unit Gaussian prior the group carries (its numbers are
+        whitened: the correction is σ·z); None for the parameters without a prior (X, the board).
+    """
+
+    name: str
+    size: int
+    per_view: bool = False
+    source: str | None = None
+
+
+#: The full vector θ's groups, in its order: X (rad: R_X = exp(δθ_X)·R_X0; mm), the board pose B = ``T_target2base``
+#: (the same), each view's whitened position and orientation corrections z_p, z_ω (all views' z_p, then all views'
+#: z_ω) and the whitened intrinsics z_κ (:data:`INTRINSICS`).  Adding a parameter is one entry here (plus its
+#: Jacobian columns in :meth:`_Model._blocks`).
+GROUPS = (ParameterGroup("x_rotation", 3), ParameterGroup("x_translation", 3),
+          ParameterGroup("board_rotation", 3), ParameterGroup("board_translation", 3),
+          ParameterGroup("position", 3, per_view=True, source="repeatability"),
+          ParameterGroup("orientation", 3, per_view=True, source="jitter"),
+          ParameterGroup("intrinsics", len(INTRINSICS), source="intrinsics"))
+
+
+@dataclass(frozen=True)
+class ParameterLayout:
+    """Where each named parameter group of the full model sits, in the full vector θ and in a view's block.
+
+    Two orders: the full vector θ (:data:`GROUPS`' order, a per-view group's views one after the other) and
+    a view's compact block — the shared groups (X, board, intrinsics: ``n_shared`` columns) then that view's
+    own (``n_own``) — in which each view's corner residuals are differentiated (:meth:`_Model._blocks`).
+
+    Attributes
+    ----------
+    n_views : int
+        The views n.
+    groups : tuple of ParameterGroup
+        The groups, in the full vector's order.
+    """
+
+    n_views: int
+    groups: tuple[ParameterGroup, ...] = GROUPS
+
+    def __post_init__(self) -> None:
+        if isinstance(self.n_views, bool) or not isinstance(self.n_views, (int, np.integer)) or self.n_views < 0:
+            raise ValueError(f"`n_views`: expected a whole number ≥ 0, got {self.n_views!r}")
+        names = [g.name for g in self.groups]
+        if len(set(names)) != len(names):
+            raise ValueError(f"`groups`: expected distinct names, got {names}")
+
+    def group(self, name: str) -> ParameterGroup:
+        for g in self.groups:
+            if g.name == name:
+                return g
+        raise ValueError(f"`name`: expected one of {', '.join(g.name for g in self.groups)}, got {name!r}")
+
+    def _length(self, g: ParameterGroup) -> int:
+        return g.size * (self.n_views if g.per_view else 1)
+
+    @property
+    def size(self) -> int:
+        """The length of θ."""
+        return sum(self._length(g) for g in self.groups)
+
+    def slice(self, name: str) -> slice:
+        """The group's entries of θ (a per-view group: every view's, view by view)."""
+        start = 0
+        for g in self.groups:
+            if g.name == name:
+                return slice(start, start + self._length(g))
+            start += self._length(g)
+        raise ValueError(f"`name`: expected one of {', '.join(g.name for g in self.groups)}, got {name!r}")
+
+    def span(self, first: str, last: str) -> slice:
+        """The entries of θ from group `first` to group `last` inclusive (e.g. X: ``span("x_rotation", "x_translation")``)."""
+        return slice(self.slice(first).start, self.slice(last).stop)
+
+    def indices(self, name: str) -> Array:
+        """The group's indices in θ: shape (size,) for a shared group, (n, size) for a per-view one (row i: view i's)."""
+        g, sl = self.group(name), self.slice(name)
+        idx = np.arange(sl.start, sl.stop)
+        return idx.reshape(self.n_views, g.size) if g.per_view else idx
+
+    @property
+    def shared(self) -> tuple[ParameterGroup, ...]:
+        return tuple(g for g in self.groups if not g.per_view)
+
+    @property
+    def own(self) -> tuple[ParameterGroup, ...]:
+        return tuple(g for g in self.groups if g.per_view)
+
+    @property
+    def n_shared(self) -> int:
+        """The shared parameters (≤ 17: X, the board, the intrinsics)."""
+        return sum(g.size for g in self.shared)
+
+    @property
+    def n_own(self) -> int:
+        """Each view's own parameters (6: δp_i, δω_i)."""
+        return sum(g.size for g in self.own)
+
+    def block_slice(self, name: str) -> slice:
+        """The group's columns in a view's compact block (shared groups first, then the view's own)."""
+        start = 0
+        for g in self.shared + self.own:
+            if g.name == name:
+                return slice(start, start + g.size)
+            start += g.size
+        raise ValueError(f"`name`: expected one of {', '.join(g.name for g in self.groups)}, got {name!r}")
+
+    def own_slice(self, name: str) -> slice:
+        """A per-view group's entries among a view's own parameters (the block's last ``n_own`` columns)."""
+        sl = self.block_slice(name)
+        return slice(sl.start - self.n_shared, sl.stop - self.n_shared)
+
+    @property
+    def shared_index(self) -> Array:
+        """θ's indices of the shared parameters in block order, shape (n_shared,)."""
+        return np.concatenate([self.indices(g.name) for g in self.shared]).astype(int)
+
+    @property
+    def own_index(self) -> Array:
+        """θ's indices of each view's own parameters in block order, shape (n, n_own)."""
+        return np.hstack([self.indices(g.name) for g in self.own]).reshape(self.n_views, self.n_own).astype(int)
+
+    @property
+    def block_index(self) -> Array:
+        """θ's index of every column of each view's block, shape (n, n_shared + n_own)."""
+        return np.hstack([np.tile(self.shared_index, (self.n_views, 1)), self.own_index])
+
+    @property
+    def prior_index(self) -> Array:
+        """θ's indices of the parameters with a unit prior (the whitened nuisances), in θ's order."""
+        return np.concatenate([np.ravel(self.indices(g.name)) for g in self.groups if g.source is not None]).astype(int)
+
+    def split(self, theta: ArrayLike) -> dict[str, Array]:
+        """θ by group name: shape (size,) for a shared group, (n, size) for a per-view one (copies)."""
+        th = np.asarray(theta, dtype=float)
+        if th.shape != (self.size,):
+            raise ValueError(f"`theta`: expected shape ({self.size},), got {th.shape}")
+        return {g.name: th[self.slice(g.name)].reshape((self.n_views, g.size) if g.per_view else (g.size,)).copy() for g in self.groups}
+
+    def join(self, parts: dict[str, ArrayLike]) -> Array:
+        """θ from every group's values (the inverse of :meth:`split`)."""
+        if set(parts) != {g.name for g in self.groups}:
+            raise ValueError(f"`parts`: expected the groups {', '.join(g.name for g in self.groups)}, got {', '.join(parts)}")
+        th = np.empty(self.size)
+        for g in self.groups:
+            v = np.asarray(parts[g.name], dtype=float)
+            shape = (self.n_views, g.size) if g.per_view else (g.size,)
+            if v.shape != shape:
+                raise ValueError(f"`parts[{g.name!r}]`: expected shape {shape}, got {v.shape}")
+            th[self.slice(g.name)] = v.ravel()
+        return th
+
+
+class ChainState(NamedTuple):
+    """The chain a full parameter vector means (:meth:`_Model.poses`)."""
+
+    T_gripper2cam: Array  #: (4, 4), X
+    T_target2base: Array  #: (4, 4), the board B
+    position_corrections_mm: Array  #: (n, 3), δp, base frame
+    rotation_corrections_rad: Array  #: (n, 3), δω, gripper side
+    intrinsics: Array  #: (5,), κ in the order of INTRINSICS
+
+
+class ViewBlocks(NamedTuple):
+    """Each view's whitened corner residuals and their derivatives in compact form (:meth:`_Model._blocks`)."""
+
+    residuals: Array  #: (n, 2m), zeros where there is no data
+    jacobian: Array  #: (n, 2m, n_shared + n_own), columns in :meth:`ParameterLayout.block_slice` order
+    columns: Array  #: (n, n_shared + n_own), θ's index of each column (:attr:`ParameterLayout.block_index`)
+
+
+class DenseNormalEquations(NamedTuple):
+    """JᵀJ, Jᵀr over the free parameters and rᵀr (:meth:`_Model.normal_equations`)."""
+
+    H: Array
+    g: Array
+    cost: float
+
+
+@dataclass(frozen=True)
+class BlockNormalEquations:
+    """The normal equations in block form over the free parameters, and rᵀr (:meth:`_Model.compact_normal_equations`).
+
+    s are the free shared parameters (k ≤ 17, block order), o each view's free own ones (l ≤ 6); views do
+    not couple directly.
+
+    Attributes
+    ----------
+    H_ss : ndarray, shape (k, k)
+    H_so : ndarray, shape (n, k, l)
+    H_oo : ndarray, shape (n, l, l)
+    g_s : ndarray, shape (k,)
+    g_o : ndarray, shape (n, l)
+    free_shared : ndarray of bool, shape (n_shared,)
+        Which shared parameters (block order) are free.
+    free_own : ndarray of bool, shape (n_own,)
+        Which of a view's own parameters are free (the same for every view).
+    cost : float
+        rᵀr of the whitened residuals.
+    """
+
+    H_ss: Array
+    H_so: Array
+    H_oo: Array
+    g_s: Array
+    g_o: Array
+    free_shared: Array
+    free_own: Array
+    cost: float
+
+
 class _Model:
     """The whitened residuals r(θ) of the full model around a linearisation point (X0, B0, κ0).
 
-    θ (the full vector): δθ_X (3, rad: R_X = exp(δθ_X)·R_X0), δt_X (3, mm), δθ_B (3), δt_B (3) of
-    B = ``T_target2base``, z_p (3n), z_ω (3n), z_κ (5) — the nuisances whitened (δp = σ_rep·z_p, …).
+    θ (the full vector, :class:`ParameterLayout`): δθ_X (3, rad: R_X = exp(δθ_X)·R_X0), δt_X (3, mm), δθ_B (3),
+    δt_B (3) of B = ``T_target2base``, z_p (3n), z_ω (3n), z_κ (5) — the nuisances whitened (δp = σ_rep·z_p, …).
     Parameters whose σ is 0 are fixed at 0; `free` selects the others.  With `lever_arms` L_i (n, 3, 3) a view's
     position correction also follows its orientation correction, δp_i = σ_rep·z_p,i + σ_jit·L_i·z_ω,i (the
     eye-to-hand carrier, :func:`ba_full`).
@@ -137,6 +361,7 @@ class _Model:
                  priors: FullModelPriors, p_touched: Array | None, corners: Array | None, seen: Array | None = None,
                  lever_arms: Array | None = None) -> None:
         self.n, self.m = len(Ts_gripper2base), len(board.corners)
+        self.layout = ParameterLayout(self.n)
         self.pts = np.asarray(board.corners, dtype=float)
         # seen (n, m): which points each view measured (partial views); unseen points add no residual and no information
         self.seen = np.ones((self.n, self.m), dtype=bool) if seen is None else np.asarray(seen, dtype=bool)
@@ -150,14 +375,14 @@ class _Model:
         self.priors = priors
         self.sigma_px = priors.pixel_sigma_px if priors.pixel_sigma_px > 0 else PIXEL_SIGMA_FLOOR_PX
         self.sig_kappa = np.asarray(priors.intrinsics_sigma, dtype=float)
-        n = self.n
-        free = np.zeros(12 + 6 * n + 5, dtype=bool)
-        free[:9] = True
+        lay = self.layout
         exact_touch = priors.touch_used and priors.touch_sigma_mm == 0
-        free[9:12] = not exact_touch
-        free[12:12 + 3 * n] = priors.repeatability_sigma_mm > 0
-        free[12 + 3 * n:12 + 6 * n] = priors.jitter_sigma_rad > 0
-        free[12 + 6 * n:] = self.sig_kappa > 0
+        free = np.zeros(lay.size, dtype=bool)
+        free[lay.span("x_rotation", "board_rotation")] = True
+        free[lay.slice("board_translation")] = not exact_touch
+        free[lay.slice("position")] = priors.repeatability_sigma_mm > 0
+        free[lay.slice("orientation")] = priors.jitter_sigma_rad > 0
+        free[lay.slice("intrinsics")] = self.sig_kappa > 0
         self.free = free
         self.touch_rows = priors.touch_used and not exact_touch
         self.touch_sigma = priors.touch_sigma_mm / np.sqrt(priors.n_touches) if self.touch_rows else None
@@ -175,17 +400,18 @@ class _Model:
         th[self.free] = x
         return th
 
-    def poses(self, th: Array) -> tuple[Array, Array, Array, Array, Array]:
-        """(X, B, δp (n, 3), δω (n, 3), κ (5,)) of a full parameter vector."""
-        n = self.n
-        X = transform_from(R=Rotation.from_rotvec(th[:3]).as_matrix() @ self.R_X0, t=self.t_X0 + th[3:6], check=False)
-        B = transform_from(R=Rotation.from_rotvec(th[6:9]).as_matrix() @ self.R_B0, t=self.t_B0 + th[9:12], check=False)
-        dp = self.priors.repeatability_sigma_mm * th[12:12 + 3 * n].reshape(n, 3)
-        dw = self.priors.jitter_sigma_rad * th[12 + 3 * n:12 + 6 * n].reshape(n, 3)
+    def poses(self, th: Array) -> ChainState:
+        """X, B, δp (n, 3), δω (n, 3) and κ (5,) of a full parameter vector."""
+        p = self.layout.split(th)
+        X = transform_from(R=Rotation.from_rotvec(p["x_rotation"]).as_matrix() @ self.R_X0, t=self.t_X0 + p["x_translation"], check=False)
+        B = transform_from(R=Rotation.from_rotvec(p["board_rotation"]).as_matrix() @ self.R_B0, t=self.t_B0 + p["board_translation"],
+                           check=False)
+        dp = self.priors.repeatability_sigma_mm * p["position"]
+        dw = self.priors.jitter_sigma_rad * p["orientation"]
         if self.L is not None:
             dp = dp + np.einsum("nij,nj->ni", self.L, dw)
-        kappa = self.kappa0 + self.sig_kappa * th[12 + 6 * n:]
-        return X, B, dp, dw, kappa
+        kappa = self.kappa0 + self.sig_kappa * p["intrinsics"]
+        return ChainState(X, B, dp, dw, kappa)
 
     def _chain(self, th: Array) -> dict[str, Array]:
         """The chain's intermediate quantities for every corner (shapes (n, m, ·))."""
@@ -214,12 +440,11 @@ class _Model:
         n_pix = 2 * self.n * self.m
         k = n_pix + (3 if self.touch_rows else 0)
         out = {"pixel": slice(0, n_pix), "touch": slice(n_pix, k)}
-        n = self.n
-        for name, sl in (("repeatability", slice(12, 12 + 3 * n)), ("jitter", slice(12 + 3 * n, 12 + 6 * n)),
-                         ("intrinsics", slice(12 + 6 * n, 12 + 6 * n + 5))):
-            c = int(self.free[sl].sum())
-            out[name] = slice(k, k + c)
-            k += c
+        for g in self.layout.groups:  # the priors' rows, in θ's order (:meth:`_other_residuals`)
+            if g.source is not None:
+                c = int(self.free[self.layout.slice(g.name)].sum())
+                out[g.source] = slice(k, k + c)
+                k += c
         return out
 
     def residuals(self, x: Array) -> Array:
@@ -230,15 +455,16 @@ class _Model:
 
     def _other_residuals(self, th: Array) -> Array:
         """The touch's and the priors' whitened residuals."""
-        touch = (self.t_B0 + th[9:12] - self.p_touched) / self.touch_sigma if self.touch_rows else np.zeros(0)
-        return np.concatenate([touch, th[12:][self.free[12:]]])
+        touch = (self.t_B0 + th[self.layout.slice("board_translation")] - self.p_touched) / self.touch_sigma if self.touch_rows else np.zeros(0)
+        z = self.layout.prior_index
+        return np.concatenate([touch, th[z][self.free[z]]])
 
-    def _blocks(self, th: Array) -> tuple[Array, Array, Array]:
+    def _blocks(self, th: Array) -> ViewBlocks:
         """Each view's corner residuals and their derivatives in compact form.
 
-        Returns ``(r, Jb, idx)``: r (n, 2m) whitened residuals (zeros where there is no data),
-        Jb (n, 2m, 23) the derivatives with respect to the full-vector parameters idx (n, 23):
-        the 17 shared ones (X, board, intrinsics) and the view's own 6 (δp_i, δω_i).  X and the
+        Returns r (n, 2m) whitened residuals (zeros where there is no data), Jb (n, 2m, 23) the
+        derivatives with respect to the full-vector parameters idx (n, 23): the 17 shared ones (X,
+        board, intrinsics) and the view's own 6 (δp_i, δω_i), in the layout's block order.  X and the
         board are perturbed on the left of their current values, δω on the right of the reported
         orientation: exact at θ = 0 (the linearisation point); elsewhere the rotation columns drop
         the SO(3) Jacobian's O(|δθ|) term, which only the convergence rate sees.
@@ -263,36 +489,39 @@ class _Model:
             A[..., row, 2] = -(A[..., row, 0] * x + A[..., row, 1] * y)
         A_grip = (A.reshape(-1, 3) @ c["X"][:3, :3]).reshape(n, m, 2, 3)  # per gripper-frame point
         A_base = np.matmul(A_grip.reshape(n, 2 * m, 3), c["R_base2grip"]).reshape(n, m, 2, 3)  # per base-frame point: A·R_X·R_trueᵀ
-        Jb = np.zeros((n, m, 2, 23))
+        lay = self.layout
+        cols = {g.name: lay.block_slice(g.name) for g in lay.groups}
+        width = lay.n_shared + lay.n_own
+        Jb = np.zeros((n, m, 2, width))
         # a row vector times [v]× is the cross product a × v
-        Jb[..., 0:3] = -np.cross(A, (c["pc"] - c["X"][:3, 3])[:, :, None, :])
-        Jb[..., 3:6] = A
-        Jb[..., 6:9] = -np.cross(A_base, (c["q_base"] - c["B"][:3, 3])[None, :, None, :])
-        Jb[..., 9:12] = A_base
+        Jb[..., cols["x_rotation"]] = -np.cross(A, (c["pc"] - c["X"][:3, 3])[:, :, None, :])
+        Jb[..., cols["x_translation"]] = A
+        Jb[..., cols["board_rotation"]] = -np.cross(A_base, (c["q_base"] - c["B"][:3, 3])[None, :, None, :])
+        Jb[..., cols["board_translation"]] = A_base
         sk = self.sig_kappa / self.sigma_px
-        Jb[..., 0, 12] = c["xd"] * sk[0]
-        Jb[..., 1, 13] = c["yd"] * sk[1]
-        Jb[..., 0, 14] = sk[2]
-        Jb[..., 1, 15] = sk[3]
-        Jb[..., 0, 16] = fx * x * r2 * sk[4]
-        Jb[..., 1, 16] = fy * y * r2 * sk[4]
-        Jb[..., 17:20] = -A_base * self.priors.repeatability_sigma_mm
-        Jb[..., 20:23] = np.cross(A_grip, c["q_grip"][:, :, None, :]) * self.priors.jitter_sigma_rad
+        kap = dict(zip(INTRINSICS, range(cols["intrinsics"].start, cols["intrinsics"].stop)))
+        Jb[..., 0, kap["fx"]] = c["xd"] * sk[0]
+        Jb[..., 1, kap["fy"]] = c["yd"] * sk[1]
+        Jb[..., 0, kap["cx"]] = sk[2]
+        Jb[..., 1, kap["cy"]] = sk[3]
+        Jb[..., 0, kap["k1"]] = fx * x * r2 * sk[4]
+        Jb[..., 1, kap["k1"]] = fy * y * r2 * sk[4]
+        Jb[..., cols["position"]] = -A_base * self.priors.repeatability_sigma_mm
+        Jb[..., cols["orientation"]] = np.cross(A_grip, c["q_grip"][:, :, None, :]) * self.priors.jitter_sigma_rad
         if self.L is not None:  # δp follows δω through the lever arm: ∂r/∂δp · σ_jit·L_i
-            Jb[..., 20:23] -= np.matmul(A_base.reshape(n, 2 * m, 3), self.L * self.priors.jitter_sigma_rad).reshape(n, m, 2, 3)
-        own = np.arange(n)[:, None] * 3 + np.arange(3)
-        idx = np.hstack([np.tile(np.r_[0:12, 12 + 6 * n:17 + 6 * n], (n, 1)), 12 + own, 12 + 3 * n + own])
+            Jb[..., cols["orientation"]] -= np.matmul(A_base.reshape(n, 2 * m, 3), self.L * self.priors.jitter_sigma_rad).reshape(n, m, 2, 3)
         r = ((c["uv"] - self.obs) / self.sigma_px).reshape(n, 2 * m) * self._w if self.obs is not None else np.zeros((n, 2 * m))
-        return r, Jb.reshape(n, 2 * m, 23) * self._w[..., None], idx
+        return ViewBlocks(r, Jb.reshape(n, 2 * m, width) * self._w[..., None], lay.block_index)
 
     def _other_rows(self) -> Array:
         """The derivative rows of the touch and the priors (they are linear), full columns."""
         rows = []
         if self.touch_rows:
             T = np.zeros((3, len(self.free)))
-            T[:, 9:12] = np.eye(3) / self.touch_sigma
+            T[:, self.layout.slice("board_translation")] = np.eye(3) / self.touch_sigma
             rows.append(T)
-        z = np.flatnonzero(self.free[12:]) + 12
+        z = self.layout.prior_index
+        z = z[self.free[z]]
         P = np.zeros((len(z), len(self.free)))
         P[np.arange(len(z)), z] = 1.0
         rows.append(P)
@@ -307,39 +536,40 @@ class _Model:
             J[i][:, idx[i]] = Jb[i]
         return np.vstack([J.reshape(n * rows, -1), self._other_rows()])[:, self.free]
 
-    def compact_normal_equations(self, th: Array) -> tuple[Array, Array, Array, Array, Array, Array, float]:
-        """The normal equations in block form, free parameters only, and rᵀr.
+    def compact_normal_equations(self, th: Array) -> BlockNormalEquations:
+        """The normal equations in block form, free parameters only, and rᵀr (:class:`BlockNormalEquations`).
 
-        Returns ``(H_ss, H_so, H_oo, g_s, g_o, cost)`` … with s the free shared parameters (X, the board,
-        the intrinsics: ≤ 17) and o each view's free own ones (≤ 6): ``H_ss`` (k, k), ``H_so``
-        (n, k, l), ``H_oo`` (n, l, l), ``g_s`` (k,), ``g_o`` (n, l); views do not couple directly.
+        s are the free shared parameters (X, the board, the intrinsics: ≤ 17) and o each view's free own
+        ones (≤ 6), in the layout's block order; views do not couple directly.
         """
-        r, Jb, idx = self._blocks(th)
-        n = self.n
+        r, Jb, _ = self._blocks(th)
+        lay = self.layout
+        k = lay.n_shared
         JbT = np.transpose(Jb, (0, 2, 1))
         Hb = JbT @ Jb
         gb = (JbT @ r[..., None])[..., 0]
-        fs = self.free[np.r_[0:12, 12 + 6 * n:17 + 6 * n]]  # free shared (compact order: X, board, κ)
-        fo = np.r_[self.free[12:15], self.free[12 + 3 * n:15 + 3 * n]]  # free own (δp, δω)
-        H_ss = Hb[:, :17, :17].sum(axis=0)
-        g_s = gb[:, :17].sum(axis=0)
-        # the touch (board translation) and the intrinsics priors on the shared block
+        fs = self.free[lay.shared_index]  # free shared (block order: X, board, κ)
+        fo = self.free[lay.own_index[0]]  # free own (δp, δω), the same for every view
+        H_ss = Hb[:, :k, :k].sum(axis=0)
+        g_s = gb[:, :k].sum(axis=0)
+        # the touch (board translation) and the unit priors of the whitened shared nuisances (the intrinsics)
         r_other = self._other_residuals(th)
-        k = 0
         if self.touch_rows:
-            H_ss[9:12, 9:12] += np.eye(3) / self.touch_sigma**2
-            g_s[9:12] += r_other[:3] / self.touch_sigma
-            k = 3
-        z = th[12:]
-        H_oo = Hb[:, 17:, 17:] + np.eye(6) * fo  # unit priors on the whitened own nuisances
-        g_o = gb[:, 17:] + np.hstack([z[:3 * n].reshape(n, 3), z[3 * n:6 * n].reshape(n, 3)]) * fo
-        kz = self.free[12 + 6 * n:]
-        H_ss[12:, 12:] += np.diag(kz.astype(float))
-        g_s[12:] += z[6 * n:] * kz
+            bt = lay.block_slice("board_translation")
+            H_ss[bt, bt] += np.eye(3) / self.touch_sigma**2
+            g_s[bt] += r_other[:3] / self.touch_sigma
+        for g in lay.shared:
+            if g.source is not None:
+                cols, z = lay.block_slice(g.name), self.free[lay.slice(g.name)]
+                H_ss[cols, cols] += np.diag(z.astype(float))
+                g_s[cols] += th[lay.slice(g.name)] * z
+        H_oo = Hb[:, k:, k:] + np.eye(lay.n_own) * fo  # unit priors on the whitened own nuisances
+        g_o = gb[:, k:] + th[lay.own_index] * fo
         cost = float(r.ravel() @ r.ravel() + r_other @ r_other)
-        return (H_ss[np.ix_(fs, fs)], Hb[:, :17, 17:][:, fs][:, :, fo], H_oo[:, fo][:, :, fo], g_s[fs], g_o[:, fo], fs, fo, cost)
+        return BlockNormalEquations(H_ss=H_ss[np.ix_(fs, fs)], H_so=Hb[:, :k, k:][:, fs][:, :, fo], H_oo=H_oo[:, fo][:, :, fo],
+                                    g_s=g_s[fs], g_o=g_o[:, fo], free_shared=fs, free_own=fo, cost=cost)
 
-    def normal_equations(self, x_free: Array) -> tuple[Array, Array, float]:
+    def normal_equations(self, x_free: Array) -> DenseNormalEquations:
         """(JᵀJ, Jᵀr, rᵀr) over the free parameters, from the per-view blocks (no large matrix product)."""
         th = self.full(x_free)
         r, Jb, idx = self._blocks(th)
@@ -356,7 +586,7 @@ class _Model:
         H += O.T @ O
         g += O.T @ r_other
         f = self.free
-        return H[np.ix_(f, f)], g[f], float(r.ravel() @ r.ravel() + r_other @ r_other)
+        return DenseNormalEquations(H[np.ix_(f, f)], g[f], float(r.ravel() @ r.ravel() + r_other @ r_other))
 
 
 #: Levenberg–Marquardt: stop when a step lowers the cost by less than this fraction, or after MAX_ITERATIONS.
@@ -371,14 +601,30 @@ class LMResult:
     x: Array
     cost: float
     iterations: int
-    blocks: tuple
+    normal_equations: BlockNormalEquations
 
 
-def _schur_solve(H_ss: Array, H_so: Array, H_oo: Array, g_s: Array, g_o: Array) -> tuple[Array, Array, Array, Array]:
+class SchurSolution(NamedTuple):
+    """The solution of the block normal equations (:func:`_schur_solve`)."""
+
+    d_shared: Array  #: (k,), δ_s
+    d_own: Array  #: (n, l), δ_o
+    S: Array  #: (k, k), the reduced (shared) matrix
+    H_oo_inv: Array  #: (n, l, l)
+
+
+class Posterior(NamedTuple):
+    """H⁻¹ from the block normal equations (:func:`_posterior_from_normal_equations`)."""
+
+    shared: Array  #: (k, k), Σ_ss
+    own: Array  #: (n, l, n, l), Σ_oo
+
+
+def _schur_solve(H_ss: Array, H_so: Array, H_oo: Array, g_s: Array, g_o: Array) -> SchurSolution:
     """Solve the block normal equations H·δ = −g by eliminating each view's own parameters (Schur complement).
 
-    Returns ``(δ_s, δ_o, S, H_oo⁻¹)`` with S the reduced (shared) matrix; only k × k and l × l
-    matrices are factorised (k ≤ 17, l ≤ 6), never the whole (k + n·l)².
+    Returns δ_s, δ_o, the reduced (shared) matrix S and H_oo⁻¹; only k × k and l × l matrices are
+    factorised (k ≤ 17, l ≤ 6), never the whole (k + n·l)².
     """
     Hoo_inv = np.linalg.inv(H_oo) if H_oo.shape[1] else H_oo
     W = H_so @ Hoo_inv  # (n, k, l)
@@ -386,18 +632,15 @@ def _schur_solve(H_ss: Array, H_so: Array, H_oo: Array, g_s: Array, g_o: Array) 
     rhs = -g_s + np.einsum("nkl,nl->k", W, g_o)
     d_s = np.linalg.solve(S, rhs)
     d_o = -(Hoo_inv @ (g_o + np.transpose(H_so, (0, 2, 1)) @ d_s)[..., None])[..., 0] if H_oo.shape[1] else g_o
-    return d_s, d_o, S, Hoo_inv
+    return SchurSolution(d_s, d_o, S, Hoo_inv)
 
 
 def _pack(model: "_Model", d_s: Array, d_o: Array, fs: Array, fo: Array) -> Array:
-    """A free-parameter vector from its shared and own parts."""
-    n = model.n
+    """A free-parameter vector from its shared (k,) and own (n, l) parts, `fs` and `fo` their free masks."""
+    lay = model.layout
     full = np.zeros(len(model.free))
-    full[np.r_[0:12, 12 + 6 * n:17 + 6 * n][fs]] = d_s
-    own = np.zeros((n, 6))
-    own[:, fo] = d_o
-    full[12:12 + 3 * n] = own[:, :3].ravel()
-    full[12 + 3 * n:12 + 6 * n] = own[:, 3:].ravel()
+    full[lay.shared_index[fs]] = d_s
+    full[lay.own_index[:, fo]] = d_o
     return full[model.free]
 
 
@@ -414,41 +657,41 @@ def _levenberg_marquardt(model: "_Model", x0: Array) -> LMResult:
     lam = 1e-3
     it = 0
     for it in range(1, MAX_ITERATIONS + 1):
-        H_ss, H_so, H_oo, g_s, g_o, fs, fo, cost = cur
+        H_ss, H_so, H_oo, cost = cur.H_ss, cur.H_so, cur.H_oo, cur.cost
         ds, do = np.maximum(np.diag(H_ss), 1e-300), np.maximum(np.diagonal(H_oo, axis1=1, axis2=2), 1e-300)
         while True:
-            d_s, d_o, _, _ = _schur_solve(H_ss + lam * np.diag(ds), H_so, H_oo + lam * (do[..., None] * np.eye(H_oo.shape[1])), g_s, g_o)
-            step = _pack(model, d_s, d_o, fs, fo)
+            d_s, d_o, _, _ = _schur_solve(H_ss + lam * np.diag(ds), H_so, H_oo + lam * (do[..., None] * np.eye(H_oo.shape[1])), cur.g_s, cur.g_o)
+            step = _pack(model, d_s, d_o, cur.free_shared, cur.free_own)
             new = model.compact_normal_equations(model.full(x + step))
-            if new[-1] <= cost or lam > 1e12:
+            if new.cost <= cost or lam > 1e12:
                 break
             lam *= 10.0
-        if new[-1] > cost:  # no step lowers the cost: at the minimum to rounding
+        if new.cost > cost:  # no step lowers the cost: at the minimum to rounding
             break
-        decrease = cost - new[-1]
+        decrease = cost - new.cost
         x, cur = x + step, new
         lam = max(lam / 10.0, 1e-12)
         scaled = max(np.max(np.abs(d_s) * np.sqrt(ds)), np.max(np.abs(d_o) * np.sqrt(do), initial=0.0))
-        if decrease <= RELATIVE_DECREASE_TOL * max(cur[-1], 1e-300) or scaled < 1e-9:
+        if decrease <= RELATIVE_DECREASE_TOL * max(cur.cost, 1e-300) or scaled < 1e-9:
             break
-    return LMResult(x=x, cost=cur[-1], iterations=it, blocks=cur)
+    return LMResult(x=x, cost=cur.cost, iterations=it, normal_equations=cur)
 
 
-def _posterior_from_blocks(blocks: tuple) -> tuple[Array, Array]:
-    """(Σ_ss, Σ_oo) of H⁻¹ from the block normal equations: the shared block (k, k) and the own blocks (n, l, n, l).
+def _posterior_from_normal_equations(ne: BlockNormalEquations) -> Posterior:
+    """Σ_ss and Σ_oo of H⁻¹ from the block normal equations: the shared block (k, k) and the own blocks (n, l, n, l).
 
     Σ_ss = S⁻¹ (S the Schur complement, checked for singularity), Σ_oo,ij = δ_ij H_oo,i⁻¹ + W_iᵀ Σ_ss W_j
     with W_i = H_so,i H_oo,i⁻¹.
     """
-    H_ss, H_so, H_oo, g_s, g_o = blocks[:5]
-    _, _, S, Hoo_inv = _schur_solve(H_ss, H_so, H_oo, g_s, g_o)
+    H_so, H_oo = ne.H_so, ne.H_oo
+    _, _, S, Hoo_inv = _schur_solve(ne.H_ss, H_so, H_oo, ne.g_s, ne.g_o)
     C = _inverse_information(S)
     W = H_so @ Hoo_inv
     n, l = H_oo.shape[0], H_oo.shape[1]
     C_oo = np.einsum("ikl,km,jmq->iljq", W, C, W)
     for i in range(n):
         C_oo[i, :, i, :] += Hoo_inv[i]
-    return C, C_oo
+    return Posterior(C, C_oo)
 
 
 def _truth_model(*, board: Checkerboard, camera: PinholeCamera, Ts_gripper2base: ArrayLike, T_gripper2cam: ArrayLike,
@@ -463,7 +706,7 @@ def _truth_model(*, board: Checkerboard, camera: PinholeCamera, Ts_gripper2base:
     X = check_transform(T_gripper2cam, "T_gripper2cam", atol=1e-5)
     B = check_transform(T_target2base, "T_target2base", atol=1e-5)
     model = _Model(board=board, camera=camera, Ts_gripper2base=Ts, X0=X, B0=B, priors=priors, p_touched=B[:3, 3], corners=None)
-    return (model, model.normal_equations(np.zeros(model.n_free))[0]) if information else model
+    return (model, model.normal_equations(np.zeros(model.n_free)).H) if information else model
 
 
 def _inverse_information(H: Array) -> Array:
@@ -511,8 +754,9 @@ def crb_full_model(*, board: Checkerboard, camera: PinholeCamera, Ts_gripper2bas
     """
     model = _truth_model(board=board, camera=camera, Ts_gripper2base=Ts_gripper2base, T_gripper2cam=T_gripper2cam,
                          T_target2base=T_target2base, priors=priors, information=False)
-    C_ss, _ = _posterior_from_blocks(model.compact_normal_equations(np.zeros(len(model.free))))
-    return XCovariance(cov=C_ss[:6, :6])  # X: the first six shared parameters
+    C_ss = _posterior_from_normal_equations(model.compact_normal_equations(np.zeros(len(model.free)))).shared
+    x = model.layout.block_slice("x_translation").stop  # X: the first shared parameters, always free
+    return XCovariance(cov=C_ss[:x, :x])
 
 
 def _design_priors(design: Any, noise: Any, n_touches: int | None) -> FullModelPriors:
@@ -547,8 +791,9 @@ def variance_shares(*, design: Any, noise: Any, n_touches: int | None = None) ->
     model, H = _truth_model(board=design.board, camera=design.camera, Ts_gripper2base=design.Ts_gripper2base,
                             T_gripper2cam=design.T_gripper2cam, T_target2base=design.T_target2base,
                             priors=_design_priors(design, noise, n_touches))
-    A = _inverse_information(H)[:6]
-    total = A[:, :6]
+    x = model.layout.span("x_rotation", "x_translation").stop  # X: θ's first parameters, always free
+    A = _inverse_information(H)[:x]
+    total = A[:, :x]
     O = model._other_rows()[:, model.free]  # touch rows, then the priors' rows (one per free nuisance)
     rows = model.rows_by_source()
     n_pix = rows["pixel"].stop
@@ -726,7 +971,7 @@ def ba_full(*, corners: list[ArrayLike], board: Checkerboard | None, camera: Pin
     # scipy's least_squares was measured first: its sparse path (jac_sparsity, trust region with LSMR) took 1 600–3 000
     # iterations on this badly scaled problem, its dense LM (MINPACK) 5–7 but a dense QR of (2·n·m) × (17 + 6n) per step
     res = _levenberg_marquardt(model, np.zeros(model.n_free))
-    C_ss, C_oo = _posterior_from_blocks(res.blocks)
+    C_ss, C_oo = _posterior_from_normal_equations(res.normal_equations)
     th = model.full(res.x)
     X, B, dp, dw, kappa = model.poses(th)
     Ts_fit = Ts.copy()
@@ -734,16 +979,17 @@ def ba_full(*, corners: list[ArrayLike], board: Checkerboard | None, camera: Pin
     Ts_fit[:, :3, 3] += dp
     dist = (float(kappa[4]),) + tuple(camera.dist[1:])
     cam = replace(camera, fx=float(kappa[0]), fy=float(kappa[1]), cx=float(kappa[2]), cy=float(kappa[3]), dist=dist)
-    n, fo = len(Ts), res.blocks[6]
-    own = np.zeros((n, 6, n, 6))
-    own[np.ix_(np.arange(n), np.flatnonzero(fo), np.arange(n), np.flatnonzero(fo))] = C_oo
+    lay, n, fo = model.layout, len(Ts), np.flatnonzero(res.normal_equations.free_own)
+    pos, ori = lay.own_slice("position"), lay.own_slice("orientation")
+    own = np.zeros((n, lay.n_own, n, lay.n_own))
+    own[np.ix_(np.arange(n), fo, np.arange(n), fo)] = C_oo
     # δp_i = M_i·(z_p,i, z_ω,i) with M_i = [σ_rep·I, σ_jit·L_i]: its covariance M_i Σ_ij M_jᵀ
-    M = np.zeros((n, 3, 6))
-    M[:, :, :3] = priors.repeatability_sigma_mm * np.eye(3)
+    M = np.zeros((n, 3, lay.n_own))
+    M[:, :, pos] = priors.repeatability_sigma_mm * np.eye(3)
     if L is not None:
-        M[:, :, 3:] = priors.jitter_sigma_rad * L
+        M[:, :, ori] = priors.jitter_sigma_rad * L
     cov_p = np.einsum("iab,ibjc,jdc->iajd", M, own, M).reshape(3 * n, 3 * n)
-    std_w = priors.jitter_sigma_rad * np.sqrt(np.einsum("iaia->ia", own[:, 3:, :, 3:]))
+    std_w = priors.jitter_sigma_rad * np.sqrt(np.einsum("iaia->ia", own[:, ori, :, ori]))
     return FullModelFit(T_gripper2cam=transform_from(R=X[:3, :3], t=X[:3, 3]), T_target2base=transform_from(R=B[:3, :3], t=B[:3, 3]),
                         Ts_gripper2base=Ts_fit, position_corrections_mm=dp, rotation_corrections_rad=dw, camera=cam,
                         x_covariance=XCovariance(cov=C_ss[:6, :6]), position_corrections_cov_mm2=cov_p,
