@@ -7,6 +7,7 @@ import pytest
 from handeye.calibration import full_model as fm
 from handeye.calibration.methods import estimate_x
 from handeye.calibration.uncertainty import crb_rotation_design, crb_translation_design
+from handeye.core.metrics import x_error
 from handeye.core.numerics import jacobian_from_differences
 from handeye.core.validation import DegenerateMotionError
 from handeye.experiments import designs
@@ -267,3 +268,96 @@ def test_ba_full_on_partial_views_is_exact_and_uses_only_the_points_seen(both):
                    object_points=[np.vstack([d.board.corners[picks[0]], d.board.corners[picks[0][:1]]])] + [d.board.corners[p] for p in picks[1:]])
     with pytest.raises(ValueError, match="`board`: expected a Checkerboard"):
         fm.ba_full(**kw)
+
+
+@pytest.mark.parametrize("n", [1, 2, 5])
+def test_the_layout_splits_and_joins_every_parameter_exactly_once(n):
+    lay = fm.ParameterLayout(n)
+    assert lay.size == 12 + 6 * n + len(fm.INTRINSICS) and (lay.n_shared, lay.n_own) == (17, 6)  # the module docstring's 17 + 6n
+    every = np.concatenate([np.ravel(lay.indices(g.name)) for g in lay.groups])
+    np.testing.assert_array_equal(every, np.arange(lay.size))  # θ's groups tile it in order, no gap, no overlap
+    np.testing.assert_array_equal(np.sort(np.r_[lay.shared_index, lay.own_index.ravel()]), np.arange(lay.size))
+    for i in range(n):  # a view's block: the shared parameters, then its own, each where block_slice says
+        for g in lay.groups:
+            want = lay.indices(g.name)[i] if g.per_view else lay.indices(g.name)
+            np.testing.assert_array_equal(lay.block_index[i, lay.block_slice(g.name)], want)
+    np.testing.assert_array_equal(lay.prior_index, np.arange(lay.slice("position").start, lay.size))  # the whitened nuisances
+    rng = np.random.default_rng(3)
+    th = rng.standard_normal(lay.size)
+    parts = lay.split(th)
+    assert parts["position"].shape == (n, 3) and parts["intrinsics"].shape == (len(fm.INTRINSICS),)
+    np.testing.assert_array_equal(lay.join(parts), th)  # join ∘ split = id
+    again = lay.split(lay.join(parts))
+    assert all(np.array_equal(again[k], parts[k]) for k in parts)  # split ∘ join = id
+    np.testing.assert_array_equal(parts["orientation"][n - 1], th[12 + 3 * n + 3 * (n - 1):12 + 6 * n])  # view by view
+
+
+def test_the_layout_refuses_what_it_cannot_place():
+    lay = fm.ParameterLayout(2)
+    with pytest.raises(ValueError, match=r"`theta`: expected shape \(29,\), got \(28,\)"):
+        lay.split(np.zeros(28))
+    parts = lay.split(np.zeros(29))
+    with pytest.raises(ValueError, match=r"`parts\['position'\]`: expected shape \(2, 3\), got \(6,\)"):
+        lay.join({**parts, "position": np.zeros(6)})
+    with pytest.raises(ValueError, match="`parts`: expected the groups x_rotation, .*, intrinsics, got x_rotation"):
+        lay.join({"x_rotation": parts["x_rotation"]})
+    with pytest.raises(ValueError, match="`name`: expected one of x_rotation, .*, got 'k2'"):
+        lay.slice("k2")
+    with pytest.raises(ValueError, match="`n_views`: expected a whole number ≥ 0, got -1"):
+        fm.ParameterLayout(-1)
+
+
+@pytest.mark.parametrize("lever", [False, True])
+def test_the_block_normal_equations_are_the_dense_ones_rearranged(both, lever):
+    """The block order (compact_normal_equations) and θ's order (the dense J) place every parameter alike."""
+    d = both["rotations"]
+    m = random_measurements(d, REALISTIC, rng=np.random.default_rng(6))
+    priors = fm.FullModelPriors.from_noise(REALISTIC, camera=m.camera, n_touches=1)
+    model = fm._Model(board=d.board, camera=m.camera, Ts_gripper2base=d.Ts_gripper2base, X0=d.T_gripper2cam, B0=d.T_target2base,
+                      priors=priors, p_touched=m.p_base_touched, corners=np.stack(m.corners),
+                      lever_arms=fm.eye_to_hand_lever_arms(d.Ts_gripper2base) if lever else None)
+    x = np.random.default_rng(7).standard_normal(model.n_free) * 1e-3  # off the linearisation point: the priors' gradients count
+    dense, ne = model.normal_equations(x), model.compact_normal_equations(model.full(x))
+    lay, n = model.layout, model.n
+    pos = np.flatnonzero(model.free)  # θ index → position among the free parameters
+    where = -np.ones(lay.size, dtype=int)
+    where[pos] = np.arange(len(pos))
+    s = where[lay.shared_index[ne.free_shared]]
+    o = where[lay.own_index[:, ne.free_own]]  # (n, l)
+    scale = np.abs(dense.H).max()
+    # the same sums of the same products, in another order: rounding only (1e-12 of the largest entry)
+    np.testing.assert_allclose(ne.H_ss, dense.H[np.ix_(s, s)], rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(ne.g_s, dense.g[s], rtol=0, atol=1e-12 * np.abs(dense.g).max())
+    for i in range(n):
+        np.testing.assert_allclose(ne.H_so[i], dense.H[np.ix_(s, o[i])], rtol=0, atol=1e-12 * scale)
+        np.testing.assert_allclose(ne.H_oo[i], dense.H[np.ix_(o[i], o[i])], rtol=0, atol=1e-12 * scale)
+        np.testing.assert_allclose(ne.g_o[i], dense.g[o[i]], rtol=0, atol=1e-12 * np.abs(dense.g).max())
+    assert ne.cost == pytest.approx(dense.cost, rel=1e-12)
+    assert not np.any(dense.H[np.ix_(o[0], o[1])])  # views do not couple directly
+
+
+@pytest.mark.parametrize("name", ["translations", "rotations"])
+def test_ba_full_does_not_depend_on_the_order_of_the_views(both, name):
+    d = both[name]
+    m = random_measurements(d, REALISTIC, rng=np.random.default_rng(9))
+    touch = m.p_base_touched if name == "translations" else None
+    priors = fm.FullModelPriors.from_noise(REALISTIC, camera=m.camera, n_touches=fm.default_touches(d.Ts_gripper2base))
+    B0 = fm.board_pose_init(Ts_gripper2base=d.Ts_gripper2base, Ts_target2cam=m.Ts_target2cam, T_gripper2cam=d.T_gripper2cam,
+                            p_base_touched=touch)
+    n = len(d.Ts_gripper2base)
+    order = np.arange(n)[::-1]  # the last view first
+
+    def fit(o):
+        return fm.ba_full(corners=[m.corners[k] for k in o], board=d.board, camera=m.camera, Ts_gripper2base=d.Ts_gripper2base[o],
+                          priors=priors, T_gripper2cam_init=d.T_gripper2cam, T_target2base_init=B0, p_base_touched=touch)
+
+    a, b = fit(np.arange(n)), fit(order)
+    # each run stops when a step lowers χ² by ≤ RELATIVE_DECREASE_TOL·χ²; near the minimum χ² grows by |δ|² (δ in posterior
+    # σ), so each estimate is within √(tol·χ²) σ of the minimum and the two within twice that (≈ 5e-5 σ here)
+    k = 2 * np.sqrt(fm.RELATIVE_DECREASE_TOL * a.chi2)
+    sx = np.sqrt(np.diag(a.x_covariance.cov))
+    assert np.all(np.abs(x_error(estimate=b.T_gripper2cam, truth=a.T_gripper2cam)) < k * sx)
+    sp = np.sqrt(np.diag(a.position_corrections_cov_mm2)).reshape(n, 3)
+    assert np.all(np.abs(b.position_corrections_mm - a.position_corrections_mm[order]) < k * sp[order])
+    np.testing.assert_allclose(b.x_covariance.cov, a.x_covariance.cov, rtol=k, atol=0)
+    assert b.chi2 == pytest.approx(a.chi2, rel=k**2)
