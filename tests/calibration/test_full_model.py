@@ -222,16 +222,21 @@ def test_ba_full_reaches_the_full_model_bound(both, name, cell):
     assert np.all((ratio > 0.75) & (ratio < 1.25)), ratio
 
 
-@pytest.mark.parametrize("name", ["translations", "rotations"])
-def test_the_fits_posterior_is_the_bound_evaluated_at_the_estimate(both, name):
-    d = both[name]
-    m = random_measurements(d, REALISTIC, rng=np.random.default_rng(8))
-    touch = m.p_base_touched if name == "translations" else None
+def _realistic_fit(d, seed):
+    """Seeded REALISTIC measurements of design `d` and ba_full's keyword arguments for them (the touch on translations)."""
+    m = random_measurements(d, REALISTIC, rng=np.random.default_rng(seed))
+    touch = m.p_base_touched if fm.is_pure_translation(d.Ts_gripper2base) else None
     priors = fm.FullModelPriors.from_noise(REALISTIC, camera=m.camera, n_touches=fm.default_touches(d.Ts_gripper2base))
     B0 = fm.board_pose_init(Ts_gripper2base=d.Ts_gripper2base, Ts_target2cam=m.Ts_target2cam, T_gripper2cam=d.T_gripper2cam,
                             p_base_touched=touch)
-    kw = dict(corners=m.corners, board=d.board, camera=m.camera, Ts_gripper2base=d.Ts_gripper2base, priors=priors,
-              T_gripper2cam_init=d.T_gripper2cam, T_target2base_init=B0, p_base_touched=touch)
+    return m, dict(corners=m.corners, board=d.board, camera=m.camera, Ts_gripper2base=d.Ts_gripper2base, priors=priors,
+                   T_gripper2cam_init=d.T_gripper2cam, T_target2base_init=B0, p_base_touched=touch)
+
+
+@pytest.mark.parametrize("name", ["translations", "rotations"])
+def test_the_fits_posterior_is_the_bound_evaluated_at_the_estimate(both, name):
+    d = both[name]
+    m, kw = _realistic_fit(d, 8)
     fit = fm.ba_full(**kw)
     bound = fm.full_model_crb(design=d, noise=REALISTIC)
     # the same information, at the estimate and with the given intrinsics instead of the truth: a few per cent apart
@@ -339,17 +344,12 @@ def test_the_block_normal_equations_are_the_dense_ones_rearranged(both, lever):
 @pytest.mark.parametrize("name", ["translations", "rotations"])
 def test_ba_full_does_not_depend_on_the_order_of_the_views(both, name):
     d = both[name]
-    m = random_measurements(d, REALISTIC, rng=np.random.default_rng(9))
-    touch = m.p_base_touched if name == "translations" else None
-    priors = fm.FullModelPriors.from_noise(REALISTIC, camera=m.camera, n_touches=fm.default_touches(d.Ts_gripper2base))
-    B0 = fm.board_pose_init(Ts_gripper2base=d.Ts_gripper2base, Ts_target2cam=m.Ts_target2cam, T_gripper2cam=d.T_gripper2cam,
-                            p_base_touched=touch)
+    m, kw = _realistic_fit(d, 9)
     n = len(d.Ts_gripper2base)
     order = np.arange(n)[::-1]  # the last view first
 
     def fit(o):
-        return fm.ba_full(corners=[m.corners[k] for k in o], board=d.board, camera=m.camera, Ts_gripper2base=d.Ts_gripper2base[o],
-                          priors=priors, T_gripper2cam_init=d.T_gripper2cam, T_target2base_init=B0, p_base_touched=touch)
+        return fm.ba_full(**{**kw, "corners": [m.corners[k] for k in o], "Ts_gripper2base": d.Ts_gripper2base[o]})
 
     a, b = fit(np.arange(n)), fit(order)
     # each run stops when a step lowers χ² by ≤ RELATIVE_DECREASE_TOL·χ²; near the minimum χ² grows by |δ|² (δ in posterior
