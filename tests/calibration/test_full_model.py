@@ -5,6 +5,7 @@ from scipy.stats import chi2
 import pytest
 
 from handeye.calibration import full_model as fm
+from handeye.calibration.full_model.model import _Model
 from handeye.calibration.methods import estimate_x
 from handeye.calibration.uncertainty import crb_rotation_design, crb_translation_design
 from handeye.core.metrics import x_error
@@ -49,8 +50,8 @@ def test_the_analytic_jacobian_is_the_derivative_of_the_residuals(both, name):
     d = both[name]
     m = random_measurements(d, REALISTIC, rng=np.random.default_rng(4))
     priors = fm.FullModelPriors.from_noise(REALISTIC, camera=m.camera, n_touches=1)
-    model = fm._Model(board=d.board, camera=m.camera, Ts_gripper2base=d.Ts_gripper2base, X0=d.T_gripper2cam, B0=d.T_target2base,
-                      priors=priors, p_touched=m.p_base_touched, corners=np.stack(m.corners))
+    model = _Model(board=d.board, camera=m.camera, Ts_gripper2base=d.Ts_gripper2base, X0=d.T_gripper2cam, B0=d.T_target2base,
+                   priors=priors, p_touched=m.p_base_touched, corners=np.stack(m.corners))
     x = np.zeros(model.n_free)
     J, Jn = model.jacobian(x), jacobian_from_differences(model.residuals, x)
     assert J.shape == (2 * len(d.Ts_gripper2base) * len(d.board.corners) + 3 + 6 * len(d.Ts_gripper2base) + 5, 12 + 6 * len(d.Ts_gripper2base) + 5)
@@ -64,13 +65,13 @@ def test_the_jacobian_with_lever_arms_is_the_derivative_of_the_residuals(both):
     m = random_measurements(d, REALISTIC, rng=np.random.default_rng(5))
     priors = fm.FullModelPriors.from_noise(REALISTIC, camera=m.camera, n_touches=1)
     L = fm.eye_to_hand_lever_arms(d.Ts_gripper2base)
-    model = fm._Model(board=d.board, camera=m.camera, Ts_gripper2base=d.Ts_gripper2base, X0=d.T_gripper2cam, B0=d.T_target2base,
-                      priors=priors, p_touched=m.p_base_touched, corners=np.stack(m.corners), lever_arms=L)
+    model = _Model(board=d.board, camera=m.camera, Ts_gripper2base=d.Ts_gripper2base, X0=d.T_gripper2cam, B0=d.T_target2base,
+                   priors=priors, p_touched=m.p_base_touched, corners=np.stack(m.corners), lever_arms=L)
     x = np.zeros(model.n_free)
     J, Jn = model.jacobian(x), jacobian_from_differences(model.residuals, x)
     np.testing.assert_allclose(J, Jn, atol=1e-5 * max(1.0, np.abs(Jn).max() * 1e-3))
-    plain = fm._Model(board=d.board, camera=m.camera, Ts_gripper2base=d.Ts_gripper2base, X0=d.T_gripper2cam, B0=d.T_target2base,
-                      priors=priors, p_touched=m.p_base_touched, corners=np.stack(m.corners))
+    plain = _Model(board=d.board, camera=m.camera, Ts_gripper2base=d.Ts_gripper2base, X0=d.T_gripper2cam, B0=d.T_target2base,
+                   priors=priors, p_touched=m.p_base_touched, corners=np.stack(m.corners))
     assert np.abs(J - plain.jacobian(x)).max() > 1.0  # the coupling changes the orientation columns
 
 
@@ -318,9 +319,9 @@ def test_the_block_normal_equations_are_the_dense_ones_rearranged(both, lever):
     d = both["rotations"]
     m = random_measurements(d, REALISTIC, rng=np.random.default_rng(6))
     priors = fm.FullModelPriors.from_noise(REALISTIC, camera=m.camera, n_touches=1)
-    model = fm._Model(board=d.board, camera=m.camera, Ts_gripper2base=d.Ts_gripper2base, X0=d.T_gripper2cam, B0=d.T_target2base,
-                      priors=priors, p_touched=m.p_base_touched, corners=np.stack(m.corners),
-                      lever_arms=fm.eye_to_hand_lever_arms(d.Ts_gripper2base) if lever else None)
+    model = _Model(board=d.board, camera=m.camera, Ts_gripper2base=d.Ts_gripper2base, X0=d.T_gripper2cam, B0=d.T_target2base,
+                   priors=priors, p_touched=m.p_base_touched, corners=np.stack(m.corners),
+                   lever_arms=fm.eye_to_hand_lever_arms(d.Ts_gripper2base) if lever else None)
     x = np.random.default_rng(7).standard_normal(model.n_free) * 1e-3  # off the linearisation point: the priors' gradients count
     dense, ne = model.normal_equations(x), model.compact_normal_equations(model.full(x))
     lay, n = model.layout, model.n
