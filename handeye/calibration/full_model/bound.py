@@ -78,6 +78,28 @@ def full_model_crb(*, design: Any, noise: Any, n_touches: int | None = None) -> 
     `n_touches` touches of the board origin (each with the noise model's touch σ) are averaged;
     None takes the design's own: 1 for pure translations, 0 for rotation designs
     (:func:`default_touches`).  See :func:`crb_full_model`.
+
+    Parameters
+    ----------
+    design : Design
+        Its board, camera (the true intrinsics), poses ``Ts_gripper2base`` (n, 4, 4), X = ``T_gripper2cam`` and
+        board pose ``T_target2base``.
+    noise : NoiseModel
+        The σ of every source (:meth:`FullModelPriors.from_noise`); ``pixel_sigma_px`` must be > 0.
+    n_touches : int or None
+        Touches of the board origin averaged (≥ 0); None: the design's own.
+
+    Returns
+    -------
+    XCovariance
+        The X block of (JᵀJ)⁻¹ (rad and mm; camera frame, as :func:`handeye.core.metrics.x_error`).
+
+    Raises
+    ------
+    DegenerateMotionError
+        Some parameter is not determined (pure translations without a touch).
+    ValueError
+        ``n_touches`` not a whole number ≥ 0, or no corner noise.
     """
     return crb_full_model(board=design.board, camera=design.camera, Ts_gripper2base=design.Ts_gripper2base,
                           T_gripper2cam=design.T_gripper2cam, T_target2base=design.T_target2base,
@@ -92,6 +114,17 @@ def variance_shares(*, design: Any, noise: Any, n_touches: int | None = None) ->
     the error budget of the efficient estimator with every source present.  A share is that term's
     trace over the rotation (or translation) block divided by the bound's; the shares of
     :data:`SOURCES` sum to one, and a source the noise model does not have gets 0.
+
+    Parameters
+    ----------
+    design, noise, n_touches
+        As :func:`full_model_crb`.
+
+    Returns
+    -------
+    dict of str to (float, float)
+        For each of :data:`SOURCES`, in that order: its share of the rotation variance and of the translation
+        variance of X (each in [0, 1]; each column sums to one).
     """
     model, H = _truth_model(board=design.board, camera=design.camera, Ts_gripper2base=design.Ts_gripper2base,
                             T_gripper2cam=design.T_gripper2cam, T_target2base=design.T_target2base,

@@ -79,6 +79,15 @@ def points_seen_from(object_points: list[ArrayLike], corners: list[ArrayLike]) -
         Each view's target points, target frame, mm.
     corners : list of array_like, shape (m_i, 2)
         Their measured images, px, in the same order.
+
+    Returns
+    -------
+    points : ndarray, shape (m, 3)
+        Every point any view saw, target frame, mm (first seen first).
+    corners : ndarray, shape (n, m, 2)
+        Each view's image of each point, px (0 where the view did not see it).
+    seen : ndarray of bool, shape (n, m)
+        Which points each view saw.
     """
     if not isinstance(object_points, (list, tuple)) or len(object_points) != len(corners):
         raise ValueError(f"`object_points`: expected one (m_i, 3) array per view ({len(corners)}), got "
@@ -141,6 +150,12 @@ def ba_full(*, corners: list[ArrayLike], board: Checkerboard | None, camera: Pin
         orientation errors are independent) is L = 0.  Eye-to-hand the carrier is the inverted pose
         ``T_base2gripper`` (R_C, t_C); for the TCP's errors to be independent, L_i = R_C·[t_G]× with t_G the TCP's
         position (:func:`eye_to_hand_lever_arms`).
+
+    Returns
+    -------
+    FullModelFit
+        X, the board pose, the corrected poses and their corrections, the intrinsics after the fit, the
+        posterior covariances, χ² and the iterations.
 
     Raises
     ------
@@ -217,13 +232,35 @@ def eye_to_hand_lever_arms(Ts_gripper2base: ArrayLike) -> Array:
     ----------
     Ts_gripper2base : array_like, shape (n, 4, 4)
         The TCP poses, gripper → base, mm (not the carriers).
+
+    Returns
+    -------
+    ndarray, shape (n, 3, 3)
+        L_i, mm per rad: the carrier's position correction per orientation correction.
     """
     G = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
     return np.transpose(G[:, :3, :3], (0, 2, 1)) @ skews(G[:, :3, 3])
 
 
 def board_pose_init(*, Ts_gripper2base: Array, Ts_target2cam: Array, T_gripper2cam: Array, p_base_touched: ArrayLike | None = None) -> Array:
-    """A starting board pose (board → base) from X and the views: the first view's, with the touched origin if given."""
+    """A starting board pose (board → base) from X and the views: the first view's, with the touched origin if given.
+
+    Parameters
+    ----------
+    Ts_gripper2base : ndarray, shape (n, 4, 4)
+        The robot poses, gripper → base, mm.
+    Ts_target2cam : ndarray, shape (n, 4, 4)
+        The board in the camera at each view (e.g. PnP), board → camera, mm.
+    T_gripper2cam : ndarray, shape (4, 4)
+        X, gripper → camera.
+    p_base_touched : array_like, shape (3,), optional
+        The touched board origin, base frame, mm; replaces the first view's translation.
+
+    Returns
+    -------
+    ndarray, shape (4, 4)
+        ``T_target2base``, its rotation block projected to SO(3).
+    """
     B = Ts_gripper2base[0] @ invert_transform(T_gripper2cam, check=False) @ Ts_target2cam[0]
     B = transform_from(R=Rotation.from_matrix(B[:3, :3]).as_matrix(), t=B[:3, 3])
     if p_base_touched is not None:

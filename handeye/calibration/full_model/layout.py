@@ -8,6 +8,7 @@ groups, then the view's own) in which :class:`~handeye.calibration.full_model.mo
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import NamedTuple
 
 import numpy as np
@@ -79,29 +80,34 @@ class ParameterLayout:
         names = [g.name for g in self.groups]
         if len(set(names)) != len(names):
             raise ValueError(f"`groups`: expected distinct names, got {names}")
+        # the offsets, computed once (LM asks for them at every step): θ's slices, then the block's
+        theta, start = {}, 0
+        for g in self.groups:
+            theta[g.name] = slice(start, start + g.size * (self.n_views if g.per_view else 1))
+            start = theta[g.name].stop
+        block, k = {}, 0
+        for g in self.shared + self.own:
+            block[g.name] = slice(k, k + g.size)
+            k += g.size
+        object.__setattr__(self, "_theta", theta)
+        object.__setattr__(self, "_block", block)
+
+    def _known(self, name: str) -> str:
+        if name not in self._theta:
+            raise ValueError(f"`name`: expected one of {', '.join(g.name for g in self.groups)}, got {name!r}")
+        return name
 
     def group(self, name: str) -> ParameterGroup:
-        for g in self.groups:
-            if g.name == name:
-                return g
-        raise ValueError(f"`name`: expected one of {', '.join(g.name for g in self.groups)}, got {name!r}")
-
-    def _length(self, g: ParameterGroup) -> int:
-        return g.size * (self.n_views if g.per_view else 1)
+        return self.groups[list(self._theta).index(self._known(name))]
 
     @property
     def size(self) -> int:
         """The length of θ."""
-        return sum(self._length(g) for g in self.groups)
+        return self.slice(self.groups[-1].name).stop if self.groups else 0
 
     def slice(self, name: str) -> slice:
         """The group's entries of θ (a per-view group: every view's, view by view)."""
-        start = 0
-        for g in self.groups:
-            if g.name == name:
-                return slice(start, start + self._length(g))
-            start += self._length(g)
-        raise ValueError(f"`name`: expected one of {', '.join(g.name for g in self.groups)}, got {name!r}")
+        return self._theta[self._known(name)]
 
     def span(self, first: str, last: str) -> slice:
         """The entries of θ from group `first` to group `last` inclusive (e.g. X: ``span("x_rotation", "x_translation")``)."""
@@ -133,37 +139,32 @@ class ParameterLayout:
 
     def block_slice(self, name: str) -> slice:
         """The group's columns in a view's compact block (shared groups first, then the view's own)."""
-        start = 0
-        for g in self.shared + self.own:
-            if g.name == name:
-                return slice(start, start + g.size)
-            start += g.size
-        raise ValueError(f"`name`: expected one of {', '.join(g.name for g in self.groups)}, got {name!r}")
+        return self._block[self._known(name)]
 
     def own_slice(self, name: str) -> slice:
         """A per-view group's entries among a view's own parameters (the block's last ``n_own`` columns)."""
         sl = self.block_slice(name)
         return slice(sl.start - self.n_shared, sl.stop - self.n_shared)
 
-    @property
+    @cached_property
     def shared_index(self) -> Array:
-        """θ's indices of the shared parameters in block order, shape (n_shared,)."""
-        return np.concatenate([self.indices(g.name) for g in self.shared]).astype(int)
+        """θ's indices of the shared parameters in block order, shape (n_shared,) (read-only)."""
+        return _read_only(np.concatenate([self.indices(g.name) for g in self.shared]).astype(int))
 
-    @property
+    @cached_property
     def own_index(self) -> Array:
-        """θ's indices of each view's own parameters in block order, shape (n, n_own)."""
-        return np.hstack([self.indices(g.name) for g in self.own]).reshape(self.n_views, self.n_own).astype(int)
+        """θ's indices of each view's own parameters in block order, shape (n, n_own) (read-only)."""
+        return _read_only(np.hstack([self.indices(g.name) for g in self.own]).reshape(self.n_views, self.n_own).astype(int))
 
-    @property
+    @cached_property
     def block_index(self) -> Array:
-        """θ's index of every column of each view's block, shape (n, n_shared + n_own)."""
-        return np.hstack([np.tile(self.shared_index, (self.n_views, 1)), self.own_index])
+        """θ's index of every column of each view's block, shape (n, n_shared + n_own) (read-only)."""
+        return _read_only(np.hstack([np.tile(self.shared_index, (self.n_views, 1)), self.own_index]))
 
-    @property
+    @cached_property
     def prior_index(self) -> Array:
-        """θ's indices of the parameters with a unit prior (the whitened nuisances), in θ's order."""
-        return np.concatenate([np.ravel(self.indices(g.name)) for g in self.groups if g.source is not None]).astype(int)
+        """θ's indices of the parameters with a unit prior (the whitened nuisances), in θ's order (read-only)."""
+        return _read_only(np.concatenate([np.ravel(self.indices(g.name)) for g in self.groups if g.source is not None]).astype(int))
 
     def split(self, theta: ArrayLike) -> dict[str, Array]:
         """θ by group name: shape (size,) for a shared group, (n, size) for a per-view one (copies)."""
@@ -184,6 +185,11 @@ class ParameterLayout:
                 raise ValueError(f"`parts[{g.name!r}]`: expected shape {shape}, got {v.shape}")
             th[self.slice(g.name)] = v.ravel()
         return th
+
+
+def _read_only(a: Array) -> Array:
+    a.setflags(write=False)
+    return a
 
 
 class ChainState(NamedTuple):

@@ -67,7 +67,21 @@ class FullModelPriors:
 
         The noise model gives the estimators intrinsics off by ``fx·focal_error``, ``fy·focal_error``,
         ``principal_point_error_px`` on cx and cy and ``k1_error`` on k1; those magnitudes are read as
-        one σ of the calibration, independent per parameter.  ``n_touches = 0`` means no touch.
+        one σ of the calibration, independent per parameter.
+
+        Parameters
+        ----------
+        noise : NoiseModel
+            The σ of every source (``pixel_sigma_px``, ``repeatability_sigma_mm``, ``jitter_sigma_rad``,
+            ``touch_sigma_mm`` and the intrinsics errors).
+        camera : PinholeCamera
+            The intrinsics the errors are relative to.
+        n_touches : int
+            Touches of the board origin averaged; 0 means no touch (``touch_sigma_mm`` None).
+
+        Returns
+        -------
+        FullModelPriors
         """
         return cls(pixel_sigma_px=float(noise.pixel_sigma_px), repeatability_sigma_mm=float(noise.repeatability_sigma_mm),
                    jitter_sigma_rad=float(noise.jitter_sigma_rad),
@@ -76,13 +90,35 @@ class FullModelPriors:
 
 
 def is_pure_translation(Ts_gripper2base: ArrayLike) -> bool:
-    """Whether every pose has the orientation of the first (within :data:`PURE_TRANSLATION_TOL_RAD`)."""
+    """Whether every pose has the orientation of the first (within :data:`PURE_TRANSLATION_TOL_RAD`).
+
+    Parameters
+    ----------
+    Ts_gripper2base : array_like, shape (n, 4, 4)
+        The robot poses, gripper → base.
+
+    Returns
+    -------
+    bool
+        True for a pure-translation design (the paper's), False as soon as one pose turns.
+    """
     Ts = np.asarray(Ts_gripper2base, dtype=float)
     return all(geodesic_angle(Ts[0, :3, :3], T[:3, :3]) <= PURE_TRANSLATION_TOL_RAD for T in Ts[1:])
 
 
 def default_touches(Ts_gripper2base: ArrayLike) -> int:
-    """The touches a design brings: 1 for pure translations (the paper's protocol), 0 for rotation designs."""
+    """The touches a design brings: 1 for pure translations (the paper's protocol), 0 for rotation designs.
+
+    Parameters
+    ----------
+    Ts_gripper2base : array_like, shape (n, 4, 4)
+        The robot poses, gripper → base.
+
+    Returns
+    -------
+    int
+        1 or 0 (:func:`is_pure_translation`).
+    """
     return 1 if is_pure_translation(Ts_gripper2base) else 0
 
 
