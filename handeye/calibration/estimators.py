@@ -24,9 +24,9 @@ from scipy.optimize import least_squares
 
 from ..world.camera import Checkerboard, PinholeCamera, distort_normalized
 from ..paper.method import point_in_gripper_from_touch, rotation_from_translations, translation_from_touch
-from ..core.transforms import geodesic_angle, invert_transform, matrix_from_rotvec, rotvec_from_matrix, transform_from
+from ..core.transforms import geodesic_angle, invert_transforms, matrix_from_rotvec, rotvec_from_matrix, transform_from
 from ..core.metrics import target2cam_from_poses
-from ..core.validation import Array, DegenerateMotionError, check_array, check_rotation, check_transform, check_transforms, check_vector
+from ..core.validation import POSE_ATOL, Array, DegenerateMotionError, MethodRefused, check_array, check_rotation, check_transform, check_transforms, check_vector
 from .names import TRANSLATION_METHODS, check_method
 
 
@@ -61,7 +61,7 @@ def gripper_shifts(Ts_gripper2base: ArrayLike) -> Array:
 
     For pure translations: ``−R_base2gripper·(t_i − t_0)``.
     """
-    Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
+    Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=POSE_ATOL)
     R_base2gripper = Ts[0, :3, :3].T
     return np.array([-R_base2gripper @ (T[:3, 3] - Ts[0, :3, 3]) for T in Ts[1:]])
 
@@ -110,11 +110,11 @@ def ba_translation(*, corners: list[ArrayLike], board: Checkerboard, camera: Pin
     result : scipy OptimizeResult
         With ``jac`` for the covariance.
     """
-    Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
+    Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=POSE_ATOL)
     obs = np.concatenate([check_array(c, f"corners[{i}]", (len(board.corners), 2)) for i, c in enumerate(corners)])
     ds_gripper = gripper_shifts(Ts)
-    T0 = check_transform(T_target2cam_init, "T_target2cam_init", atol=1e-5)
-    x0 = np.concatenate([rotvec_from_matrix(T0[:3, :3]), T0[:3, 3], rotvec_from_matrix(check_rotation(R_gripper2cam_init, "R_gripper2cam_init", atol=1e-5))])
+    T0 = check_transform(T_target2cam_init, "T_target2cam_init", atol=POSE_ATOL)
+    x0 = np.concatenate([rotvec_from_matrix(T0[:3, :3]), T0[:3, 3], rotvec_from_matrix(check_rotation(R_gripper2cam_init, "R_gripper2cam_init", atol=POSE_ATOL))])
     pts = board.corners
 
     def residuals(p: Array) -> Array:
@@ -149,15 +149,26 @@ def calibrate_translation_design(
         ``paper_polar``: the same, projected to the nearest rotation; ``procrustes`` and ``centroid``:
         all shifts relative to the first view, of the origin or of the centroid; ``ba_translation``:
         the bundle adjustment (needs `corners`, `board`, `camera`).
+
+    Raises
+    ------
+    DegenerateMotionError
+        Fewer than 3 views, poses that are not pure translations, or shifts in fewer than two directions.
+    MethodRefused
+        The estimator's board, corners or camera missing.
+    ValueError
+        Malformed input.
     """
     check_method(estimator, allowed=TRANSLATION_METHODS, argument="estimator")
     Ts_cam = check_array(Ts_target2cam, "Ts_target2cam", (None, 4, 4))
-    Ts_grip = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
-    if len(Ts_cam) != len(Ts_grip) or len(Ts_cam) < 3:
-        raise ValueError(f"`Ts_target2cam`, `Ts_gripper2base`: expected the same number (≥ 3) of views, got {len(Ts_cam)} and {len(Ts_grip)}")
+    Ts_grip = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=POSE_ATOL)
+    if len(Ts_cam) != len(Ts_grip):
+        raise ValueError(f"`Ts_target2cam`, `Ts_gripper2base`: expected the same number of views, got {len(Ts_cam)} and {len(Ts_grip)}")
+    if len(Ts_grip) < 3:
+        raise DegenerateMotionError(f"`Ts_gripper2base`: the method {estimator!r} needs at least 3 views (two moves), got {len(Ts_grip)}")
     _check_pure_translations(Ts_grip)
     ds_gripper = gripper_shifts(Ts_grip)
-    p_gripper = point_in_gripper_from_touch(T_base2gripper=invert_transform(Ts_grip[0]), p_base=p_base)
+    p_gripper = point_in_gripper_from_touch(T_base2gripper=invert_transforms(Ts_grip[:1])[0], p_base=p_base)
     p_cam = Ts_cam[0, :3, 3]
     if estimator in ("paper", "paper_polar"):  # eq. 11 from the moves A → B and B → C (the shifts need not be unit vectors)
         d_cam = [Ts_cam[1, :3, 3] - Ts_cam[0, :3, 3], Ts_cam[2, :3, 3] - Ts_cam[1, :3, 3]]
@@ -168,11 +179,11 @@ def calibrate_translation_design(
         R = rotation_procrustes(ds_gripper=ds_gripper, ds_cam=board_point_shifts(Ts_cam, np.zeros(3)))
     elif estimator == "centroid":
         if board is None:
-            raise ValueError("`board`: the centroid estimator needs the board, got None")
+            raise MethodRefused("`board`: the centroid estimator needs the board, got None")
         R = rotation_procrustes(ds_gripper=ds_gripper, ds_cam=board_point_shifts(Ts_cam, board.centroid))
     else:
         if corners is None or board is None or camera is None:
-            raise ValueError("`corners`, `board`, `camera`: the bundle adjustment needs all three, got None")
+            raise MethodRefused("`corners`, `board`, `camera`: the bundle adjustment needs all three, got None")
         R0 = rotation_procrustes(ds_gripper=ds_gripper, ds_cam=board_point_shifts(Ts_cam, board.centroid))
         R, p_cam, _ = ba_translation(corners=corners, board=board, camera=camera, Ts_gripper2base=Ts_grip, R_gripper2cam_init=R0,
                                      T_target2cam_init=Ts_cam[0])
@@ -224,7 +235,7 @@ def ba_reprojection_points(*, image_points: list[ArrayLike], object_points: list
     result : scipy OptimizeResult
         With ``jac`` and ``fun`` (residuals, px) for the covariance.
     """
-    Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
+    Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=POSE_ATOL)
     if len(image_points) != len(Ts) or len(object_points) != len(Ts):
         raise ValueError(f"`image_points`, `object_points`: expected one array per pose ({len(Ts)}), "
                          f"got {len(image_points)} and {len(object_points)}")
@@ -232,11 +243,11 @@ def ba_reprojection_points(*, image_points: list[ArrayLike], object_points: list
     obs = np.concatenate([check_array(c, f"image_points[{i}]", (len(o), 2)) for i, (c, o) in enumerate(zip(image_points, objs))])
     if loss not in ("linear", "soft_l1", "huber", "cauchy"):
         raise ValueError(f"`loss`: expected one of linear, soft_l1, huber, cauchy, got {loss!r}")
-    X0 = check_transform(T_gripper2cam_init, "T_gripper2cam_init", atol=1e-5)
-    B0 = check_transform(T_target2base_init, "T_target2base_init", atol=1e-5)
+    X0 = check_transform(T_gripper2cam_init, "T_gripper2cam_init", atol=POSE_ATOL)
+    B0 = check_transform(T_target2base_init, "T_target2base_init", atol=POSE_ATOL)
     x0 = np.concatenate([rotvec_from_matrix(X0[:3, :3]), X0[:3, 3], rotvec_from_matrix(B0[:3, :3]), B0[:3, 3]])
 
-    Ts_base2gripper = np.stack([invert_transform(T) for T in Ts])  # fixed: inverted once, not at every evaluation
+    Ts_base2gripper = invert_transforms(Ts)  # checked above; fixed: inverted once, not at every evaluation
 
     def residuals(p: Array) -> Array:
         X = transform_from(R=matrix_from_rotvec(p[:3]), t=p[3:6], check=False)

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 from numpy.typing import ArrayLike
 
-from ..core.transforms import invert_transform
-from ..core.validation import Array, DegenerateMotionError, check_transforms
+from ..core.transforms import invert_transforms
+from ..core.validation import POSE_ATOL, Array, DegenerateMotionError, MethodRefused, check_transforms
 from ..world.camera import Checkerboard, PinholeCamera
 from .estimators import ba_reprojection, calibrate_translation_design
 from .full_model import FullModelPriors, ba_full, board_pose_init, is_pure_translation
@@ -48,15 +48,17 @@ def estimate_x(method: str, *, Ts_gripper2base: ArrayLike, Ts_target2cam: ArrayL
 
     Raises
     ------
-    DegenerateMotionError
-        The poses cannot determine X for this method (said before solving).
+    MethodRefused
+        The method declines the input: a needed input missing (the touch, the corners, the priors), or
+        OpenCV failing on the data.  Its subclass :class:`DegenerateMotionError`: the poses cannot
+        determine X for this method (said before solving).  The comparisons show either as refused.
     ValueError
-        Unknown method, or a needed input missing or malformed.
+        Unknown method, or an input malformed (a defect of the call, not a refusal).
     """
     check_method(method, allowed=METHODS)
     if method in TRANSLATION_METHODS:
         if p_base_touched is None:
-            raise ValueError(f"`p_base_touched`: the method {method!r} needs the touched board origin (base frame, mm), got None")
+            raise MethodRefused(f"`p_base_touched`: the method {method!r} needs the touched board origin (base frame, mm), got None")
         return calibrate_translation_design(Ts_target2cam=Ts_target2cam, Ts_gripper2base=Ts_gripper2base, p_base=p_base_touched,
                                             estimator=method, corners=corners, board=board, camera=camera)
     if method == "ba_full":
@@ -64,11 +66,11 @@ def estimate_x(method: str, *, Ts_gripper2base: ArrayLike, Ts_target2cam: ArrayL
                         p_base_touched=p_base_touched, priors=priors)
     if method == "ba_reprojection":
         if corners is None or board is None or camera is None:
-            raise ValueError("`corners`, `board`, `camera`: the reprojection bundle adjustment needs all three, got None")
-        Gs = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
-        Ws = check_transforms(Ts_target2cam, "Ts_target2cam", atol=1e-5)
+            raise MethodRefused("`corners`, `board`, `camera`: the reprojection bundle adjustment needs all three, got None")
+        Gs = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=POSE_ATOL)
+        Ws = check_transforms(Ts_target2cam, "Ts_target2cam", atol=POSE_ATOL)
         init = calibrate_opencv(Ts_gripper2base=Gs, Ts_target2cam=Ws, method="park", diagnose=False).T_gripper2cam
-        T_target2base_init = Gs[0] @ invert_transform(init) @ Ws[0]
+        T_target2base_init = Gs[0] @ invert_transforms(init[None])[0] @ Ws[0]
         X, _, _ = ba_reprojection(corners=corners, board=board, camera=camera, Ts_gripper2base=Gs, T_gripper2cam_init=init,
                                   T_target2base_init=T_target2base_init)
         return X
@@ -79,11 +81,11 @@ def _ba_full(*, Ts_gripper2base: ArrayLike, Ts_target2cam: ArrayLike, corners: l
              camera: PinholeCamera | None, p_base_touched: ArrayLike | None, priors: FullModelPriors | None) -> Array:
     """``ba_full`` started from ``centroid`` (pure translations, with the touch) or Park (rotation designs)."""
     if corners is None or board is None or camera is None:
-        raise ValueError("`corners`, `board`, `camera`: the full-model bundle adjustment needs all three, got None")
+        raise MethodRefused("`corners`, `board`, `camera`: the full-model bundle adjustment needs all three, got None")
     if priors is None:
-        raise ValueError("`priors`: the method 'ba_full' needs the σ of every error source (a FullModelPriors), got None")
-    Gs = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
-    Ws = check_transforms(Ts_target2cam, "Ts_target2cam", atol=1e-5)
+        raise MethodRefused("`priors`: the method 'ba_full' needs the σ of every error source (a FullModelPriors), got None")
+    Gs = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=POSE_ATOL)
+    Ws = check_transforms(Ts_target2cam, "Ts_target2cam", atol=POSE_ATOL)
     touch = p_base_touched if priors.touch_used else None
     if is_pure_translation(Gs):
         if touch is None:

@@ -32,7 +32,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..core.transforms import invert_transforms, skew
-from ..core.validation import Array, check_transforms
+from ..core.validation import POSE_ATOL, Array, DegenerateMotionError, check_transforms
 from .names import SOLVERS, TRANSLATION_METHODS
 
 #: Below this pair rotation (rad) a motion counts as a pure translation.
@@ -195,18 +195,21 @@ def _angles(Rs: Array) -> Array:
     return np.arctan2(s, 0.5 * (np.trace(Rs, axis1=1, axis2=2) - 1.0))
 
 
-def observability_report(*, Ts_gripper2base: ArrayLike) -> ObservabilityReport:
+def observability_report(*, Ts_gripper2base: ArrayLike, check: bool = True) -> ObservabilityReport:
     """Classify a set of gripper poses and say which parts of X they determine (see the module docstring).
 
     Parameters
     ----------
     Ts_gripper2base : array_like, shape (n, 4, 4)
         Gripper poses, n ≥ 2.
+    check : bool
+        Check the poses (:data:`~handeye.core.validation.POSE_ATOL`, as every public function taking
+        robot poses), default; ``False`` for a stack the caller has already checked.
     """
-    Gs = check_transforms(Ts_gripper2base, "Ts_gripper2base")
+    Gs = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=POSE_ATOL) if check else np.asarray(Ts_gripper2base, dtype=float)
     n = len(Gs)
     if n < 2:
-        raise ValueError(f"`Ts_gripper2base`: expected at least 2 poses, got {n}")
+        raise DegenerateMotionError(f"`Ts_gripper2base`: expected at least 2 poses, got {n}")
     # every pair i < j, in the order (0, 1), (0, 2), …, (1, 2), …: M_gripper = T_gripper2base_j⁻¹ · T_gripper2base_i
     i, j = np.triu_indices(n, 1)
     motions = invert_transforms(Gs)[j] @ Gs[i]

@@ -23,7 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..core.transforms import matrix_from_rotvec
-from ..core.validation import Array, check_array, check_rotation
+from ..core.validation import POSE_ATOL, Array, check_array, check_rotation
 from ..vision.opencv import HAND_EYE_METHODS, ROBOT_WORLD_METHODS
 from .solvers import SETUPS, HandEyeConsistencyWarning, calibrate_opencv
 
@@ -36,9 +36,9 @@ METHODS = HAND_EYE_METHODS + ROBOT_WORLD_METHODS
 OPENCV_FLAGS = {0: "tsai", 1: "park", 2: "horaud", 3: "andreff", 4: "daniilidis"}
 #: Units accepted for the translations, and their size in millimetres (the checks' tolerances are in mm).
 UNITS = {"mm": 1.0, "m": 1000.0}
-#: Rotation tolerance (max |RᵀR − I|): the one calibrate_opencv checks the assembled transforms with, loose enough for
-#: float32 matrices from ``cv2.Rodrigues``.
-ROTATION_ATOL = 1e-5
+#: Rotation tolerance (max |RᵀR − I|): the one calibrate_opencv checks the assembled transforms with
+#: (:data:`~handeye.core.validation.POSE_ATOL`), loose enough for float32 matrices from ``cv2.Rodrigues``.
+ROTATION_ATOL = POSE_ATOL
 #: Closest board distance (mm) taken as real: no camera images a calibration target from under 10 mm, while the
 #: same poses in metres put it 0.1–3 "mm" away.
 MIN_TARGET_DISTANCE_MM = 10.0

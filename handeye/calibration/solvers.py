@@ -35,8 +35,8 @@ from numpy.typing import ArrayLike
 from ..vision import opencv
 from .names import SOLVERS
 from .observability import ObservabilityReport, observability_report
-from ..core.transforms import invert_transform, invert_transforms, rotvec_from_matrix
-from ..core.validation import Array, DegenerateMotionError, check_transform, check_transforms
+from ..core.transforms import invert_transforms, rotvec_from_matrix
+from ..core.validation import POSE_ATOL, Array, DegenerateMotionError, MethodRefused, check_transform, check_transforms
 
 SETUPS = ("eye_in_hand", "eye_to_hand")
 
@@ -216,12 +216,12 @@ def check_pose_pairs(Ts_gripper2base: ArrayLike, Ts_target2cam: ArrayLike) -> tu
         if arr.ndim == 2 and arr.shape[1] in (3, 6):
             raise ValueError(f"`{name}`: expected a stack of 4 × 4 transforms, shape (n, 4, 4), got shape {arr.shape} "
                              "(rotation vectors? build transforms with handeye.transform_from and Rodrigues' formula first)")
-    G = check_transforms(G, "Ts_gripper2base", atol=1e-5)
-    W = check_transforms(W, "Ts_target2cam", atol=1e-5)
+    G = check_transforms(G, "Ts_gripper2base", atol=POSE_ATOL)
+    W = check_transforms(W, "Ts_target2cam", atol=POSE_ATOL)
     if len(G) != len(W):
         raise ValueError(f"`Ts_gripper2base` and `Ts_target2cam`: expected one camera pose per robot pose, got {len(G)} and {len(W)}")
-    if len(G) < 3:
-        raise ValueError(f"`Ts_gripper2base`: expected at least 3 poses (2 motions), got {len(G)}")
+    if len(G) < 3:  # a property of the design, as the observability report's refusals: shown as refused
+        raise DegenerateMotionError(f"`Ts_gripper2base`: expected at least 3 poses (2 motions), got {len(G)}")
     # Units: flag mixed units only when both the absolute positions and the motions disagree in scale
     # by more than MAX_UNIT_RATIO (either alone can differ legitimately: a base frame near the tool, or a
     # large rotation that swings the camera far while the flange barely moves).
@@ -229,8 +229,8 @@ def check_pose_pairs(Ts_gripper2base: ArrayLike, Ts_target2cam: ArrayLike) -> tu
         return a / b if a > 1e-9 and b > 1e-9 else 1.0
 
     abs_ratio = ratio(float(np.median(np.linalg.norm(W[:, :3, 3], axis=1))), float(np.median(np.linalg.norm(G[:, :3, 3], axis=1))))
-    tb = float(np.median([np.linalg.norm((invert_transform(G[j]) @ G[0])[:3, 3]) for j in range(1, len(G))]))
-    ta = float(np.median([np.linalg.norm((W[j] @ invert_transform(W[0]))[:3, 3]) for j in range(1, len(W))]))
+    tb = float(np.median(np.linalg.norm((invert_transforms(G[1:]) @ G[0])[:, :3, 3], axis=1)))  # checked above: not again
+    ta = float(np.median(np.linalg.norm((W[1:] @ invert_transforms(W[:1]))[:, :3, 3], axis=1)))
     motion_ratio = ratio(ta, tb)
     off = lambda r: r > MAX_UNIT_RATIO or r < 1 / MAX_UNIT_RATIO  # noqa: E731
     if off(abs_ratio) and off(motion_ratio) and (abs_ratio > 1) == (motion_ratio > 1):
@@ -249,6 +249,7 @@ def calibrate_opencv(
     rotation_only: bool = False,
     check: bool = True,
     diagnose: bool = True,
+    report: ObservabilityReport | None = None,
 ) -> HandEyeSolution:
     """Solve the hand-eye problem with one of OpenCV's solvers, after checking the data can determine it.
 
@@ -269,6 +270,9 @@ def calibrate_opencv(
         After solving, check the lists' self-consistency and, if they do not fit, try the common
         mix-ups and warn (default).  ``diagnose=False`` skips it (``consistency`` is None): for callers
         that refit many subsets and measure consistency themselves, such as cross-validation.
+    report : ObservabilityReport, optional
+        The observability report of the camera's carrier poses (`Ts_gripper2base` eye-in-hand, their
+        inverses eye-to-hand), when the caller has already computed it: not computed again.
 
     Returns
     -------
@@ -278,10 +282,11 @@ def calibrate_opencv(
     Raises
     ------
     DegenerateMotionError
-        The poses cannot determine what is asked (with the report's reason).
+        The poses cannot determine what is asked (with the report's reason), or fewer than 3 poses.
+    MethodRefused
+        OpenCV failing on the lists (then naming the mix-up under which they would solve, if one does).
     ValueError
-        Unknown method or setup, mismatched lists, bad transforms, mixed units; or OpenCV failing on
-        the lists (then naming the mix-up under which they would solve, if one does).
+        Unknown method or setup, mismatched lists, bad transforms, mixed units.
 
     Warns
     -----
@@ -297,16 +302,19 @@ def calibrate_opencv(
         raise ValueError(f"`setup`: expected one of {SETUPS}, got {setup!r}")
     G, W = check_pose_pairs(Ts_gripper2base, Ts_target2cam)
     # the motion that matters: the camera's carrier, gripper (eye-in-hand) or base seen from the gripper
-    hand = G if setup == "eye_in_hand" else np.stack([invert_transform(g) for g in G])
-    report = observability_report(Ts_gripper2base=hand)
+    hand = G if setup == "eye_in_hand" else invert_transforms(G)  # checked: inverted without a second check
+    if report is None:
+        report = observability_report(Ts_gripper2base=hand, check=False)
+    elif report.n_poses != len(G):
+        raise ValueError(f"`report`: expected the observability report of these {len(G)} poses, got one of {report.n_poses}")
     if check:
         _refuse_if_undetermined(report, method, rotation_only)
     determined = report.support[method][0] or (rotation_only and report.rotation_determined)
     try:
         T = _solve(hand, W, method)
-    except ValueError as exc:  # OpenCV gave up: say whether the lists fit read another way
+    except ValueError as exc:  # OpenCV gave up (its error, as opencv.hand_eye_raw words it): say whether the lists fit read another way
         hint = _failure_hint(G, W, setup=setup, method=method, rotation_only=rotation_only) if determined else ""
-        raise ValueError(f"{exc}{hint}") from None
+        raise MethodRefused(f"{exc}{hint}") from None
     if rotation_only:
         T[:3, 3] = np.nan
     consistency = (_check_consistency(G, W, T, setup=setup, method=method, rotation_only=rotation_only, determined=determined)
@@ -357,8 +365,8 @@ def pose_spread(Ts: Array) -> tuple[float, float]:
 
 
 def _checked_lists(Ts_gripper2base: ArrayLike, Ts_target2cam: ArrayLike) -> tuple[Array, Array]:
-    G = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
-    W = check_transforms(Ts_target2cam, "Ts_target2cam", atol=1e-5)
+    G = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=POSE_ATOL)
+    W = check_transforms(Ts_target2cam, "Ts_target2cam", atol=POSE_ATOL)
     if len(G) != len(W) or len(G) < 2:
         raise ValueError(f"`Ts_gripper2base` and `Ts_target2cam`: expected one camera pose per robot pose, at least 2, "
                          f"got {len(G)} and {len(W)}")
@@ -387,7 +395,7 @@ def board_consistency(*, Ts_gripper2base: ArrayLike, T_cam2gripper: ArrayLike, T
         orientation from the chordal mean (degrees), across the n views.
     """
     G, W = _checked_lists(Ts_gripper2base, Ts_target2cam)
-    return pose_spread(G @ check_transform(T_cam2gripper, "T_cam2gripper", atol=1e-5) @ W)
+    return pose_spread(G @ check_transform(T_cam2gripper, "T_cam2gripper", atol=POSE_ATOL) @ W)
 
 
 def board_on_gripper_consistency(*, Ts_gripper2base: ArrayLike, T_cam2base: ArrayLike, Ts_target2cam: ArrayLike) -> tuple[float, float]:
@@ -397,7 +405,7 @@ def board_on_gripper_consistency(*, Ts_gripper2base: ArrayLike, T_cam2base: Arra
     carried by the gripper); returns ``(spread_mm, spread_deg)`` as :func:`board_consistency`.
     """
     G, W = _checked_lists(Ts_gripper2base, Ts_target2cam)
-    return pose_spread(invert_transforms(G) @ check_transform(T_cam2base, "T_cam2base", atol=1e-5) @ W)
+    return pose_spread(invert_transforms(G) @ check_transform(T_cam2base, "T_cam2base", atol=POSE_ATOL) @ W)
 
 
 def _fixed_poses(G: Array, T: Array, W: Array, setup: str) -> Array:
@@ -432,7 +440,7 @@ def _readings(G: Array, W: Array) -> dict[str, tuple[Array, Array]]:
 
 def _try_reading(G: Array, W: Array, setup: str, method: str, rotation_only: bool) -> ConsistencyCheck | None:
     hand = G if setup == "eye_in_hand" else invert_transforms(G)
-    if not observability_report(Ts_gripper2base=hand).support[method][0]:
+    if not observability_report(Ts_gripper2base=hand, check=False).support[method][0]:
         return None
     try:
         T = _solve(hand, W, method)
@@ -538,7 +546,7 @@ def _solve(hand: Array, W: Array, method: str) -> Array:
     if method in opencv.HAND_EYE_METHODS:
         R, t = opencv.hand_eye_raw(hand[:, :3, :3], hand[:, :3, 3], W[:, :3, :3], W[:, :3, 3], method)
         return _assemble(R, t)
-    inv = np.stack([invert_transform(h) for h in hand])  # base2gripper (eye-in-hand) / gripper2base (eye-to-hand)
+    inv = invert_transforms(hand)  # base2gripper (eye-in-hand) / gripper2base (eye-to-hand)
     _, _, R, t = opencv.robot_world_raw(W[:, :3, :3], W[:, :3, 3], inv[:, :3, :3], inv[:, :3, 3], method)
     T_fixed2cam = _assemble(R, t)  # gripper → cam (eye-in-hand) / base → cam (eye-to-hand)
     return _invert_keep_nan(T_fixed2cam)

@@ -12,7 +12,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .validation import Array, check_array, check_rotation, check_transform, check_vector
+from .validation import POSE_ATOL, Array, check_array, check_rotation, check_transform, check_transforms, check_vector
 
 
 def transform_from(*, R: ArrayLike, t: ArrayLike, check: bool = True) -> Array:
@@ -29,15 +29,17 @@ def transform_from(*, R: ArrayLike, t: ArrayLike, check: bool = True) -> Array:
     return T
 
 
-def invert_transform(T: ArrayLike, *, check: bool = True) -> Array:
+def invert_transform(T: ArrayLike, *, check: bool = True, name: str = "T") -> Array:
     """Inverse of a rigid transform: ``T_src2dst`` → ``T_dst2src``, shape (4, 4).
 
-    Uses ``Rᵀ`` and ``−Rᵀt``, exact for rotations.  With ``check=False`` (matrices that are
-    only approximately rotations) the general matrix inverse is used instead.
+    Uses ``Rᵀ`` and ``−Rᵀt``, exact for rotations; `T` is checked first (:func:`check_transform`, its
+    default tolerance), a refusal naming `name`.  With ``check=False`` (matrices that are only
+    approximately rotations, e.g. the paper's printed ones) the general matrix inverse is used instead.
+    For a transform already checked, inverted inside the package, use :func:`invert_transforms`.
     """
     if not check:
-        return np.linalg.inv(check_array(T, "T", (4, 4)))
-    T = check_transform(T, "T")
+        return np.linalg.inv(check_array(T, name, (4, 4)))
+    T = check_transform(T, name)
     R, t = T[:3, :3], T[:3, 3]
     out = np.eye(4)
     out[:3, :3] = R.T
@@ -45,14 +47,18 @@ def invert_transform(T: ArrayLike, *, check: bool = True) -> Array:
     return out
 
 
-def invert_transforms(Ts: ArrayLike) -> Array:
-    """Inverses of a stack of rigid transforms, shape (n, 4, 4): ``Rᵀ`` and ``−Rᵀt`` per transform.
+def invert_transforms(Ts: ArrayLike, *, check: bool = False, name: str = "Ts", atol: float = POSE_ATOL) -> Array:
+    """Inverses of a stack of rigid transforms, shape (n, 4, 4): ``Rᵀ`` and ``−Rᵀt`` each (one transform: ``Ts[None]``).
 
-    For stacks the caller has already checked (``check_transforms``); exact for rotations.
+    Exact for rotations.  By default the stack is trusted (``check=False``): for arrays the package has
+    already checked at its boundary, which are not checked again with another tolerance.  With
+    ``check=True`` it is checked first (:func:`check_transforms`, tolerance `atol`), a refusal naming `name`.
     """
     Ts = np.asarray(Ts, dtype=float)
+    if check:
+        Ts = check_transforms(Ts, name, atol=atol)
     if Ts.ndim != 3 or Ts.shape[1:] != (4, 4):
-        raise ValueError(f"`Ts`: expected a stack of shape (n, 4, 4), got shape {Ts.shape}")
+        raise ValueError(f"`{name}`: expected a stack of shape (n, 4, 4), got shape {Ts.shape}")
     out = np.zeros_like(Ts)
     Rt = np.transpose(Ts[:, :3, :3], (0, 2, 1))
     out[:, :3, :3] = Rt
@@ -92,13 +98,13 @@ def _angle(R: Array) -> float:
 
 def rotation_angle(R: ArrayLike, *, name: str = "R") -> float:
     """Rotation angle of `R` in radians, in [0, π] (robust near 0 and π)."""
-    return _angle(check_rotation(R, name, atol=1e-5))
+    return _angle(check_rotation(R, name, atol=POSE_ATOL))
 
 
 def geodesic_angle(R_a: ArrayLike, R_b: ArrayLike) -> float:
     """Geodesic distance on SO(3) between two rotations, in radians: angle of ``R_aᵀ R_b``."""
-    R_a = check_rotation(R_a, "R_a", atol=1e-5)
-    R_b = check_rotation(R_b, "R_b", atol=1e-5)
+    R_a = check_rotation(R_a, "R_a", atol=POSE_ATOL)
+    R_b = check_rotation(R_b, "R_b", atol=POSE_ATOL)
     return _angle(R_a.T @ R_b)
 
 

@@ -11,14 +11,39 @@ from numpy.typing import ArrayLike, NDArray
 
 Array = NDArray[np.float64]
 
-#: Default tolerance on ``max |RᵀR − I|`` and ``|det R − 1|`` for a rotation matrix given
-#: at full floating-point precision.  Printed (rounded) matrices need a looser bound: see
+# The package's tolerances on rotations, in one table.  A public function checks its inputs once, with
+# the tolerance below that fits what it is given; inside, arrays already checked pass with ``check=False``
+# (pytransform3d's model), so one input is accepted or refused alike at every entry point.
+
+#: ``max |RᵀR − I|`` and ``|det R − 1|`` for a rotation matrix computed at full floating-point precision
+#: (products of a few exact rotations stay within ~1e-15; 1e-6 leaves room for long chains, and still
+#: refuses a matrix that is not a rotation).  Printed (rounded) matrices need a looser bound: see
 #: :func:`handeye.paper.rounding_orthonormality_bound`.
 ROTATION_ATOL = 1e-6
+#: The same for poses a user hands in: robot controller poses and camera extrinsics, which arrive as
+#: quaternions or matrices printed to 6–7 significant digits (a matrix rounded to 6 decimals is off by
+#: up to ~3e-6 in ``RᵀR − I``, a unit quaternion printed with 6 digits by ~2e-6).  Every public function
+#: that takes ``Ts_gripper2base`` / ``Ts_target2cam`` or an initial pose checks it with this, and
+#: nothing inside re-checks it with a tighter one.
+POSE_ATOL = 1e-5
 
 
-class DegenerateMotionError(ValueError):
-    """The motions given cannot determine what was asked (raised before any solving)."""
+class MethodRefused(ValueError):
+    """A method declines a design or input it cannot handle, with the reason (raised before or instead of solving).
+
+    Examples: OpenCV's solvers on pure translations, the paper's methods without a touched board origin,
+    a solver the observability report refuses, OpenCV giving up on the data.  The comparisons
+    (``calibrate``, ``compare``, ``study``, ``planning``, ``achievable``) show such a method as refused;
+    any other exception raised inside a method is a defect and propagates.  A subclass of ``ValueError``,
+    so callers catching ``ValueError`` keep working.
+    """
+
+
+class DegenerateMotionError(MethodRefused):
+    """The motions given cannot determine what was asked (raised before any solving).
+
+    A refusal by design — the data, not the code, are at fault — so a :class:`MethodRefused`.
+    """
 
 
 def _describe(x: np.ndarray) -> str:

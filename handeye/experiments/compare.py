@@ -28,6 +28,7 @@ from ..calibration.names import METHODS, SOLVERS
 from ..calibration.observability import observability_report
 from ..calibration.solvers import HandEyeConsistencyWarning, HandEyeSolution, calibrate_opencv
 from ..core.console import fit_width
+from ..core.validation import MethodRefused
 from ..vision import opencv
 from ..world.scene import paper_scene
 from .designs import Design, rotation_design, run_method, supported_methods, translation_design
@@ -45,12 +46,12 @@ def _trial(args: tuple) -> dict[tuple[str, str], tuple[float, float, float]]:
         m = random_measurements(design, noise, rng=rng, intrinsics=intrinsics)
         for name in methods[design.name]:
             t0 = time.perf_counter()
+            rot, trans = float("nan"), float("nan")  # PnP failed on a view, or the method declined: a failure
             try:
-                if m.Ts_target2cam is None:
-                    raise ValueError("PnP failed")
-                rot, trans = errors_deg_mm(run_method(name, design=design, measurements=m), design.T_gripper2cam)
-            except (ValueError, np.linalg.LinAlgError):
-                rot, trans = float("nan"), float("nan")
+                if m.Ts_target2cam is not None:
+                    rot, trans = errors_deg_mm(run_method(name, design=design, measurements=m), design.T_gripper2cam)
+            except (MethodRefused, np.linalg.LinAlgError):  # LinAlgError: a singular system on this noisy draw; anything else is a defect
+                pass
             out[(design.name, name)] = (rot, trans, time.perf_counter() - t0)  # ba_full runs on both designs
     return out
 

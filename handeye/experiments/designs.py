@@ -158,6 +158,12 @@ def run_method(name: str, *, design: Design, measurements) -> Array:
     ``ba_full`` takes its priors from the noise model behind the measurements (``measurements.noise``)
     and uses the touch on pure-translation designs only, as the full-model bound does
     (:func:`~handeye.calibration.full_model.default_touches`).
+
+    Raises
+    ------
+    MethodRefused
+        The method declines the design or the measurements (:func:`~handeye.calibration.methods.estimate_x`):
+        the callers count it as a failed trial.  Any other exception is a defect and propagates.
     """
     m = measurements
     priors = None

@@ -30,7 +30,7 @@ from ..calibration.uncertainty import XCovariance
 from ..core.console import fit_width
 from ..core.metrics import x_error
 from ..core.transforms import invert_transform
-from ..core.validation import Array
+from ..core.validation import Array, MethodRefused
 from ..world.camera import BoardOutOfViewError
 from ..world.scene import Scene, paper_scene
 from .designs import Design, rotation_design, run_method, supported_methods, translation_design
@@ -309,7 +309,7 @@ def _table_trial(job: tuple) -> dict[str, tuple[float, float, float]]:
             continue
         try:
             X = run_method(name, design=design, measurements=m)
-        except (ValueError, np.linalg.LinAlgError):
+        except (MethodRefused, np.linalg.LinAlgError):  # declined, or a singular system on this draw; anything else is a defect
             continue
         rot, trans = errors_deg_mm(X, design.T_gripper2cam)
         out[name] = (rot, trans, task_error_mm(X, design.T_gripper2cam, points) if np.isfinite(rot) else np.nan)

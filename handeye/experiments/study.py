@@ -29,7 +29,7 @@ import numpy as np
 from ..core.console import fit_width
 from ..core.metrics import ax_xb_residual, camera_motion_from_extrinsics, x_error
 from ..core.transforms import invert_transform, transform_from
-from ..core.validation import Array
+from ..core.validation import Array, MethodRefused
 from ..paper.audit import claimed_table1_maxima, table1_gripper_moves
 from ..paper.data import load_paper
 from ..world.camera import BoardOutOfViewError
@@ -196,7 +196,7 @@ def _errors(method: str, design: Design, m, task_points: Array) -> tuple[float, 
         return (np.nan,) * 5
     try:
         X = run_method(method, design=design, measurements=m)
-    except (ValueError, np.linalg.LinAlgError):
+    except (MethodRefused, np.linalg.LinAlgError):  # declined, or a singular system on this draw; anything else is a defect
         return (np.nan,) * 5
     e = x_error(estimate=X, truth=design.T_gripper2cam)
     return (float(np.linalg.norm(e[:3])), float(abs(e[2])), float(np.linalg.norm(e[:2])), float(np.linalg.norm(e[3:])),

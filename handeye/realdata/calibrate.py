@@ -60,7 +60,7 @@ from ..calibration.solvers import CONSISTENCY_ROTATION_DEG, CONSISTENCY_TRANSLAT
 from ..core.console import WIDTH, fit_width, progress_bar
 from ..core.metrics import x_error
 from ..core.transforms import invert_transform, invert_transforms
-from ..core.validation import Array, DegenerateMotionError
+from ..core.validation import Array, DegenerateMotionError, MethodRefused
 from ..vision import opencv
 from ..vision.targets import Target, resolve_symmetries, target_symmetries
 from ..world.camera import PinholeCamera
@@ -197,6 +197,7 @@ def solve_full_model(*, setup: str, Ts_gripper2base: Array, views: list[View], c
     """
     carriers = _carriers(setup, Ts_gripper2base)
     touch = p_touch_base_mm if (setup == "eye_in_hand" and priors.touch_used) else None
+    report = None
     if touch is None:
         report = observability_report(Ts_gripper2base=carriers)
         if not (report.rotation_determined and report.translation_determined):
@@ -205,7 +206,8 @@ def solve_full_model(*, setup: str, Ts_gripper2base: Array, views: list[View], c
     if init is None and touch is not None and is_pure_translation(carriers):  # Park cannot start it: the paper's protocol can
         T0, board0 = solve("centroid", setup=setup, Ts_gripper2base=Ts_gripper2base, views=views, camera=camera, p_touch_base_mm=touch)
     elif init is None:
-        T0 = calibrate_opencv(Ts_gripper2base=Ts_gripper2base, Ts_target2cam=Ws, method="park", setup=setup, diagnose=False).T_cam2mount
+        T0 = calibrate_opencv(Ts_gripper2base=Ts_gripper2base, Ts_target2cam=Ws, method="park", setup=setup, diagnose=False,
+                              report=report).T_cam2mount
         board0 = mean_transform(target_poses_in_holder(setup=setup, Ts_gripper2base=Ts_gripper2base, T_cam2mount=T0, Ts_target2cam=Ws))
     else:
         T0, board0 = init
@@ -250,8 +252,9 @@ def solve(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View], c
         report = observability_report(Ts_gripper2base=carriers)
         if not (report.rotation_determined and report.translation_determined):
             raise DegenerateMotionError(f"{name}: {report.summary}")
-        if init is None:
-            T0 = calibrate_opencv(Ts_gripper2base=Ts_gripper2base, Ts_target2cam=Ws, method="park", setup=setup, diagnose=False).T_cam2mount
+        if init is None:  # Park's start, on the report just made (not made twice)
+            T0 = calibrate_opencv(Ts_gripper2base=Ts_gripper2base, Ts_target2cam=Ws, method="park", setup=setup, diagnose=False,
+                                  report=report).T_cam2mount
             board0 = mean_transform(target_poses_in_holder(setup=setup, Ts_gripper2base=Ts_gripper2base, T_cam2mount=T0, Ts_target2cam=Ws))
         else:
             T0, board0 = init
@@ -324,6 +327,9 @@ def evaluate(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View]
     """A method on all views, its board-in-fixed-frame consistency, and its leave-one-view-out errors.
 
     ``ba_full`` (with `priors`) also keeps its all-views fit in ``fit`` (the per-view robot-pose corrections).
+    A method that declines the views (:class:`~handeye.core.validation.MethodRefused`, its subclass
+    :class:`~handeye.core.validation.DegenerateMotionError` included) is returned with ``refused`` set, and a
+    held-out refit it declines counts as missing; any other exception is a defect and propagates.
     """
     out = MethodResult(name)
     kw = dict(setup=setup, camera=camera, p_touch_base_mm=p_touch_base_mm, priors=priors)
@@ -333,7 +339,7 @@ def evaluate(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View]
                                                      priors=priors, p_touch_base_mm=p_touch_base_mm)
         else:
             T, board_all = solve(name, Ts_gripper2base=Ts_gripper2base, views=views, **kw)
-    except (DegenerateMotionError, ValueError, np.linalg.LinAlgError) as exc:
+    except MethodRefused as exc:
         out.refused = str(exc)
         return out
     kw["init"] = (T, board_all) if name in (ROBUST_BA, FULL_BA) else None
@@ -346,7 +352,7 @@ def evaluate(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View]
         keep = [i for i in range(len(views)) if i != j]
         try:
             Tj, board = solve(name, Ts_gripper2base=Ts_gripper2base[keep], views=[views[i] for i in keep], **kw)
-        except (DegenerateMotionError, ValueError, np.linalg.LinAlgError):
+        except MethodRefused:
             px.append(np.nan), mm.append(np.nan), deg.append(np.nan)
             continue
         W_pred = predicted_target2cam(setup=setup, T_gripper2base=Ts_gripper2base[j], T_cam2mount=Tj, T_target2holder=board)

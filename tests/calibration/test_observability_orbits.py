@@ -43,7 +43,8 @@ def _kappa(Gs):
 
 
 def test_the_report_reads_the_robot_poses_only():
-    assert list(inspect.signature(observability.observability_report).parameters) == ["Ts_gripper2base"]
+    # the data it reads: the robot poses (and the flag that skips checking them when the caller has)
+    assert list(inspect.signature(observability.observability_report).parameters) == ["Ts_gripper2base", "check"]
     Gs, _ = _orbit_poses(0.0)
     r = observability.observability_report(Ts_gripper2base=Gs)  # no camera, board or extrinsics anywhere
     assert r.concentric_orbit
