@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..core.transforms import rotation_from_matrix, transform_from
-from ..core.validation import Array, check_array, check_not_parallel, check_rotation, check_transform, check_unit_vector, check_vector
+from ..core.validation import POSE_ATOL, Array, check_array, check_not_parallel, check_rotation, check_transform, check_unit_vector, check_vector
 
 #: Orthonormalisation variants of eq. 11 accepted by :func:`rotation_from_translations`.
 ROTATION_METHODS = ("paper", "gram_schmidt", "gram_schmidt_reversed", "polar")
@@ -160,7 +160,7 @@ def gripper_direction_from_base_motion(*, R_base2gripper: ArrayLike, d_base: Arr
     d_base : array_like, shape (3,)
         Gripper translation in the base frame (any non-zero length).
     """
-    R = check_rotation(R_base2gripper, "R_base2gripper")
+    R = check_rotation(R_base2gripper, "R_base2gripper", atol=POSE_ATOL)
     return -R @ check_unit_vector(d_base, "d_base")
 
 
@@ -181,7 +181,7 @@ def point_in_gripper_from_touch(*, T_base2gripper: ArrayLike, p_base: ArrayLike)
     p_gripper : ndarray, shape (3,)
         The board origin in the gripper frame (the paper's eP), mm.
     """
-    T = check_transform(T_base2gripper, "T_base2gripper")
+    T = check_transform(T_base2gripper, "T_base2gripper", atol=POSE_ATOL)
     return T[:3, :3] @ check_vector(p_base, "p_base") + T[:3, 3]  # eq. 13
 
 
