@@ -54,6 +54,7 @@ from .core.transforms import (
 )
 from .core.validation import (
     DegenerateMotionError,
+    MethodRefused,
     check_array,
     check_not_parallel,
     check_rotation,

@@ -76,9 +76,13 @@ def _touch(**kw):
     return he.calibrate_translations_touch(**{**args, **kw})
 
 
+def _translation_design_poses():
+    return np.stack([he.transform_from(R=np.eye(3), t=t) for t in ([400.0, 0, 300], [400.0, 37, 300], [455.0, 37, 300])])
+
+
 def _translation_design(**kw):
-    Gs = np.stack([he.transform_from(R=np.eye(3), t=t) for t in ([400.0, 0, 300], [400.0, 37, 300], [455.0, 37, 300])])
-    args = {"Ts_target2cam": _translation_views(), "Ts_gripper2base": Gs, "p_base": [500.0, 0, 0], "estimator": "procrustes"}
+    args = {"Ts_target2cam": _translation_views(), "Ts_gripper2base": _translation_design_poses(), "p_base": [500.0, 0, 0],
+            "estimator": "procrustes"}
     return estimators.calibrate_translation_design(**{**args, **kw})
 
 
@@ -177,7 +181,7 @@ OPENCV = [
                  id="opencv-setup"),
     pytest.param(lambda: _opencv(Ts_target2cam=WS[:4]), ValueError,
                  r"`Ts_gripper2base` and `Ts_target2cam`: expected one camera pose per robot pose, got 5 and 4", id="opencv-lengths"),
-    pytest.param(lambda: _opencv(Ts_gripper2base=GS[:2], Ts_target2cam=WS[:2]), ValueError,
+    pytest.param(lambda: _opencv(Ts_gripper2base=GS[:2], Ts_target2cam=WS[:2]), he.DegenerateMotionError,
                  r"`Ts_gripper2base`: expected at least 3 poses \(2 motions\), got 2", id="opencv-two-poses"),
     pytest.param(lambda: _opencv(Ts_gripper2base=np.zeros((5, 6))), ValueError,
                  r"`Ts_gripper2base`: expected a stack of 4 × 4 transforms, shape \(n, 4, 4\), got shape \(5, 6\) \(rotation vectors\?",
@@ -201,7 +205,7 @@ OPENCV = [
 ]
 
 OBSERVABILITY_AND_ESTIMATORS = [
-    pytest.param(lambda: observability.observability_report(Ts_gripper2base=GS[:1]), ValueError,
+    pytest.param(lambda: observability.observability_report(Ts_gripper2base=GS[:1]), he.DegenerateMotionError,
                  r"`Ts_gripper2base`: expected at least 2 poses, got 1", id="observability-one-pose"),
     pytest.param(lambda: observability.observability_report(Ts_gripper2base=GS[:, :3, :3]), ValueError,
                  r"`Ts_gripper2base`: expected shape \(n, 4, 4\), got an array of shape \(5, 3, 3\)", id="observability-shape"),
@@ -222,11 +226,14 @@ OBSERVABILITY_AND_ESTIMATORS = [
                  r"`estimator`: expected one of paper, paper_polar, procrustes, centroid, ba_translation, got 'svd'",
                  id="translation_design-estimator"),
     pytest.param(lambda: _translation_design(Ts_target2cam=_translation_views()[:2]), ValueError,
-                 r"`Ts_target2cam`, `Ts_gripper2base`: expected the same number \(≥ 3\) of views, got 2 and 3",
+                 r"`Ts_target2cam`, `Ts_gripper2base`: expected the same number of views, got 2 and 3",
                  id="translation_design-lengths"),
+    pytest.param(lambda: _translation_design(Ts_gripper2base=_translation_design_poses()[:2], Ts_target2cam=_translation_views()[:2]),
+                 he.DegenerateMotionError, r"`Ts_gripper2base`: the method 'procrustes' needs at least 3 views \(two moves\), got 2",
+                 id="translation_design-two-views"),
     pytest.param(lambda: _translation_design(Ts_gripper2base=GS[:3]), he.DegenerateMotionError,
                  r"`Ts_gripper2base`: expected pure translations, got pose 1 rotated by", id="translation_design-rotated"),
-    pytest.param(lambda: _translation_design(estimator="centroid"), ValueError,
+    pytest.param(lambda: _translation_design(estimator="centroid"), he.MethodRefused,
                  r"`board`: the centroid estimator needs the board, got None", id="translation_design-centroid-board"),
     pytest.param(lambda: estimators.ba_reprojection_points(image_points=[np.zeros((4, 2))] * 5, object_points=[np.zeros((4, 3))] * 5,
                                                            camera=_camera(), Ts_gripper2base=GS, T_gripper2cam_init=np.eye(4),
