@@ -199,21 +199,21 @@ def _rotation_model(params: Array, Ts_gripper2base: Array) -> list[Array]:
 
 
 def ba_reprojection(*, corners: list[ArrayLike], board: Checkerboard, camera: PinholeCamera, Ts_gripper2base: ArrayLike,
-                    T_gripper2cam_init: ArrayLike, T_target2base_init: ArrayLike) -> tuple[Array, Array, object]:
+                    T_gripper2cam_init: ArrayLike, T_target2base_init: ArrayLike, check: bool = True) -> tuple[Array, Array, object]:
     """Reprojection-error bundle adjustment over X and the board pose, for rotation-rich designs.
 
     Model: ``T_target2cam_i = X · T_gripper2base_i⁻¹ · T_target2base``.  Returns
     ``(T_gripper2cam, T_target2base, result)``; every view sees every corner of `board`
-    (:func:`ba_reprojection_points` for any target and subsets of its points).
+    (:func:`ba_reprojection_points` for any target and subsets of its points; `check` as there).
     """
     return ba_reprojection_points(image_points=corners, object_points=[board.corners] * len(corners), camera=camera,
                                   Ts_gripper2base=Ts_gripper2base, T_gripper2cam_init=T_gripper2cam_init,
-                                  T_target2base_init=T_target2base_init)
+                                  T_target2base_init=T_target2base_init, check=check)
 
 
 def ba_reprojection_points(*, image_points: list[ArrayLike], object_points: list[ArrayLike], camera: PinholeCamera,
                            Ts_gripper2base: ArrayLike, T_gripper2cam_init: ArrayLike, T_target2base_init: ArrayLike,
-                           loss: str = "linear", f_scale_px: float = 1.0) -> tuple[Array, Array, object]:
+                           loss: str = "linear", f_scale_px: float = 1.0, check: bool = True) -> tuple[Array, Array, object]:
     """The reprojection bundle adjustment of :func:`ba_reprojection` for any planar target, optionally robust.
 
     Parameters
@@ -228,6 +228,9 @@ def ba_reprojection_points(*, image_points: list[ArrayLike], object_points: list
         Starting values.
     loss : {"linear", "soft_l1", "huber", "cauchy"}
         scipy's loss; anything but ``linear`` down-weights residuals beyond `f_scale_px` (a bad view).
+    check : bool
+        Check the poses and the starting values (:data:`~handeye.core.validation.POSE_ATOL`), default;
+        ``False`` for arrays the caller has already checked (the points are checked either way).
 
     Returns
     -------
@@ -235,7 +238,7 @@ def ba_reprojection_points(*, image_points: list[ArrayLike], object_points: list
     result : scipy OptimizeResult
         With ``jac`` and ``fun`` (residuals, px) for the covariance.
     """
-    Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=POSE_ATOL)
+    Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=POSE_ATOL) if check else np.asarray(Ts_gripper2base, dtype=float)
     if len(image_points) != len(Ts) or len(object_points) != len(Ts):
         raise ValueError(f"`image_points`, `object_points`: expected one array per pose ({len(Ts)}), "
                          f"got {len(image_points)} and {len(object_points)}")
@@ -243,8 +246,8 @@ def ba_reprojection_points(*, image_points: list[ArrayLike], object_points: list
     obs = np.concatenate([check_array(c, f"image_points[{i}]", (len(o), 2)) for i, (c, o) in enumerate(zip(image_points, objs))])
     if loss not in ("linear", "soft_l1", "huber", "cauchy"):
         raise ValueError(f"`loss`: expected one of linear, soft_l1, huber, cauchy, got {loss!r}")
-    X0 = check_transform(T_gripper2cam_init, "T_gripper2cam_init", atol=POSE_ATOL)
-    B0 = check_transform(T_target2base_init, "T_target2base_init", atol=POSE_ATOL)
+    X0 = check_transform(T_gripper2cam_init, "T_gripper2cam_init", atol=POSE_ATOL) if check else np.asarray(T_gripper2cam_init, dtype=float)
+    B0 = check_transform(T_target2base_init, "T_target2base_init", atol=POSE_ATOL) if check else np.asarray(T_target2base_init, dtype=float)
     x0 = np.concatenate([rotvec_from_matrix(X0[:3, :3]), X0[:3, 3], rotvec_from_matrix(B0[:3, :3]), B0[:3, 3]])
 
     Ts_base2gripper = invert_transforms(Ts)  # checked above; fixed: inverted once, not at every evaluation

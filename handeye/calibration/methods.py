@@ -14,7 +14,7 @@ from ..world.camera import Checkerboard, PinholeCamera
 from .estimators import ba_reprojection, calibrate_translation_design
 from .full_model import FullModelPriors, ba_full, board_pose_init, is_pure_translation
 from .names import METHODS, TRANSLATION_METHODS, check_method
-from .solvers import calibrate_opencv
+from .solvers import calibrate_opencv, calibrate_opencv_checked, check_pose_pairs, check_solved
 
 
 def estimate_x(method: str, *, Ts_gripper2base: ArrayLike, Ts_target2cam: ArrayLike, corners: list[ArrayLike] | None = None,
@@ -67,12 +67,12 @@ def estimate_x(method: str, *, Ts_gripper2base: ArrayLike, Ts_target2cam: ArrayL
     if method == "ba_reprojection":
         if corners is None or board is None or camera is None:
             raise MethodRefused("`corners`, `board`, `camera`: the reprojection bundle adjustment needs all three, got None")
-        Gs = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=POSE_ATOL)
-        Ws = check_transforms(Ts_target2cam, "Ts_target2cam", atol=POSE_ATOL)
-        init = calibrate_opencv(Ts_gripper2base=Gs, Ts_target2cam=Ws, method="park", diagnose=False).T_gripper2cam
+        Gs, Ws = check_pose_pairs(Ts_gripper2base, Ts_target2cam)  # checked once, here: not again inside
+        init = check_solved("ba_reprojection: its start, park,", calibrate_opencv_checked(Gs, Ws, method="park", diagnose=False).T_gripper2cam,
+                            atol=POSE_ATOL)  # the start's check ba_reprojection_points would make
         T_target2base_init = Gs[0] @ invert_transforms(init[None])[0] @ Ws[0]
         X, _, _ = ba_reprojection(corners=corners, board=board, camera=camera, Ts_gripper2base=Gs, T_gripper2cam_init=init,
-                                  T_target2base_init=T_target2base_init)
+                                  T_target2base_init=T_target2base_init, check=False)
         return X
     return calibrate_opencv(Ts_gripper2base=Ts_gripper2base, Ts_target2cam=Ts_target2cam, method=method, diagnose=diagnose).T_gripper2cam
 

@@ -36,7 +36,7 @@ from ..vision import opencv
 from .names import SOLVERS
 from .observability import ObservabilityReport, observability_report
 from ..core.transforms import invert_transforms, rotvec_from_matrix
-from ..core.validation import POSE_ATOL, Array, DegenerateMotionError, MethodRefused, check_transform, check_transforms
+from ..core.validation import POSE_ATOL, ROTATION_ATOL, Array, DegenerateMotionError, MethodRefused, check_transform, check_transforms
 
 SETUPS = ("eye_in_hand", "eye_to_hand")
 
@@ -301,6 +301,17 @@ def calibrate_opencv(
     if setup not in SETUPS:
         raise ValueError(f"`setup`: expected one of {SETUPS}, got {setup!r}")
     G, W = check_pose_pairs(Ts_gripper2base, Ts_target2cam)
+    return calibrate_opencv_checked(G, W, method=method, setup=setup, rotation_only=rotation_only, check=check, diagnose=diagnose,
+                                    report=report)
+
+
+def calibrate_opencv_checked(G: Array, W: Array, *, method: str, setup: str = "eye_in_hand", rotation_only: bool = False,
+                             check: bool = True, diagnose: bool = True, report: ObservabilityReport | None = None) -> HandEyeSolution:
+    """:func:`calibrate_opencv` on pose lists :func:`check_pose_pairs` has already returned: not checked again.
+
+    For the package's own callers that validated the lists at their boundary; the arguments are those of
+    :func:`calibrate_opencv` (`G` = ``Ts_gripper2base``, `W` = ``Ts_target2cam``, float64 (n, 4, 4)).
+    """
     # the motion that matters: the camera's carrier, gripper (eye-in-hand) or base seen from the gripper
     hand = G if setup == "eye_in_hand" else invert_transforms(G)  # checked: inverted without a second check
     if report is None:
@@ -321,6 +332,25 @@ def calibrate_opencv(
                    if diagnose else None)
     return HandEyeSolution(method=method, setup=setup, T_cam2mount=T, rotation_only=rotation_only, report=report,
                            consistency=consistency)
+
+
+def check_solved(name: str, T: Array, *, atol: float = ROTATION_ATOL) -> Array:
+    """`T` if it is a finite rigid transform (``max |RᵀR − I| ≤ atol``, ``det R > 0``), else a refusal.
+
+    OpenCV's solvers return whatever their linear algebra gives on data that do not fit together (a
+    reflection, NaN); a method whose answer, or whose start, is not a rigid transform declines the data.
+
+    Raises
+    ------
+    DegenerateMotionError
+        `T` holds NaN or inf, or its rotation block is not a rotation; the message starts with `name`.
+    """
+    if not np.all(np.isfinite(T)):
+        raise DegenerateMotionError(f"{name}: returned a non-finite result")
+    if np.linalg.det(T[:3, :3]) <= 0 or np.abs(T[:3, :3].T @ T[:3, :3] - np.eye(3)).max() > atol:
+        raise DegenerateMotionError(f"{name}: returned no rotation (det R = {np.linalg.det(T[:3, :3]):.3g}): "
+                                    "the poses do not fit together as given")
+    return T
 
 
 def _score(mm: float, deg: float, tol_mm: float, tol_deg: float) -> float:
@@ -559,6 +589,6 @@ def _assemble(R: Array, t: Array) -> Array:
     return T
 
 
-__all__ = ["calibrate_opencv", "HandEyeSolution", "check_pose_pairs", "SETUPS", "board_consistency", "board_on_gripper_consistency",
+__all__ = ["calibrate_opencv", "calibrate_opencv_checked", "check_solved", "HandEyeSolution", "check_pose_pairs", "SETUPS", "board_consistency", "board_on_gripper_consistency",
            "ConsistencyCheck", "HandEyeConsistencyWarning", "MIXUPS", "CONSISTENCY_ROTATION_DEG", "CONSISTENCY_TRANSLATION_MM",
            "pose_spread"]

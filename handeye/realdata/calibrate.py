@@ -56,7 +56,7 @@ from ..calibration.full_model import FullModelFit, FullModelPriors, ba_full, eye
 from ..calibration.names import SOLVERS, TRANSLATION_METHODS
 from ..calibration.observability import observability_report
 from ..calibration.uncertainty import covariance_of_inverse
-from ..calibration.solvers import CONSISTENCY_ROTATION_DEG, CONSISTENCY_TRANSLATION_MM, calibrate_opencv, pose_spread
+from ..calibration.solvers import CONSISTENCY_ROTATION_DEG, CONSISTENCY_TRANSLATION_MM, calibrate_opencv, check_solved, pose_spread
 from ..core.console import WIDTH, fit_width, progress_bar
 from ..core.metrics import x_error
 from ..core.transforms import invert_transform, invert_transforms
@@ -206,7 +206,7 @@ def solve_full_model(*, setup: str, Ts_gripper2base: Array, views: list[View], c
     if init is None and touch is not None and is_pure_translation(carriers):  # Park cannot start it: the paper's protocol can
         T0, board0 = solve("centroid", setup=setup, Ts_gripper2base=Ts_gripper2base, views=views, camera=camera, p_touch_base_mm=touch)
     elif init is None:
-        T0 = _check_solved(f"{FULL_BA}: its start, park,", calibrate_opencv(
+        T0 = check_solved(f"{FULL_BA}: its start, park,", calibrate_opencv(
             Ts_gripper2base=Ts_gripper2base, Ts_target2cam=Ws, method="park", setup=setup, diagnose=False, report=report).T_cam2mount)
         board0 = mean_transform(target_poses_in_holder(setup=setup, Ts_gripper2base=Ts_gripper2base, T_cam2mount=T0, Ts_target2cam=Ws))
     else:
@@ -216,16 +216,6 @@ def solve_full_model(*, setup: str, Ts_gripper2base: Array, views: list[View], c
                   p_base_touched=touch, estimate_intrinsics=False,
                   lever_arms=eye_to_hand_lever_arms(Ts_gripper2base) if setup == "eye_to_hand" else None)
     return invert_transform(fit.T_gripper2cam), fit.T_target2base, fit
-
-
-def _check_solved(name: str, T: Array) -> Array:
-    """`T` if it is a finite rigid transform, else :class:`DegenerateMotionError` (OpenCV's answer on data that do not fit)."""
-    if not np.all(np.isfinite(T)):
-        raise DegenerateMotionError(f"{name}: returned a non-finite result")
-    if np.linalg.det(T[:3, :3]) <= 0 or np.abs(T[:3, :3].T @ T[:3, :3] - np.eye(3)).max() > 1e-6:
-        raise DegenerateMotionError(f"{name}: returned no rotation (det R = {np.linalg.det(T[:3, :3]):.3g}): "
-                                    "the poses do not fit together as given")
-    return T
 
 
 def solve(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View], camera: PinholeCamera,
@@ -263,7 +253,7 @@ def solve(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View], c
         if not (report.rotation_determined and report.translation_determined):
             raise DegenerateMotionError(f"{name}: {report.summary}")
         if init is None:  # Park's start, on the report just made (not made twice)
-            T0 = _check_solved(f"{name}: its start, park,", calibrate_opencv(
+            T0 = check_solved(f"{name}: its start, park,", calibrate_opencv(
                 Ts_gripper2base=Ts_gripper2base, Ts_target2cam=Ws, method="park", setup=setup, diagnose=False, report=report).T_cam2mount)
             board0 = mean_transform(target_poses_in_holder(setup=setup, Ts_gripper2base=Ts_gripper2base, T_cam2mount=T0, Ts_target2cam=Ws))
         else:
@@ -276,7 +266,7 @@ def solve(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View], c
         return invert_transform(X), board
     else:
         raise ValueError(f"`name`: expected one of {', '.join(SOLVERS + TRANSLATION_METHODS + (ROBUST_BA, FULL_BA))}, got {name!r}")
-    _check_solved(name, T)
+    check_solved(name, T)
     board = mean_transform(target_poses_in_holder(setup=setup, Ts_gripper2base=Ts_gripper2base, T_cam2mount=T, Ts_target2cam=Ws))
     return T, board
 

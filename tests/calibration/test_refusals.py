@@ -16,6 +16,7 @@ import pytest
 
 from handeye.calibration import estimators, methods, observability, solvers
 from handeye.calibration.opencv_compat import calibrate_hand_eye
+from handeye.core import validation
 from handeye.core.transforms import invert_transforms
 from handeye.core.validation import POSE_ATOL, DegenerateMotionError, MethodRefused, orthonormality_error
 from handeye.experiments import compare, designs, study
@@ -204,7 +205,7 @@ def test_poses_too_far_off_a_rotation_are_refused_at_every_entry_point_naming_th
         assert "`T[:3, :3]`" not in message and "`T`" not in message, f"{name}: {message}"
 
 
-def test_one_ba_reprojection_solve_makes_the_observability_report_once(rotations, monkeypatch):
+def test_one_ba_reprojection_solve_checks_the_poses_and_makes_the_observability_report_once(rotations, monkeypatch):
     calls = []
     real = observability.observability_report
 
@@ -212,11 +213,21 @@ def test_one_ba_reprojection_solve_makes_the_observability_report_once(rotations
         calls.append(1)
         return real(**kw)
 
+    checked = []
+    real_check = validation.check_transforms
+
+    def check_spy(Ts, name, **kw):
+        checked.append(name)
+        return real_check(Ts, name, **kw)
+
     for module in (solvers, calibrate):
         monkeypatch.setattr(module, "observability_report", spy)
+    for module in (solvers, methods, estimators, observability):
+        monkeypatch.setattr(module, "check_transforms", check_spy)
     methods.estimate_x("ba_reprojection", Ts_gripper2base=rotations.Ts_gripper2base, Ts_target2cam=rotations.Ts_target2cam,
                        corners=_corners(rotations), board=rotations.board, camera=rotations.camera)
     assert len(calls) == 1
+    assert checked == ["Ts_gripper2base", "Ts_target2cam"]  # each list validated once, at the boundary
     for setup, G in (("eye_in_hand", rotations.Ts_gripper2base), ("eye_to_hand", invert_transforms(rotations.Ts_gripper2base))):
         calls.clear()
         calibrate.solve("ba_reprojection", setup=setup, Ts_gripper2base=G, views=_views(rotations), camera=rotations.camera)
