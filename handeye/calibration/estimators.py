@@ -24,7 +24,7 @@ from scipy.optimize import least_squares
 
 from ..world.camera import Checkerboard, PinholeCamera, distort_normalized
 from ..paper.method import point_in_gripper_from_touch, rotation_from_translations, translation_from_touch
-from ..core.transforms import geodesic_angle, invert_transforms, matrix_from_rotvec, rotvec_from_matrix, transform_from
+from ..core.transforms import geodesic_angle, inverse_of_checked, matrix_from_rotvec, rotvec_from_matrix, transform_from
 from ..core.metrics import target2cam_from_poses
 from ..core.validation import POSE_ATOL, Array, DegenerateMotionError, MethodRefused, check_array, check_rotation, check_transform, check_transforms, check_vector
 from .names import TRANSLATION_METHODS, check_method
@@ -168,7 +168,7 @@ def calibrate_translation_design(
         raise DegenerateMotionError(f"`Ts_gripper2base`: the method {estimator!r} needs at least 3 views (two moves), got {len(Ts_grip)}")
     _check_pure_translations(Ts_grip)
     ds_gripper = gripper_shifts(Ts_grip)
-    p_gripper = point_in_gripper_from_touch(T_base2gripper=invert_transforms(Ts_grip[:1])[0], p_base=p_base)
+    p_gripper = point_in_gripper_from_touch(T_base2gripper=inverse_of_checked(Ts_grip[0]), p_base=p_base)
     p_cam = Ts_cam[0, :3, 3]
     if estimator in ("paper", "paper_polar"):  # eq. 11 from the moves A → B and B → C (the shifts need not be unit vectors)
         d_cam = [Ts_cam[1, :3, 3] - Ts_cam[0, :3, 3], Ts_cam[2, :3, 3] - Ts_cam[1, :3, 3]]
@@ -250,7 +250,7 @@ def ba_reprojection_points(*, image_points: list[ArrayLike], object_points: list
     B0 = check_transform(T_target2base_init, "T_target2base_init", atol=POSE_ATOL) if check else np.asarray(T_target2base_init, dtype=float)
     x0 = np.concatenate([rotvec_from_matrix(X0[:3, :3]), X0[:3, 3], rotvec_from_matrix(B0[:3, :3]), B0[:3, 3]])
 
-    Ts_base2gripper = invert_transforms(Ts)  # checked above; fixed: inverted once, not at every evaluation
+    Ts_base2gripper = np.stack([inverse_of_checked(T) for T in Ts])  # checked above; fixed: inverted once, not at every evaluation
 
     def residuals(p: Array) -> Array:
         X = transform_from(R=matrix_from_rotvec(p[:3]), t=p[3:6], check=False)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from numpy.typing import ArrayLike
 
-from ..core.transforms import invert_transforms
+from ..core.transforms import inverse_of_checked
 from ..core.validation import POSE_ATOL, Array, DegenerateMotionError, MethodRefused, check_transforms
 from ..world.camera import Checkerboard, PinholeCamera
 from .estimators import ba_reprojection, calibrate_translation_design
@@ -70,7 +70,7 @@ def estimate_x(method: str, *, Ts_gripper2base: ArrayLike, Ts_target2cam: ArrayL
         Gs, Ws = check_pose_pairs(Ts_gripper2base, Ts_target2cam)  # checked once, here: not again inside
         init = check_solved("ba_reprojection: its start, park,", calibrate_opencv_checked(Gs, Ws, method="park", diagnose=False).T_gripper2cam,
                             atol=POSE_ATOL)  # the start's check ba_reprojection_points would make
-        T_target2base_init = Gs[0] @ invert_transforms(init[None])[0] @ Ws[0]
+        T_target2base_init = Gs[0] @ inverse_of_checked(init) @ Ws[0]
         X, _, _ = ba_reprojection(corners=corners, board=board, camera=camera, Ts_gripper2base=Gs, T_gripper2cam_init=init,
                                   T_target2base_init=T_target2base_init, check=False)
         return X

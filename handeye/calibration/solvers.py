@@ -35,7 +35,7 @@ from numpy.typing import ArrayLike
 from ..vision import opencv
 from .names import SOLVERS
 from .observability import ObservabilityReport, observability_report
-from ..core.transforms import invert_transforms, rotvec_from_matrix
+from ..core.transforms import inverse_of_checked, invert_transforms, rotvec_from_matrix
 from ..core.validation import POSE_ATOL, ROTATION_ATOL, Array, DegenerateMotionError, MethodRefused, check_transform, check_transforms
 
 SETUPS = ("eye_in_hand", "eye_to_hand")
@@ -229,8 +229,8 @@ def check_pose_pairs(Ts_gripper2base: ArrayLike, Ts_target2cam: ArrayLike) -> tu
         return a / b if a > 1e-9 and b > 1e-9 else 1.0
 
     abs_ratio = ratio(float(np.median(np.linalg.norm(W[:, :3, 3], axis=1))), float(np.median(np.linalg.norm(G[:, :3, 3], axis=1))))
-    tb = float(np.median(np.linalg.norm((invert_transforms(G[1:]) @ G[0])[:, :3, 3], axis=1)))  # checked above: not again
-    ta = float(np.median(np.linalg.norm((W[1:] @ invert_transforms(W[:1]))[:, :3, 3], axis=1)))
+    tb = float(np.median([np.linalg.norm((inverse_of_checked(G[j]) @ G[0])[:3, 3]) for j in range(1, len(G))]))  # checked above
+    ta = float(np.median([np.linalg.norm((W[j] @ inverse_of_checked(W[0]))[:3, 3]) for j in range(1, len(W))]))
     motion_ratio = ratio(ta, tb)
     off = lambda r: r > MAX_UNIT_RATIO or r < 1 / MAX_UNIT_RATIO  # noqa: E731
     if off(abs_ratio) and off(motion_ratio) and (abs_ratio > 1) == (motion_ratio > 1):
@@ -313,7 +313,7 @@ def calibrate_opencv_checked(G: Array, W: Array, *, method: str, setup: str = "e
     :func:`calibrate_opencv` (`G` = ``Ts_gripper2base``, `W` = ``Ts_target2cam``, float64 (n, 4, 4)).
     """
     # the motion that matters: the camera's carrier, gripper (eye-in-hand) or base seen from the gripper
-    hand = G if setup == "eye_in_hand" else invert_transforms(G)  # checked: inverted without a second check
+    hand = G if setup == "eye_in_hand" else np.stack([inverse_of_checked(g) for g in G])  # checked: not again
     if report is None:
         report = observability_report(Ts_gripper2base=hand, check=False)
     elif report.n_poses != len(G):
@@ -576,7 +576,7 @@ def _solve(hand: Array, W: Array, method: str) -> Array:
     if method in opencv.HAND_EYE_METHODS:
         R, t = opencv.hand_eye_raw(hand[:, :3, :3], hand[:, :3, 3], W[:, :3, :3], W[:, :3, 3], method)
         return _assemble(R, t)
-    inv = invert_transforms(hand)  # base2gripper (eye-in-hand) / gripper2base (eye-to-hand)
+    inv = np.stack([inverse_of_checked(h) for h in hand])  # base2gripper (eye-in-hand) / gripper2base (eye-to-hand)
     _, _, R, t = opencv.robot_world_raw(W[:, :3, :3], W[:, :3, 3], inv[:, :3, :3], inv[:, :3, 3], method)
     T_fixed2cam = _assemble(R, t)  # gripper → cam (eye-in-hand) / base → cam (eye-to-hand)
     return _invert_keep_nan(T_fixed2cam)

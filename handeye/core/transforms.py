@@ -35,11 +35,19 @@ def invert_transform(T: ArrayLike, *, check: bool = True, name: str = "T") -> Ar
     Uses ``Rᵀ`` and ``−Rᵀt``, exact for rotations; `T` is checked first (:func:`check_transform`, its
     default tolerance), a refusal naming `name`.  With ``check=False`` (matrices that are only
     approximately rotations, e.g. the paper's printed ones) the general matrix inverse is used instead.
-    For a transform already checked, inverted inside the package, use :func:`invert_transforms`.
+    For a transform already checked, inverted inside the package, use :func:`inverse_of_checked`.
     """
     if not check:
         return np.linalg.inv(check_array(T, name, (4, 4)))
-    T = check_transform(T, name)
+    return inverse_of_checked(check_transform(T, name))
+
+
+def inverse_of_checked(T: Array) -> Array:
+    """Inverse ``[Rᵀ, −Rᵀt]`` of a rigid transform, shape (4, 4), that the caller has already checked: not checked again.
+
+    The arithmetic of :func:`invert_transform`, to the last bit; for arrays validated at the package's boundary
+    (with :data:`~handeye.core.validation.POSE_ATOL`), which a second check with another tolerance must not refuse.
+    """
     R, t = T[:3, :3], T[:3, 3]
     out = np.eye(4)
     out[:3, :3] = R.T
