@@ -209,7 +209,20 @@ def _invert_keep_nan(T: Array) -> Array:
 
 
 def check_pose_pairs(Ts_gripper2base: ArrayLike, Ts_target2cam: ArrayLike) -> tuple[Array, Array]:
-    """Validate the two pose lists: matching lengths, ≥ 3 poses, rigid transforms, consistent units."""
+    """Validate the two pose lists: matching lengths, ≥ 3 poses, rigid transforms, consistent units.
+
+    Each list is checked once, here (:data:`~handeye.core.validation.POSE_ATOL`); what it returns passes
+    unchecked to :func:`calibrate_opencv_checked` and the package's other internal calls.
+
+    Raises
+    ------
+    DegenerateMotionError
+        Fewer than 3 poses.
+    MethodRefused
+        The translations of the two lists in different units (mm mixed with metres).
+    ValueError
+        Malformed lists: wrong shapes, non-rigid transforms, different lengths.
+    """
     G = np.asarray(Ts_gripper2base, dtype=float) if not isinstance(Ts_gripper2base, np.ndarray) else Ts_gripper2base
     W = np.asarray(Ts_target2cam, dtype=float) if not isinstance(Ts_target2cam, np.ndarray) else Ts_target2cam
     for name, arr in (("Ts_gripper2base", G), ("Ts_target2cam", W)):
@@ -233,8 +246,8 @@ def check_pose_pairs(Ts_gripper2base: ArrayLike, Ts_target2cam: ArrayLike) -> tu
     ta = float(np.median([np.linalg.norm((W[j] @ inverse_of_checked(W[0]))[:3, 3]) for j in range(1, len(W))]))
     motion_ratio = ratio(ta, tb)
     off = lambda r: r > MAX_UNIT_RATIO or r < 1 / MAX_UNIT_RATIO  # noqa: E731
-    if off(abs_ratio) and off(motion_ratio) and (abs_ratio > 1) == (motion_ratio > 1):
-        raise ValueError(
+    if off(abs_ratio) and off(motion_ratio) and (abs_ratio > 1) == (motion_ratio > 1):  # declined, as calibrate's readings in another unit are
+        raise MethodRefused(
             f"`Ts_gripper2base` and `Ts_target2cam`: expected translations in the same unit, got camera/robot scale ratios of "
             f"{abs_ratio:.3g} (positions) and {motion_ratio:.3g} (motions): mm mixed with metres?")
     return G, W

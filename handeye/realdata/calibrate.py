@@ -627,7 +627,7 @@ def check_conventions(dataset: Dataset, views: list[View], camera: PinholeCamera
     for name, G in pose_readings(dataset).items():
         try:
             T, _ = solve(method, setup=dataset.setup, Ts_gripper2base=G[idx], views=used, camera=camera)
-        except (DegenerateMotionError, ValueError, np.linalg.LinAlgError) as exc:
+        except MethodRefused as exc:  # a reading the method declines (another unit, an inversion OpenCV fails on); a defect propagates
             out["readings"][name] = {"translation_mm": None, "rotation_deg": None, "score": None, "refused": str(exc)}
             continue
         mm, deg = pose_spread(target_poses_in_holder(setup=dataset.setup, Ts_gripper2base=G[idx], T_cam2mount=T,
