@@ -565,7 +565,7 @@ def robot_corrections(fit: FullModelFit, *, setup: str, Ts_gripper2base: Array, 
             _, _, sub = solve_full_model(setup=setup, Ts_gripper2base=G[keep], views=[views[k] for k in keep], camera=camera,
                                          priors=priors, p_touch_base_mm=p_touch_base_mm,
                                          init=(invert_transform(fit.T_gripper2cam), fit.T_target2base))
-        except (DegenerateMotionError, ValueError, np.linalg.LinAlgError):
+        except (MethodRefused, np.linalg.LinAlgError):  # declined, or singular; a defect propagates
             break  # the remaining views cannot be fitted alone: keep the last fit's corrections
         C_fit[keep] = sub.Ts_gripper2base
         X, B = sub.T_gripper2cam, sub.T_target2base
@@ -770,7 +770,7 @@ def uncertainty_from_bootstrap(name: str, *, setup: str, Ts_gripper2base: Array,
             T, _ = solve(name, setup=setup, Ts_gripper2base=Ts_gripper2base[pick], views=[views[i] for i in pick], camera=camera,
                          p_touch_base_mm=touch, priors=priors,
                          init=(T_ref, board_ref) if name in (ROBUST_BA, FULL_BA) and board_ref is not None else None)
-        except (DegenerateMotionError, ValueError, np.linalg.LinAlgError):
+        except (MethodRefused, np.linalg.LinAlgError):  # a resample the method declines, or a singular one; a defect propagates
             failed += 1
             continue
         errs.append(x_error(estimate=T, truth=T_ref))
@@ -825,7 +825,7 @@ def model_uncertainty(dataset: Dataset, used: list[View], Ts_gripper2base: Array
         try:
             _, _, fit = solve_full_model(setup=dataset.setup, Ts_gripper2base=Ts_gripper2base, views=used, camera=camera, priors=priors,
                                          p_touch_base_mm=dataset.p_touch_base_mm)
-        except (DegenerateMotionError, ValueError, np.linalg.LinAlgError) as exc:
+        except (MethodRefused, np.linalg.LinAlgError) as exc:  # a defect propagates
             return no(f"full model not possible: {exc}")
     dof = full_fit_dof(used, setup=dataset.setup, priors=priors, p_touch_base_mm=dataset.p_touch_base_mm)
     return uncertainty_from_full_model(fit, dof=dof, n_views=len(used))
