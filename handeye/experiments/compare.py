@@ -120,7 +120,7 @@ def raw_solver_outcomes(design: Design) -> list[dict[str, Any]]:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # the raw answer is the point here, consistency warnings aside
                 raw = calibrate_opencv(Ts_gripper2base=design.Ts_gripper2base, Ts_target2cam=design.Ts_target2cam, method=name, check=False)
-        except ValueError as exc:
+        except MethodRefused as exc:  # OpenCV gave up (with check=False nothing else declines); a defect propagates
             row["raises"] = str(exc)
             rows.append(row)
             continue
@@ -185,7 +185,7 @@ def _raw_solution(design: Design, Ts_target2cam: Any, method: str) -> tuple[Hand
             warnings.simplefilter("ignore", HandEyeConsistencyWarning)
             return calibrate_opencv(Ts_gripper2base=design.Ts_gripper2base, Ts_target2cam=Ts_target2cam, method=method,
                                     check=False), None
-    except ValueError as exc:
+    except MethodRefused as exc:  # OpenCV gave up; a defect propagates
         return None, str(exc)
 
 
