@@ -36,8 +36,8 @@ from ..vision import opencv
 from .names import SOLVERS
 from .observability import ObservabilityReport, observability_report
 from ..core.setups import SETUPS, Setup, setup_named
-from ..core.transforms import invert_transform, invert_transforms, rotvec_from_matrix
-from ..core.validation import Array, DegenerateMotionError, check_transform, check_transforms
+from ..core.transforms import inverse_of_checked, invert_transforms, rotvec_from_matrix
+from ..core.validation import POSE_ATOL, ROTATION_ATOL, Array, DegenerateMotionError, MethodRefused, check_transform, check_transforms
 
 #: Largest camera/robot ratio of typical translations (positions and motions both) accepted before the
 #: inputs are taken for mixed units (mm against m is a factor 1000).
@@ -208,19 +208,32 @@ def _invert_keep_nan(T: Array) -> Array:
 
 
 def check_pose_pairs(Ts_gripper2base: ArrayLike, Ts_target2cam: ArrayLike) -> tuple[Array, Array]:
-    """Validate the two pose lists: matching lengths, ≥ 3 poses, rigid transforms, consistent units."""
+    """Validate the two pose lists: matching lengths, ≥ 3 poses, rigid transforms, consistent units.
+
+    Each list is checked once, here (:data:`~handeye.core.validation.POSE_ATOL`); what it returns passes
+    unchecked to :func:`calibrate_opencv_checked` and the package's other internal calls.
+
+    Raises
+    ------
+    DegenerateMotionError
+        Fewer than 3 poses.
+    MethodRefused
+        The translations of the two lists in different units (mm mixed with metres).
+    ValueError
+        Malformed lists: wrong shapes, non-rigid transforms, different lengths.
+    """
     G = np.asarray(Ts_gripper2base, dtype=float) if not isinstance(Ts_gripper2base, np.ndarray) else Ts_gripper2base
     W = np.asarray(Ts_target2cam, dtype=float) if not isinstance(Ts_target2cam, np.ndarray) else Ts_target2cam
     for name, arr in (("Ts_gripper2base", G), ("Ts_target2cam", W)):
         if arr.ndim == 2 and arr.shape[1] in (3, 6):
             raise ValueError(f"`{name}`: expected a stack of 4 × 4 transforms, shape (n, 4, 4), got shape {arr.shape} "
                              "(rotation vectors? build transforms with handeye.transform_from and Rodrigues' formula first)")
-    G = check_transforms(G, "Ts_gripper2base", atol=1e-5)
-    W = check_transforms(W, "Ts_target2cam", atol=1e-5)
+    G = check_transforms(G, "Ts_gripper2base", atol=POSE_ATOL)
+    W = check_transforms(W, "Ts_target2cam", atol=POSE_ATOL)
     if len(G) != len(W):
         raise ValueError(f"`Ts_gripper2base` and `Ts_target2cam`: expected one camera pose per robot pose, got {len(G)} and {len(W)}")
-    if len(G) < 3:
-        raise ValueError(f"`Ts_gripper2base`: expected at least 3 poses (2 motions), got {len(G)}")
+    if len(G) < 3:  # a property of the design, as the observability report's refusals: shown as refused
+        raise DegenerateMotionError(f"`Ts_gripper2base`: expected at least 3 poses (2 motions), got {len(G)}")
     # Units: flag mixed units only when both the absolute positions and the motions disagree in scale
     # by more than MAX_UNIT_RATIO (either alone can differ legitimately: a base frame near the tool, or a
     # large rotation that swings the camera far while the flange barely moves).
@@ -228,12 +241,12 @@ def check_pose_pairs(Ts_gripper2base: ArrayLike, Ts_target2cam: ArrayLike) -> tu
         return a / b if a > 1e-9 and b > 1e-9 else 1.0
 
     abs_ratio = ratio(float(np.median(np.linalg.norm(W[:, :3, 3], axis=1))), float(np.median(np.linalg.norm(G[:, :3, 3], axis=1))))
-    tb = float(np.median([np.linalg.norm((invert_transform(G[j]) @ G[0])[:3, 3]) for j in range(1, len(G))]))
-    ta = float(np.median([np.linalg.norm((W[j] @ invert_transform(W[0]))[:3, 3]) for j in range(1, len(W))]))
+    tb = float(np.median([np.linalg.norm((inverse_of_checked(G[j]) @ G[0])[:3, 3]) for j in range(1, len(G))]))  # checked above
+    ta = float(np.median([np.linalg.norm((W[j] @ inverse_of_checked(W[0]))[:3, 3]) for j in range(1, len(W))]))
     motion_ratio = ratio(ta, tb)
     off = lambda r: r > MAX_UNIT_RATIO or r < 1 / MAX_UNIT_RATIO  # noqa: E731
-    if off(abs_ratio) and off(motion_ratio) and (abs_ratio > 1) == (motion_ratio > 1):
-        raise ValueError(
+    if off(abs_ratio) and off(motion_ratio) and (abs_ratio > 1) == (motion_ratio > 1):  # declined, as calibrate's readings in another unit are
+        raise MethodRefused(
             f"`Ts_gripper2base` and `Ts_target2cam`: expected translations in the same unit, got camera/robot scale ratios of "
             f"{abs_ratio:.3g} (positions) and {motion_ratio:.3g} (motions): mm mixed with metres?")
     return G, W
@@ -248,6 +261,7 @@ def calibrate_opencv(
     rotation_only: bool = False,
     check: bool = True,
     diagnose: bool = True,
+    report: ObservabilityReport | None = None,
 ) -> HandEyeSolution:
     """Solve the hand-eye problem with one of OpenCV's solvers, after checking the data can determine it.
 
@@ -268,6 +282,9 @@ def calibrate_opencv(
         After solving, check the lists' self-consistency and, if they do not fit, try the common
         mix-ups and warn (default).  ``diagnose=False`` skips it (``consistency`` is None): for callers
         that refit many subsets and measure consistency themselves, such as cross-validation.
+    report : ObservabilityReport, optional
+        The observability report of the camera's carrier poses (`Ts_gripper2base` eye-in-hand, their
+        inverses eye-to-hand), when the caller has already computed it: not computed again.
 
     Returns
     -------
@@ -277,10 +294,11 @@ def calibrate_opencv(
     Raises
     ------
     DegenerateMotionError
-        The poses cannot determine what is asked (with the report's reason).
+        The poses cannot determine what is asked (with the report's reason), or fewer than 3 poses.
+    MethodRefused
+        OpenCV failing on the lists (then naming the mix-up under which they would solve, if one does).
     ValueError
-        Unknown method or setup, mismatched lists, bad transforms, mixed units; or OpenCV failing on
-        the lists (then naming the mix-up under which they would solve, if one does).
+        Unknown method or setup, mismatched lists, bad transforms, mixed units.
 
     Warns
     -----
@@ -294,23 +312,57 @@ def calibrate_opencv(
         raise ValueError(f"`method`: expected one of {SOLVERS}, got {method!r}")
     s = setup_named(setup)
     G, W = check_pose_pairs(Ts_gripper2base, Ts_target2cam)
+    return calibrate_opencv_checked(G, W, method=method, setup=s, rotation_only=rotation_only, check=check, diagnose=diagnose,
+                                    report=report)
+
+
+def calibrate_opencv_checked(G: Array, W: Array, *, method: str, setup: str | Setup = "eye_in_hand", rotation_only: bool = False,
+                             check: bool = True, diagnose: bool = True, report: ObservabilityReport | None = None) -> HandEyeSolution:
+    """:func:`calibrate_opencv` on pose lists :func:`check_pose_pairs` has already returned: not checked again.
+
+    For the package's own callers that validated the lists at their boundary; the arguments are those of
+    :func:`calibrate_opencv` (`G` = ``Ts_gripper2base``, `W` = ``Ts_target2cam``, float64 (n, 4, 4)).
+    """
+    s = setup_named(setup)
     # the motion that matters: the camera's carrier, gripper (eye-in-hand) or base seen from the gripper
-    hand = s.carriers(G)
-    report = observability_report(Ts_gripper2base=hand)
+    hand = s.carriers(G)  # checked: not again
+    if report is None:
+        report = observability_report(Ts_gripper2base=hand, check=False)
+    elif report.n_poses != len(G):
+        raise ValueError(f"`report`: expected the observability report of these {len(G)} poses, got one of {report.n_poses}")
     if check:
         _refuse_if_undetermined(report, method, rotation_only)
     determined = report.support[method][0] or (rotation_only and report.rotation_determined)
     try:
         T = _solve(hand, W, method)
-    except ValueError as exc:  # OpenCV gave up: say whether the lists fit read another way
+    except ValueError as exc:  # OpenCV gave up (its error, as opencv.hand_eye_raw words it): say whether the lists fit read another way
         hint = _failure_hint(G, W, setup=s, method=method, rotation_only=rotation_only) if determined else ""
-        raise ValueError(f"{exc}{hint}") from None
+        raise MethodRefused(f"{exc}{hint}") from None
     if rotation_only:
         T[:3, 3] = np.nan
     consistency = (_check_consistency(G, W, T, setup=s, method=method, rotation_only=rotation_only, determined=determined)
                    if diagnose else None)
     return HandEyeSolution(method=method, setup=s.name, T_cam2mount=T, rotation_only=rotation_only, report=report,
                            consistency=consistency)
+
+
+def check_solved(name: str, T: Array, *, atol: float = ROTATION_ATOL) -> Array:
+    """`T` if it is a finite rigid transform (``max |RᵀR − I| ≤ atol``, ``det R > 0``), else a refusal.
+
+    OpenCV's solvers return whatever their linear algebra gives on data that do not fit together (a
+    reflection, NaN); a method whose answer, or whose start, is not a rigid transform declines the data.
+
+    Raises
+    ------
+    DegenerateMotionError
+        `T` holds NaN or inf, or its rotation block is not a rotation; the message starts with `name`.
+    """
+    if not np.all(np.isfinite(T)):
+        raise DegenerateMotionError(f"{name}: returned a non-finite result")
+    if np.linalg.det(T[:3, :3]) <= 0 or np.abs(T[:3, :3].T @ T[:3, :3] - np.eye(3)).max() > atol:
+        raise DegenerateMotionError(f"{name}: returned no rotation (det R = {np.linalg.det(T[:3, :3]):.3g}): "
+                                    "the poses do not fit together as given")
+    return T
 
 
 def _score(mm: float, deg: float, tol_mm: float, tol_deg: float) -> float:
@@ -355,8 +407,8 @@ def pose_spread(Ts: Array) -> tuple[float, float]:
 
 
 def _checked_lists(Ts_gripper2base: ArrayLike, Ts_target2cam: ArrayLike) -> tuple[Array, Array]:
-    G = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
-    W = check_transforms(Ts_target2cam, "Ts_target2cam", atol=1e-5)
+    G = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=POSE_ATOL)
+    W = check_transforms(Ts_target2cam, "Ts_target2cam", atol=POSE_ATOL)
     if len(G) != len(W) or len(G) < 2:
         raise ValueError(f"`Ts_gripper2base` and `Ts_target2cam`: expected one camera pose per robot pose, at least 2, "
                          f"got {len(G)} and {len(W)}")
@@ -385,7 +437,7 @@ def board_consistency(*, Ts_gripper2base: ArrayLike, T_cam2gripper: ArrayLike, T
         orientation from the chordal mean (degrees), across the n views.
     """
     G, W = _checked_lists(Ts_gripper2base, Ts_target2cam)
-    return pose_spread(G @ check_transform(T_cam2gripper, "T_cam2gripper", atol=1e-5) @ W)
+    return pose_spread(G @ check_transform(T_cam2gripper, "T_cam2gripper", atol=POSE_ATOL) @ W)
 
 
 def board_on_gripper_consistency(*, Ts_gripper2base: ArrayLike, T_cam2base: ArrayLike, Ts_target2cam: ArrayLike) -> tuple[float, float]:
@@ -395,7 +447,7 @@ def board_on_gripper_consistency(*, Ts_gripper2base: ArrayLike, T_cam2base: Arra
     carried by the gripper); returns ``(spread_mm, spread_deg)`` as :func:`board_consistency`.
     """
     G, W = _checked_lists(Ts_gripper2base, Ts_target2cam)
-    return pose_spread(invert_transforms(G) @ check_transform(T_cam2base, "T_cam2base", atol=1e-5) @ W)
+    return pose_spread(invert_transforms(G) @ check_transform(T_cam2base, "T_cam2base", atol=POSE_ATOL) @ W)
 
 
 def _reading_check(G: Array, W: Array, T: Array, setup: Setup) -> ConsistencyCheck:
@@ -425,7 +477,7 @@ def _readings(G: Array, W: Array) -> dict[str, tuple[Array, Array]]:
 
 def _try_reading(G: Array, W: Array, setup: Setup, method: str, rotation_only: bool) -> ConsistencyCheck | None:
     hand = setup.carriers(G)
-    if not observability_report(Ts_gripper2base=hand).support[method][0]:
+    if not observability_report(Ts_gripper2base=hand, check=False).support[method][0]:
         return None
     try:
         T = _solve(hand, W, method)
@@ -529,7 +581,7 @@ def _solve(hand: Array, W: Array, method: str) -> Array:
     if method in opencv.HAND_EYE_METHODS:
         R, t = opencv.hand_eye_raw(hand[:, :3, :3], hand[:, :3, 3], W[:, :3, :3], W[:, :3, 3], method)
         return _assemble(R, t)
-    inv = np.stack([invert_transform(h) for h in hand])  # base2gripper (eye-in-hand) / gripper2base (eye-to-hand)
+    inv = np.stack([inverse_of_checked(h) for h in hand])  # base2gripper (eye-in-hand) / gripper2base (eye-to-hand)
     _, _, R, t = opencv.robot_world_raw(W[:, :3, :3], W[:, :3, 3], inv[:, :3, :3], inv[:, :3, 3], method)
     T_fixed2cam = _assemble(R, t)  # gripper → cam (eye-in-hand) / base → cam (eye-to-hand)
     return _invert_keep_nan(T_fixed2cam)
@@ -542,6 +594,6 @@ def _assemble(R: Array, t: Array) -> Array:
     return T
 
 
-__all__ = ["calibrate_opencv", "HandEyeSolution", "check_pose_pairs", "SETUPS", "board_consistency", "board_on_gripper_consistency",
+__all__ = ["calibrate_opencv", "calibrate_opencv_checked", "check_solved", "HandEyeSolution", "check_pose_pairs", "SETUPS", "board_consistency", "board_on_gripper_consistency",
            "ConsistencyCheck", "HandEyeConsistencyWarning", "MIXUPS", "CONSISTENCY_ROTATION_DEG", "CONSISTENCY_TRANSLATION_MM",
            "pose_spread"]

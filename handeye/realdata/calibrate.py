@@ -56,12 +56,12 @@ from ..calibration.full_model import FullModelFit, FullModelPriors, ba_full, eye
 from ..calibration.names import SOLVERS, TRANSLATION_METHODS
 from ..calibration.observability import observability_report
 from ..calibration.uncertainty import covariance_of_inverse
-from ..calibration.solvers import CONSISTENCY_ROTATION_DEG, CONSISTENCY_TRANSLATION_MM, calibrate_opencv, pose_spread
+from ..calibration.solvers import CONSISTENCY_ROTATION_DEG, CONSISTENCY_TRANSLATION_MM, calibrate_opencv, check_solved, pose_spread
 from ..core.console import WIDTH, fit_width, progress_bar
 from ..core.setups import setup_named
 from ..core.metrics import x_error
 from ..core.transforms import invert_transform, invert_transforms
-from ..core.validation import Array, DegenerateMotionError
+from ..core.validation import Array, DegenerateMotionError, MethodRefused
 from ..vision import opencv
 from ..vision.targets import Target, resolve_symmetries, target_symmetries
 from ..world.camera import PinholeCamera
@@ -198,6 +198,7 @@ def solve_full_model(*, setup: str, Ts_gripper2base: Array, views: list[View], c
     """
     carriers = _carriers(setup, Ts_gripper2base)
     touch = p_touch_base_mm if (setup == "eye_in_hand" and priors.touch_used) else None
+    report = None
     if touch is None:
         report = observability_report(Ts_gripper2base=carriers)
         if not (report.rotation_determined and report.translation_determined):
@@ -206,7 +207,8 @@ def solve_full_model(*, setup: str, Ts_gripper2base: Array, views: list[View], c
     if init is None and touch is not None and is_pure_translation(carriers):  # Park cannot start it: the paper's protocol can
         T0, board0 = solve("centroid", setup=setup, Ts_gripper2base=Ts_gripper2base, views=views, camera=camera, p_touch_base_mm=touch)
     elif init is None:
-        T0 = calibrate_opencv(Ts_gripper2base=Ts_gripper2base, Ts_target2cam=Ws, method="park", setup=setup, diagnose=False).T_cam2mount
+        T0 = check_solved(f"{FULL_BA}: its start, park,", calibrate_opencv(
+            Ts_gripper2base=Ts_gripper2base, Ts_target2cam=Ws, method="park", setup=setup, diagnose=False, report=report).T_cam2mount)
         board0 = mean_transform(target_poses_in_holder(setup=setup, Ts_gripper2base=Ts_gripper2base, T_cam2mount=T0, Ts_target2cam=Ws))
     else:
         T0, board0 = init
@@ -251,8 +253,9 @@ def solve(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View], c
         report = observability_report(Ts_gripper2base=carriers)
         if not (report.rotation_determined and report.translation_determined):
             raise DegenerateMotionError(f"{name}: {report.summary}")
-        if init is None:
-            T0 = calibrate_opencv(Ts_gripper2base=Ts_gripper2base, Ts_target2cam=Ws, method="park", setup=setup, diagnose=False).T_cam2mount
+        if init is None:  # Park's start, on the report just made (not made twice)
+            T0 = check_solved(f"{name}: its start, park,", calibrate_opencv(
+                Ts_gripper2base=Ts_gripper2base, Ts_target2cam=Ws, method="park", setup=setup, diagnose=False, report=report).T_cam2mount)
             board0 = mean_transform(target_poses_in_holder(setup=setup, Ts_gripper2base=Ts_gripper2base, T_cam2mount=T0, Ts_target2cam=Ws))
         else:
             T0, board0 = init
@@ -264,11 +267,7 @@ def solve(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View], c
         return invert_transform(X), board
     else:
         raise ValueError(f"`name`: expected one of {', '.join(SOLVERS + TRANSLATION_METHODS + (ROBUST_BA, FULL_BA))}, got {name!r}")
-    if not np.all(np.isfinite(T)):
-        raise DegenerateMotionError(f"{name}: returned a non-finite result")
-    if np.linalg.det(T[:3, :3]) <= 0 or np.abs(T[:3, :3].T @ T[:3, :3] - np.eye(3)).max() > 1e-6:
-        raise DegenerateMotionError(f"{name}: returned no rotation (det R = {np.linalg.det(T[:3, :3]):.3g}): "
-                                    "the poses do not fit together as given")
+    check_solved(name, T)
     board = mean_transform(target_poses_in_holder(setup=setup, Ts_gripper2base=Ts_gripper2base, T_cam2mount=T, Ts_target2cam=Ws))
     return T, board
 
@@ -325,6 +324,9 @@ def evaluate(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View]
     """A method on all views, its board-in-fixed-frame consistency, and its leave-one-view-out errors.
 
     ``ba_full`` (with `priors`) also keeps its all-views fit in ``fit`` (the per-view robot-pose corrections).
+    A method that declines the views (:class:`~handeye.core.validation.MethodRefused`, its subclass
+    :class:`~handeye.core.validation.DegenerateMotionError` included) is returned with ``refused`` set, and a
+    held-out refit it declines counts as missing; any other exception is a defect and propagates.
     """
     out = MethodResult(name)
     kw = dict(setup=setup, camera=camera, p_touch_base_mm=p_touch_base_mm, priors=priors)
@@ -334,7 +336,7 @@ def evaluate(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View]
                                                      priors=priors, p_touch_base_mm=p_touch_base_mm)
         else:
             T, board_all = solve(name, Ts_gripper2base=Ts_gripper2base, views=views, **kw)
-    except (DegenerateMotionError, ValueError, np.linalg.LinAlgError) as exc:
+    except MethodRefused as exc:
         out.refused = str(exc)
         return out
     kw["init"] = (T, board_all) if name in (ROBUST_BA, FULL_BA) else None
@@ -347,7 +349,7 @@ def evaluate(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View]
         keep = [i for i in range(len(views)) if i != j]
         try:
             Tj, board = solve(name, Ts_gripper2base=Ts_gripper2base[keep], views=[views[i] for i in keep], **kw)
-        except (DegenerateMotionError, ValueError, np.linalg.LinAlgError):
+        except MethodRefused:
             px.append(np.nan), mm.append(np.nan), deg.append(np.nan)
             continue
         W_pred = predicted_target2cam(setup=setup, T_gripper2base=Ts_gripper2base[j], T_cam2mount=Tj, T_target2holder=board)
@@ -564,7 +566,7 @@ def robot_corrections(fit: FullModelFit, *, setup: str, Ts_gripper2base: Array, 
             _, _, sub = solve_full_model(setup=setup, Ts_gripper2base=G[keep], views=[views[k] for k in keep], camera=camera,
                                          priors=priors, p_touch_base_mm=p_touch_base_mm,
                                          init=(invert_transform(fit.T_gripper2cam), fit.T_target2base))
-        except (DegenerateMotionError, ValueError, np.linalg.LinAlgError):
+        except (MethodRefused, np.linalg.LinAlgError):  # declined, or singular; a defect propagates
             break  # the remaining views cannot be fitted alone: keep the last fit's corrections
         C_fit[keep] = sub.Ts_gripper2base
         X, B = sub.T_gripper2cam, sub.T_target2base
@@ -626,7 +628,7 @@ def check_conventions(dataset: Dataset, views: list[View], camera: PinholeCamera
     for name, G in pose_readings(dataset).items():
         try:
             T, _ = solve(method, setup=dataset.setup, Ts_gripper2base=G[idx], views=used, camera=camera)
-        except (DegenerateMotionError, ValueError, np.linalg.LinAlgError) as exc:
+        except MethodRefused as exc:  # a reading the method declines (another unit, an inversion OpenCV fails on); a defect propagates
             out["readings"][name] = {"translation_mm": None, "rotation_deg": None, "score": None, "refused": str(exc)}
             continue
         mm, deg = pose_spread(target_poses_in_holder(setup=dataset.setup, Ts_gripper2base=G[idx], T_cam2mount=T,
@@ -769,7 +771,7 @@ def uncertainty_from_bootstrap(name: str, *, setup: str, Ts_gripper2base: Array,
             T, _ = solve(name, setup=setup, Ts_gripper2base=Ts_gripper2base[pick], views=[views[i] for i in pick], camera=camera,
                          p_touch_base_mm=touch, priors=priors,
                          init=(T_ref, board_ref) if name in (ROBUST_BA, FULL_BA) and board_ref is not None else None)
-        except (DegenerateMotionError, ValueError, np.linalg.LinAlgError):
+        except (MethodRefused, np.linalg.LinAlgError):  # a resample the method declines, or a singular one; a defect propagates
             failed += 1
             continue
         errs.append(x_error(estimate=T, truth=T_ref))
@@ -824,7 +826,7 @@ def model_uncertainty(dataset: Dataset, used: list[View], Ts_gripper2base: Array
         try:
             _, _, fit = solve_full_model(setup=dataset.setup, Ts_gripper2base=Ts_gripper2base, views=used, camera=camera, priors=priors,
                                          p_touch_base_mm=dataset.p_touch_base_mm)
-        except (DegenerateMotionError, ValueError, np.linalg.LinAlgError) as exc:
+        except (MethodRefused, np.linalg.LinAlgError) as exc:  # a defect propagates
             return no(f"full model not possible: {exc}")
     dof = full_fit_dof(used, setup=dataset.setup, priors=priors, p_touch_base_mm=dataset.p_touch_base_mm)
     return uncertainty_from_full_model(fit, dof=dof, n_views=len(used))
