@@ -25,7 +25,7 @@ from numpy.typing import ArrayLike
 from ..core.metrics import target2cam_from_poses, x_error
 from ..core.numerics import jacobian_from_differences
 from ..core.transforms import invert_transform, matrix_from_rotvec, rotvec_from_matrix, skew, transform_from
-from ..core.validation import Array, DegenerateMotionError, check_array, check_rotation, check_transform, check_transforms, check_vector
+from ..core.validation import POSE_ATOL, Array, DegenerateMotionError, check_array, check_rotation, check_transform, check_transforms, check_vector
 from ..world.camera import Checkerboard, PinholeCamera
 from .estimators import _rotation_model, _translation_model, gripper_shifts, project
 
@@ -67,7 +67,7 @@ def covariance_of_inverse(covariance: ArrayLike, *, T: ArrayLike) -> Array:
         Covariance of ``T⁻¹``'s error, same units.
     """
     C = check_array(covariance, "covariance", (6, 6))
-    T = check_transform(T, "T", atol=1e-5)
+    T = check_transform(T, "T", atol=POSE_ATOL)
     Rt = T[:3, :3].T
     M = np.zeros((6, 6))
     M[:3, :3] = -Rt
@@ -103,9 +103,9 @@ def crb_translation_design(*, board: Checkerboard, camera: PinholeCamera, Ts_gri
     The reprojection model of :func:`~handeye.calibration.estimators.ba_translation` at the truth;
     T = p_cam − R·eP with eP exact.
     """
-    Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
-    X = check_transform(T_gripper2cam, "T_gripper2cam", atol=1e-5)
-    T_target2base = check_transform(T_target2base, "T_target2base", atol=1e-5)
+    Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=POSE_ATOL)
+    X = check_transform(T_gripper2cam, "T_gripper2cam", atol=POSE_ATOL)
+    T_target2base = check_transform(T_target2base, "T_target2base", atol=POSE_ATOL)
     T_target2cam_0 = target2cam_from_poses(Ts_gripper2base=Ts[0], T_gripper2cam=X, T_target2base=T_target2base)
     p_gripper = (invert_transform(Ts[0]) @ T_target2base)[:3, 3]
     ds_gripper = gripper_shifts(Ts)
@@ -127,9 +127,9 @@ def crb_translation_design(*, board: Checkerboard, camera: PinholeCamera, Ts_gri
 def crb_rotation_design(*, board: Checkerboard, camera: PinholeCamera, Ts_gripper2base: ArrayLike, T_gripper2cam: ArrayLike,
                         T_target2base: ArrayLike, sigma_px: float) -> XCovariance:
     """Cramér–Rao bound of X for a rotation-rich design (the model of :func:`~handeye.calibration.estimators.ba_reprojection`)."""
-    Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
-    X = check_transform(T_gripper2cam, "T_gripper2cam", atol=1e-5)
-    T_target2base = check_transform(T_target2base, "T_target2base", atol=1e-5)
+    Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=POSE_ATOL)
+    X = check_transform(T_gripper2cam, "T_gripper2cam", atol=POSE_ATOL)
+    T_target2base = check_transform(T_target2base, "T_target2base", atol=POSE_ATOL)
     params_true = np.concatenate([rotvec_from_matrix(X[:3, :3]), X[:3, 3], rotvec_from_matrix(T_target2base[:3, :3]), T_target2base[:3, 3]])
 
     def model(p: Array) -> Array:

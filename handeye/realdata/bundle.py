@@ -28,7 +28,7 @@ from numpy.typing import ArrayLike
 from scipy.optimize import OptimizeResult
 
 from ..core.transforms import invert_transforms, matrix_from_rotvec, rotvec_from_matrix, skews, transform_from
-from ..core.validation import Array, check_array, check_transform, check_transforms
+from ..core.validation import POSE_ATOL, Array, check_array, check_transform, check_transforms
 from ..world.camera import PinholeCamera
 
 LOSSES = ("linear", "soft_l1", "huber", "cauchy")
@@ -199,7 +199,7 @@ def ba_reprojection_stacked(*, image_points: list[ArrayLike], object_points: lis
     per mm, weighted by the robust loss) and ``fun`` the residuals (px), for the covariance.  The scipy version
     stays as the reference this one is tested against (``tests/realdata/test_bundle.py``).
     """
-    Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
+    Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=POSE_ATOL)
     if len(image_points) != len(Ts) or len(object_points) != len(Ts):
         raise ValueError(f"`image_points`, `object_points`: expected one array per pose ({len(Ts)}), "
                          f"got {len(image_points)} and {len(object_points)}")
@@ -207,8 +207,8 @@ def ba_reprojection_stacked(*, image_points: list[ArrayLike], object_points: lis
     imgs = [check_array(c, f"image_points[{i}]", (len(o), 2)) for i, (c, o) in enumerate(zip(image_points, objs))]
     if loss not in LOSSES:
         raise ValueError(f"`loss`: expected one of {', '.join(LOSSES)}, got {loss!r}")
-    X0 = check_transform(T_gripper2cam_init, "T_gripper2cam_init", atol=1e-5)
-    B0 = check_transform(T_target2base_init, "T_target2base_init", atol=1e-5)
+    X0 = check_transform(T_gripper2cam_init, "T_gripper2cam_init", atol=POSE_ATOL)
+    B0 = check_transform(T_target2base_init, "T_target2base_init", atol=POSE_ATOL)
     x0 = np.concatenate([rotvec_from_matrix(X0[:3, :3]), X0[:3, 3], rotvec_from_matrix(B0[:3, :3]), B0[:3, 3]])
     data = StackedViews(objs, imgs, Ts)
 

@@ -28,7 +28,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..core.motions import is_translation
 from ..core.transforms import rotvec_from_matrix
-from ..core.validation import Array, check_array, check_transforms
+from ..core.validation import POSE_ATOL, Array, check_array, check_transforms
 from ..world.camera import Checkerboard
 
 #: The target types, as the data-set loader names them.
@@ -612,8 +612,8 @@ def resolve_symmetries(Ts_target2cam: ArrayLike, Ts_gripper2base: ArrayLike, sym
     -------
     SymmetryResolution
     """
-    Ts_cam = check_transforms(Ts_target2cam, "Ts_target2cam", atol=1e-5)
-    Ts_grip = check_transforms(Ts_gripper2base, "Ts_gripper2base", n=len(Ts_cam), atol=1e-5)
+    Ts_cam = check_transforms(Ts_target2cam, "Ts_target2cam", atol=POSE_ATOL)
+    Ts_grip = check_transforms(Ts_gripper2base, "Ts_gripper2base", n=len(Ts_cam), atol=POSE_ATOL)
     names = [s.name for s in symmetries]
     if "identity" not in names:
         raise ValueError(f"`symmetries`: expected a list containing the identity (from target_symmetries), got {names}")

@@ -94,3 +94,17 @@ def test_unit_vector_of_huge_components_is_not_zero():
     np.testing.assert_allclose(he.check_unit_vector([1e200, 1e200, 0.0], "u"), [2**-0.5, 2**-0.5, 0.0], atol=1e-15, rtol=0)
     with pytest.raises(he.DegenerateMotionError):
         he.check_not_parallel([1e200, 0, 0], [2e200, 1e180, 0], ("a", "a2"))
+
+
+def test_the_pose_tolerance_is_written_once():
+    """Every pose check reads validation.POSE_ATOL; a typed copy would drift from it (issue 18: one table of tolerances)."""
+    from pathlib import Path
+
+    import handeye
+    from handeye.core.validation import POSE_ATOL
+
+    assert POSE_ATOL == 1e-5
+    root = Path(handeye.__file__).parent
+    copies = [f"{p.relative_to(root)}:{k}" for p in root.rglob("*.py") if p.name != "validation.py"
+              for k, line in enumerate(p.read_text(encoding="utf-8").splitlines(), 1) if "atol=1e-5" in line.replace(" ", "")]
+    assert copies == []

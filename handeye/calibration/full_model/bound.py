@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ...core.validation import check_transform, check_transforms
+from ...core.validation import POSE_ATOL, check_transform, check_transforms
 from ...world.camera import Checkerboard, PinholeCamera
 from ..uncertainty import XCovariance
 from .model import _Model
@@ -22,9 +22,9 @@ def _truth_model(*, board: Checkerboard, camera: PinholeCamera, Ts_gripper2base:
     if priors.pixel_sigma_px <= 0:
         raise ValueError(f"`priors.pixel_sigma_px`: the full-model bound needs corner noise > 0 (exact corners carry infinite "
                          f"information), got {priors.pixel_sigma_px!r}")
-    Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
-    X = check_transform(T_gripper2cam, "T_gripper2cam", atol=1e-5)
-    B = check_transform(T_target2base, "T_target2base", atol=1e-5)
+    Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=POSE_ATOL)
+    X = check_transform(T_gripper2cam, "T_gripper2cam", atol=POSE_ATOL)
+    B = check_transform(T_target2base, "T_target2base", atol=POSE_ATOL)
     model = _Model(board=board, camera=camera, Ts_gripper2base=Ts, X0=X, B0=B, priors=priors, p_touched=B[:3, 3], corners=None)
     return (model, model.normal_equations(np.zeros(model.n_free)).H) if information else model
 

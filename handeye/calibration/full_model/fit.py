@@ -9,7 +9,7 @@ from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
 from ...core.transforms import invert_transform, skews, transform_from
-from ...core.validation import Array, DegenerateMotionError, check_array, check_transform, check_transforms, check_vector
+from ...core.validation import POSE_ATOL, Array, DegenerateMotionError, check_array, check_transform, check_transforms, check_vector
 from ...world.camera import Checkerboard, PinholeCamera
 from ..uncertainty import XCovariance
 from .model import _Model
@@ -166,7 +166,7 @@ def ba_full(*, corners: list[ArrayLike], board: Checkerboard | None, camera: Pin
     """
     if not isinstance(priors, FullModelPriors):
         raise ValueError(f"`priors`: expected a FullModelPriors, got {type(priors).__name__}")
-    Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
+    Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=POSE_ATOL)
     if not isinstance(corners, (list, tuple)) or len(corners) != len(Ts):
         raise ValueError(f"`corners`: expected one (m, 2) array per pose ({len(Ts)}), got "
                          f"{len(corners) if isinstance(corners, (list, tuple)) else type(corners).__name__}")
@@ -180,8 +180,8 @@ def ba_full(*, corners: list[ArrayLike], board: Checkerboard | None, camera: Pin
         raise ValueError("`board`: expected a Checkerboard (every view sees its corners), or per-view `object_points`; got neither")
     else:
         obs = np.stack([check_array(c, f"corners[{i}]", (len(board.corners), 2)) for i, c in enumerate(corners)])
-    X0 = check_transform(T_gripper2cam_init, "T_gripper2cam_init", atol=1e-5)
-    B0 = check_transform(T_target2base_init, "T_target2base_init", atol=1e-5)
+    X0 = check_transform(T_gripper2cam_init, "T_gripper2cam_init", atol=POSE_ATOL)
+    B0 = check_transform(T_target2base_init, "T_target2base_init", atol=POSE_ATOL)
     touch = check_vector(p_base_touched, "p_base_touched") if (p_base_touched is not None and priors.touch_used) else None
     if touch is None:
         priors = replace(priors, touch_sigma_mm=None)
@@ -238,7 +238,7 @@ def eye_to_hand_lever_arms(Ts_gripper2base: ArrayLike) -> Array:
     ndarray, shape (n, 3, 3)
         L_i, mm per rad: the carrier's position correction per orientation correction.
     """
-    G = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=1e-5)
+    G = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=POSE_ATOL)
     return np.transpose(G[:, :3, :3], (0, 2, 1)) @ skews(G[:, :3, 3])
 
 
