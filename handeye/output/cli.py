@@ -381,6 +381,7 @@ def _book(args: argparse.Namespace) -> int:
 def build_parser() -> argparse.ArgumentParser:
     from .. import __version__
     from ..experiments.noise import NOMINAL
+    from ..core.setups import SETUPS
     from ..paper.data import PAPER_MOVES_MM
 
     parser = argparse.ArgumentParser(prog=prog_from_argv0(sys.argv[0]), description=__doc__.split("\n\n")[0])
@@ -415,7 +416,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--json", metavar="PATH", help="also write the result as JSON to PATH")
     ds = sim.add_argument_group("--save-dataset: write a simulated data set for `calibrate` instead (with truth.json)")
     ds.add_argument("--save-dataset", metavar="DIR", help="write a data set folder (dataset.toml, poses, images, truth.json) into DIR")
-    ds.add_argument("--setup", choices=("eye_in_hand", "eye_to_hand"), default="eye_in_hand")
+    ds.add_argument("--setup", choices=SETUPS, default=SETUPS[0])
     ds.add_argument("--target", choices=("chessboard", "charuco"), default="chessboard")
     ds.add_argument("--design", choices=("rotations", "translations"), default="rotations",
                     help="rotation-rich views, or the paper's translations with the touched origin (eye-in-hand)")

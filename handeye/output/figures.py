@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.setups import setup_named
+from ..core.setups import SETUPS, setup_named
 from ..core.transforms import invert_transform, rotation_from_matrix, transform_from
 from ..core.validation import Array
 from ..experiments.simulate import SimulationConfig, simulate_protocol
@@ -591,8 +591,8 @@ def write_calibration_plots(result, outdir: str | Path) -> list[Path]:
 # and the board, one dot per frame, and one arrow per transform T_<src>2<dst> drawn from src to dst: solid for what
 # is measured (the controller's pose, the camera's extrinsics), dashed for what is unknown and constant (the
 # hand-eye transform and the board's pose). figure_frames_schematic puts both set-ups side by side.
-#: The set-ups :func:`plot_frames_schematic` draws.
-SCHEMATIC_SETUPS = ("eye_in_hand", "eye_to_hand")
+#: The set-ups :func:`plot_frames_schematic` draws: both (:data:`handeye.core.setups.SETUPS`).
+SCHEMATIC_SETUPS = SETUPS
 
 # Frame positions in the sketch (arbitrary drawing units), per set-up, and where each frame's name goes (points).
 _SCHEMATIC_FRAMES = {

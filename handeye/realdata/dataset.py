@@ -65,6 +65,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.setups import SETUPS  # noqa: F401  (the one list; dataset.toml's `setup` takes these)
 from ..core.transforms import invert_transform
 from ..core.validation import Array
 from ..vision.targets import Target
@@ -74,7 +75,6 @@ from .formats import (ANGLE_FORMATS, ANGLE_UNITS, POSE_COLUMNS, POSE_FORMATS, UN
 
 __all__ = ["ARUCO_DICTIONARY_SIZES", "CameraSpec", "Dataset", "DatasetError", "TargetSpec", "load_dataset", "natural_key"]
 
-SETUPS = ("eye_in_hand", "eye_to_hand")
 FRAMES = ("gripper2base", "base2gripper")
 #: Keys of ``[target]`` per type (besides ``type``), in the order messages list them.
 TARGET_KEYS = {"chessboard": ("inner_corners", "square_mm"),

@@ -50,3 +50,16 @@ def test_the_converted_modules_compare_no_setup_strings():
     found = [f"{name}:{k + 1}" for name in ("calibration/solvers.py", "output/figures.py", "realdata/simulated.py")
              for k, line in enumerate((package / name).read_text(encoding="utf-8").splitlines()) if pattern.search(line)]
     assert found == []
+
+
+def test_the_setup_names_are_listed_once():
+    """dataset.toml's `setup`, simulate's --setup and the schematic figure read core.setups.SETUPS (no typed copy)."""
+    from pathlib import Path
+
+    import handeye
+
+    root = Path(handeye.__file__).parent
+    copies = [f"{p.relative_to(root)}:{k}" for p in root.rglob("*.py") if p.name != "setups.py"
+              for k, line in enumerate(p.read_text(encoding="utf-8").splitlines(), 1)
+              if '("eye_in_hand", "eye_to_hand")' in line]
+    assert copies == []
