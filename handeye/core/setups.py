@@ -50,6 +50,17 @@ class Setup:
         return self.mount == "gripper"
 
     @property
+    def hand_eye_names(self) -> tuple[str, str]:
+        """The hand-eye transform's names, the answer first: ``("T_cam2gripper", "T_gripper2cam")`` or ``("T_cam2base", "T_base2cam")``."""
+        return f"T_cam2{self.mount}", f"T_{self.mount}2cam"
+
+    @property
+    def touch_possible(self) -> bool:
+        """Whether the paper's touch applies: the tool tip can be jogged onto the target's origin only when the
+        target is fixed in the base frame (eye-in-hand), giving that origin in base coordinates."""
+        return self.holder == "base"
+
+    @property
     def other(self) -> Setup:
         """The other setup."""
         return EYE_TO_HAND if self.camera_on_gripper else EYE_IN_HAND

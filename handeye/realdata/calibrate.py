@@ -140,7 +140,7 @@ class MethodResult:
     fit: Any = None
 
     def to_dict(self, setup: str) -> dict[str, Any]:
-        key = "T_cam2gripper" if setup == "eye_in_hand" else "T_cam2base"
+        key = setup_named(setup).hand_eye_names[0]
         r = lambda x, d=4: None if x is None or not np.isfinite(x) else round(float(x), d)  # noqa: E731
         return {"name": self.name, key: None if self.T_cam2mount is None else np.round(self.T_cam2mount, 6).tolist(),
                 "holdout_reprojection_px": r(self.holdout_reprojection_px), "holdout_translation_mm": r(self.holdout_translation_mm),
@@ -197,7 +197,7 @@ def solve_full_model(*, setup: str, Ts_gripper2base: Array, views: list[View], c
     which Park cannot solve) from the ``centroid`` estimator, as :func:`handeye.calibration.methods.estimate_x` does.
     """
     carriers = _carriers(setup, Ts_gripper2base)
-    touch = p_touch_base_mm if (setup == "eye_in_hand" and priors.touch_used) else None
+    touch = p_touch_base_mm if (setup_named(setup).touch_possible and priors.touch_used) else None
     report = None
     if touch is None:
         report = observability_report(Ts_gripper2base=carriers)
@@ -215,7 +215,7 @@ def solve_full_model(*, setup: str, Ts_gripper2base: Array, views: list[View], c
     fit = ba_full(corners=[v.image_points for v in views], object_points=[v.object_points for v in views], board=None, camera=camera,
                   Ts_gripper2base=carriers, priors=priors, T_gripper2cam_init=invert_transform(T0), T_target2base_init=board0,
                   p_base_touched=touch, estimate_intrinsics=False,
-                  lever_arms=eye_to_hand_lever_arms(Ts_gripper2base) if setup == "eye_to_hand" else None)
+                  lever_arms=None if setup_named(setup).camera_on_gripper else eye_to_hand_lever_arms(Ts_gripper2base))
     return invert_transform(fit.T_gripper2cam), fit.T_target2base, fit
 
 
@@ -242,7 +242,7 @@ def solve(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View], c
     elif name in TRANSLATION_METHODS:
         from ..calibration.methods import estimate_x
 
-        if setup != "eye_in_hand" or p_touch_base_mm is None:
+        if not setup_named(setup).touch_possible or p_touch_base_mm is None:
             raise DegenerateMotionError(f"{name}: the paper's protocol needs an eye-in-hand camera and a touched board origin ([touch])")
         board_points, corners = target_points_for(views)
         X = estimate_x(name, Ts_gripper2base=Ts_gripper2base, Ts_target2cam=Ws, p_base_touched=p_touch_base_mm,
@@ -489,7 +489,7 @@ def full_model_priors(dataset: Dataset, views: list[View], warn: list[str]) -> F
                     f"(repeatability RP {NOMINAL.repeatability_sigma_mm * RP_PER_SIGMA:.2g} mm = σ {NOMINAL.repeatability_sigma_mm:.3g} mm "
                     f"per axis, jitter {NOMINAL.jitter_sigma_deg:.3g}° per axis); declare your arm's published figures")
     touch = None
-    if dataset.p_touch_base_mm is not None and dataset.setup == "eye_in_hand":
+    if dataset.p_touch_base_mm is not None and setup_named(dataset.setup).touch_possible:
         touch = dataset.touch_sigma_mm
         if touch is None:
             touch = NOMINAL.touch_sigma_mm
@@ -528,7 +528,7 @@ def full_fit_dof(views: list[View], *, setup: str, priors: FullModelPriors, p_to
     board: each robot-pose correction brings one prior row per parameter, so they cancel.
     """
     n_coords = int(sum(2 * len(v.image_points) for v in views))
-    return n_coords - 12 + (3 if (setup == "eye_in_hand" and priors.touch_used and p_touch_base_mm is not None) else 0)
+    return n_coords - 12 + (3 if (setup_named(setup).touch_possible and priors.touch_used and p_touch_base_mm is not None) else 0)
 
 
 def robot_corrections(fit: FullModelFit, *, setup: str, Ts_gripper2base: Array, views: list[View], camera: PinholeCamera,
@@ -882,7 +882,7 @@ class CalibrationResult:
         """
         T = self.best.T_cam2mount
         q = Rotation.from_matrix(T[:3, :3]).as_quat(canonical=True)  # x, y, z, w with w ≥ 0 (q and -q: one rotation)
-        names = ("T_cam2gripper", "T_gripper2cam") if self.setup == "eye_in_hand" else ("T_cam2base", "T_base2cam")
+        names = setup_named(self.setup).hand_eye_names
         cam = self.camera
         return {
             "setup": self.setup, "recommended": self.recommended, "why": self.why,
@@ -1010,7 +1010,7 @@ def measure_views(dataset: Dataset, *, stage: Callable[[str], None] | None = Non
     symmetries = target_symmetries(target)
     summary = ""
     if len(symmetries) > 1:
-        res = resolve_symmetries(np.stack([v.T_target2cam for v in used]), G, symmetries, eye_in_hand=dataset.setup == "eye_in_hand")
+        res = resolve_symmetries(np.stack([v.T_target2cam for v in used]), G, symmetries, eye_in_hand=setup_named(dataset.setup).camera_on_gripper)
         sym_by_name = {s.name: s for s in symmetries}
         for v, c in zip(used, res.choices):
             v.symmetry = c.symmetry
@@ -1058,7 +1058,7 @@ def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = F
 def method_names(dataset: Dataset) -> list[str]:
     """The methods ``calibrate`` runs on `dataset`: the paper's three with a touch (eye-in-hand), OpenCV's seven, the two BAs."""
     names = list(SOLVERS) + [ROBUST_BA, FULL_BA]
-    if dataset.p_touch_base_mm is not None and dataset.setup == "eye_in_hand":
+    if dataset.p_touch_base_mm is not None and setup_named(dataset.setup).touch_possible:
         names = list(TRANSLATION_METHODS[:3]) + names
     return names
 
@@ -1164,7 +1164,7 @@ def format_result(result: CalibrationResult) -> str:
     Views are named by their image's path relative to the data set's folder (:attr:`View.image`).
     """
     d = result.to_dict()
-    key = "T_cam2gripper" if result.setup == "eye_in_hand" else "T_cam2base"
+    key = setup_named(result.setup).hand_eye_names[0]
     n_used = sum(v.used for v in result.views)
     lines = [f"handeye calibrate — {result.dataset.root.name}: {result.setup.replace('_', '-')}, {n_used} of {len(result.views)} views used",
              f"intrinsics ({result.intrinsics_source}): fx {result.camera.fx:.2f}, fy {result.camera.fy:.2f}, cx {result.camera.cx:.2f}, "

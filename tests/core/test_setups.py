@@ -43,13 +43,19 @@ def test_names_frames_and_the_other_setup():
         setup_named("eye-in-hand", "mode")
 
 
-def test_the_converted_modules_compare_no_setup_strings():
-    """solvers, figures and the simulated data sets ask the Setup object, not the spelling."""
+def test_no_module_compares_setup_strings():
+    """Every module asks the Setup object, not the spelling (issue 18: 28 string comparisons in four modules before)."""
     package = Path(he.__file__).parent
-    pattern = re.compile(r"""[!=]=\s*["']eye_(in|to)_hand["']""")
-    found = [f"{name}:{k + 1}" for name in ("calibration/solvers.py", "output/figures.py", "realdata/simulated.py")
-             for k, line in enumerate((package / name).read_text(encoding="utf-8").splitlines()) if pattern.search(line)]
+    pattern = re.compile(r"""[!=]=\s*["']eye_(in|to)_hand["']|["']eye_(in|to)_hand["']\s*[!=]=""")
+    found = [f"{p.relative_to(package)}:{k + 1}" for p in sorted(package.rglob("*.py")) if p.name != "setups.py"
+             for k, line in enumerate(p.read_text(encoding="utf-8").splitlines()) if pattern.search(line)]
     assert found == []
+
+
+def test_the_names_and_the_touch_follow_the_setup():
+    assert EYE_IN_HAND.hand_eye_names == ("T_cam2gripper", "T_gripper2cam")
+    assert EYE_TO_HAND.hand_eye_names == ("T_cam2base", "T_base2cam")
+    assert EYE_IN_HAND.touch_possible and not EYE_TO_HAND.touch_possible  # the board origin in base coordinates
 
 
 def test_the_setup_names_are_listed_once():
