@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from PIL import Image
 
 from handeye.realdata.dataset import CameraSpec, DatasetError, load_dataset
 
@@ -281,3 +282,34 @@ def test_bad_input_raises_dataset_error(folder, edit, match):
 def test_dataset_error_is_a_value_error():
     assert issubclass(DatasetError, ValueError)
 
+
+# ------------------------------------------------------------------ view names (relative, unique, natural order)
+@pytest.fixture
+def nested(tmp_path):
+    """Twelve views stored as ``pose_<k>/image.png`` (blank images), their rows in the file's (lexical) order."""
+    names = sorted(f"pose_{k}/image.png" for k in range(12))  # pose_0, pose_1, pose_10, pose_11, pose_2, …
+    rows = []
+    for name in names:
+        k = int(name.split("_")[1].split("/")[0])
+        (tmp_path / name).parent.mkdir()
+        Image.new("L", (64, 48), 128).save(tmp_path / name)
+        rows.append(f"{name},{0.5 + 0.01 * k:.2f},0.1,0.8,0.1,3.0,0.05")  # x encodes the view's number
+    (tmp_path / "dataset.toml").write_text(TOML, encoding="utf-8")  # this module's set, its poses replaced below
+    (tmp_path / "poses.csv").write_text("image,x,y,z,rx,ry,rz\n" + "\n".join(rows) + "\n", encoding="utf-8")
+    return tmp_path
+
+
+def test_views_are_named_relative_to_the_data_set_and_sorted_naturally(nested):
+    ds = load_dataset(nested)
+    assert ds.view_names == [f"pose_{k}/image.png" for k in range(12)]
+    # each pose travelled with its image: view k's x is 0.5 + 0.01 k m
+    np.testing.assert_allclose(ds.Ts_gripper2base[:, 0, 3], [500.0 + 10.0 * k for k in range(12)], atol=1e-9)
+
+
+def test_a_skipped_view_keeps_its_folder(nested):
+    ds = load_dataset(nested)
+    from handeye.realdata.calibrate import detect_views
+
+    views = detect_views(ds, ds.target, threads=1)
+    assert [v.image for v in views] == ds.view_names and not any(v.used for v in views)
+    assert all(v.reason for v in views)

@@ -1,69 +1,15 @@
 """Views are named by their image's path relative to the data set, uniquely, in natural order, in every report.
 
 The regression: a data set stored as ``pose_00/image.png`` … showed every view as "image.png" on the residual
-plot's axis, a skipped view lost its folder, and the console kept the last 24 characters of a name.
+plot's axis, a skipped view lost its folder, and the console kept the last 24 characters of a name. How a data set
+names and orders its views on loading: tests/realdata/test_dataset_loading.py (its `nested` folder).
 """
 
 from types import SimpleNamespace
 
 import numpy as np
-import pytest
-from PIL import Image
 
-from handeye.realdata.calibrate import View, detect_views, format_result
-from handeye.realdata.dataset import load_dataset
-
-TOML = """\
-setup = "eye_in_hand"
-
-[target]
-type = "chessboard"
-inner_corners = [8, 6]
-square_mm = 30.0
-
-[camera]
-fx = 1333.3
-fy = 1333.3
-cx = 375.5
-cy = 239.5
-
-[poses]
-file = "poses.csv"
-format = "xyz_rotvec"
-angles = "rad"
-unit = "m"
-frame = "gripper2base"
-"""
-
-
-@pytest.fixture
-def nested(tmp_path):
-    """Twelve views stored as ``pose_<k>/image.png`` (blank images), their rows in the file's (lexical) order."""
-    names = sorted(f"pose_{k}/image.png" for k in range(12))  # pose_0, pose_1, pose_10, pose_11, pose_2, …
-    rows = []
-    for name in names:
-        k = int(name.split("_")[1].split("/")[0])
-        (tmp_path / name).parent.mkdir()
-        Image.new("L", (64, 48), 128).save(tmp_path / name)
-        rows.append(f"{name},{0.5 + 0.01 * k:.2f},0.1,0.8,0.1,3.0,0.05")  # x encodes the view's number
-    (tmp_path / "dataset.toml").write_text(TOML, encoding="utf-8")
-    (tmp_path / "poses.csv").write_text("image,x,y,z,rx,ry,rz\n" + "\n".join(rows) + "\n", encoding="utf-8")
-    return tmp_path
-
-
-def test_views_are_named_relative_to_the_data_set_and_sorted_naturally(nested):
-    ds = load_dataset(nested)
-    assert ds.view_names == [f"pose_{k}/image.png" for k in range(12)]
-    # each pose travelled with its image: view k's x is 0.5 + 0.01 k m
-    np.testing.assert_allclose(ds.Ts_gripper2base[:, 0, 3], [500.0 + 10.0 * k for k in range(12)], atol=1e-9)
-
-
-def test_a_skipped_view_keeps_its_folder(nested):
-    ds = load_dataset(nested)
-    views = detect_views(ds, ds.target, threads=1)
-    assert [v.image for v in views] == ds.view_names and not any(v.used for v in views)
-    assert all(v.reason for v in views)
-
+from handeye.realdata.calibrate import View, format_result
 
 def _result_with(names):
     views = [View(image=n, used=False, reason="no chessboard found") for n in names]
