@@ -68,10 +68,10 @@ def estimate_x(method: str, *, Ts_gripper2base: ArrayLike, Ts_target2cam: ArrayL
         if corners is None or board is None or camera is None:
             raise MethodRefused("`corners`, `board`, `camera`: the reprojection bundle adjustment needs all three, got None")
         Gs, Ws = check_pose_pairs(Ts_gripper2base, Ts_target2cam)  # checked once, here: not again inside
-        init = check_solved("ba_reprojection: its start, park,", calibrate_opencv_checked(Gs, Ws, method="park", diagnose=False).T_gripper2cam,
+        T_gripper2cam_init = check_solved("ba_reprojection: its start, park,", calibrate_opencv_checked(Gs, Ws, method="park", diagnose=False).T_gripper2cam,
                             atol=POSE_ATOL)  # the start's check ba_reprojection_points would make
-        T_target2base_init = Gs[0] @ inverse_of_checked(init) @ Ws[0]
-        X, _, _ = ba_reprojection(corners=corners, board=board, camera=camera, Ts_gripper2base=Gs, T_gripper2cam_init=init,
+        T_target2base_init = Gs[0] @ inverse_of_checked(T_gripper2cam_init) @ Ws[0]
+        X, _, _ = ba_reprojection(corners=corners, board=board, camera=camera, Ts_gripper2base=Gs, T_gripper2cam_init=T_gripper2cam_init,
                                   T_target2base_init=T_target2base_init, check=False)
         return X
     return calibrate_opencv(Ts_gripper2base=Ts_gripper2base, Ts_target2cam=Ts_target2cam, method=method, diagnose=diagnose).T_gripper2cam

@@ -22,10 +22,11 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..core.setups import setup_named
 from ..core.transforms import matrix_from_rotvec
 from ..core.validation import POSE_ATOL, Array, check_array, check_rotation
 from ..vision.opencv import HAND_EYE_METHODS, ROBOT_WORLD_METHODS
-from .solvers import SETUPS, HandEyeConsistencyWarning, calibrate_opencv
+from .solvers import HandEyeConsistencyWarning, calibrate_opencv
 
 #: Method names accepted: OpenCV's five ``calibrateHandEye`` methods, then the two robot–world solvers
 #: (``calibrateRobotWorldHandEye``), which give the same ``T_cam2gripper`` from the same poses.
@@ -36,9 +37,6 @@ METHODS = HAND_EYE_METHODS + ROBOT_WORLD_METHODS
 OPENCV_FLAGS = {0: "tsai", 1: "park", 2: "horaud", 3: "andreff", 4: "daniilidis"}
 #: Units accepted for the translations, and their size in millimetres (the checks' tolerances are in mm).
 UNITS = {"mm": 1.0, "m": 1000.0}
-#: Rotation tolerance (max |RᵀR − I|): the one calibrate_opencv checks the assembled transforms with
-#: (:data:`~handeye.core.validation.POSE_ATOL`), loose enough for float32 matrices from ``cv2.Rodrigues``.
-ROTATION_ATOL = POSE_ATOL
 #: Closest board distance (mm) taken as real: no camera images a calibration target from under 10 mm, while the
 #: same poses in metres put it 0.1–3 "mm" away.
 MIN_TARGET_DISTANCE_MM = 10.0
@@ -92,7 +90,8 @@ def rotations_from_opencv(Rs: ArrayLike | Sequence[ArrayLike], name: str) -> Arr
         if np.shape(R) in ((3,), (3, 1), (1, 3)):
             out.append(matrix_from_rotvec(check_array(np.reshape(R, 3), f"{name}[{i}]", (3,))))
         else:
-            out.append(check_rotation(R, f"{name}[{i}]", atol=ROTATION_ATOL))
+            # POSE_ATOL, as calibrate_opencv checks the assembled poses: loose enough for cv2.Rodrigues' float32 matrices
+            out.append(check_rotation(R, f"{name}[{i}]", atol=POSE_ATOL))
     return np.stack(out) if out else np.zeros((0, 3, 3))
 
 
@@ -216,8 +215,7 @@ def calibrate_hand_eye(R_gripper2base: ArrayLike | Sequence[ArrayLike], t_grippe
     >>> R_cam2gripper, t_cam2gripper = he.calibrate_hand_eye(R_g2b, t_g2b, R_t2c, t_t2c, method="park")  # doctest: +SKIP
     """
     name = method_from_opencv(method)
-    if setup not in SETUPS:
-        raise ValueError(f"`setup`: expected one of {', '.join(SETUPS)}, got {setup!r}")
+    setup = setup_named(setup).name
     if unit not in UNITS:
         raise ValueError(f"`unit`: expected one of {', '.join(UNITS)}, got {unit!r}")
     Rg, tg = rotations_from_opencv(R_gripper2base, "R_gripper2base"), translations_from_opencv(t_gripper2base, "t_gripper2base")

@@ -34,6 +34,13 @@ def prog_from_argv0(argv0: str) -> str:
     return "python -m handeye" if Path(argv0).name == "__main__.py" else "handeye"
 
 
+def _nearest_existing(p: Path) -> Path:
+    """`p`, or its nearest ancestor that exists (a file or a folder; the root at the last)."""
+    while not p.exists() and p != p.parent:
+        p = p.parent
+    return p
+
+
 def _probe_writable(folder: Path, option: str, path: str) -> None:
     """Create and remove a file in the existing `folder`; ``ValueError`` naming `option` if the system refuses.
 
@@ -60,9 +67,7 @@ def _check_output_path(path: str, option: str = "--json") -> Path:
     if p.is_dir():
         raise ValueError(f"`{option}`: expected a file path, got {path!r}, which is a folder")
     if not p.parent.is_dir():
-        existing = p.parent
-        while not existing.exists() and existing != existing.parent:
-            existing = existing.parent
+        existing = _nearest_existing(p.parent)
         if existing.exists() and not existing.is_dir():  # /tmp/afile/x.json: the system would say "Not a directory"
             raise ValueError(f"`{option}`: expected a file in an existing folder, got {path!r}, inside {str(existing)!r}, which is a file")
         raise ValueError(f"`{option}`: expected a file in an existing folder, got {path!r} (folder {str(p.parent)!r} does not exist)")
@@ -75,9 +80,7 @@ def _check_output_dir(path: str, option: str) -> Path:
     p = Path(path)
     if p.exists() and not p.is_dir():
         raise ValueError(f"`{option}`: expected a folder (it is created if missing), got {path!r}, which is a file")
-    existing = p
-    while not existing.exists():  # the folder is created with its missing parents: the nearest existing one must take it
-        existing = existing.parent
+    existing = _nearest_existing(p)  # the folder is created with its missing parents: the nearest existing one must take it
     if not existing.is_dir():
         raise ValueError(f"`{option}`: expected a folder (it is created if missing), got {path!r}, inside {str(existing)!r}, which is a file")
     _probe_writable(existing, option, path)
@@ -150,9 +153,7 @@ def _staged_folder(folder: str) -> Iterator[Path]:
             shutil.rmtree(tmp, ignore_errors=True)
         return
     full = Path(os.path.abspath(out))  # "a/../b" as "b": the folders below `existing` are then the ones created
-    existing = full
-    while not existing.exists():  # check_outputs has probed this one: it is a folder that takes new files
-        existing = existing.parent
+    existing = _nearest_existing(full)  # check_outputs has probed this one: it is a folder that takes new files
     first = full.relative_to(existing).parts[0]  # the missing folder below `existing` that the rename creates
     tmp = Path(tempfile.mkdtemp(prefix=f".{first}.handeye-", suffix=".tmp", dir=existing))
     try:

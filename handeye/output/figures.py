@@ -555,19 +555,19 @@ def figure_calibration_frames(result):
     pts = [np.zeros(3)]
     board = mean_transform(target_poses_in_holder(setup=result.setup, Ts_gripper2base=G, T_cam2mount=T, Ts_target2cam=Ws))
     setup = setup_named(result.setup)
-    cams = list(setup.cameras_in_base(Ts_gripper2base=G, T_cam2mount=T))
-    for k, (g, cam) in enumerate(zip(G, cams)):
+    Ts_cam2base = list(setup.cameras_in_base(Ts_gripper2base=G, T_cam2mount=T))
+    for k, (g, cam) in enumerate(zip(G, Ts_cam2base)):
         plot_frame(g, "", ax=ax, length=50)
         if setup.camera_on_gripper or k == 0:  # a camera on the base is drawn once
             plot_frame(cam, "", ax=ax, length=40)
         pts += [g[:3, 3], cam[:3, 3]]
-    T_board = setup.targets_in_base(Ts_gripper2base=G[:1], T_target2holder=board)[0]  # at the first view
-    plot_frame(T_board, "", ax=ax, length=80)
-    pts.append(T_board[:3, 3])
+    T_target2base = setup.targets_in_base(Ts_gripper2base=G[:1], T_target2holder=board)[0]  # at the first view
+    plot_frame(T_target2base, "", ax=ax, length=80)
+    pts.append(T_target2base[:3, 3])
     _format_axes3d(ax, np.array(pts))
     ax.view_init(elev=20, azim=-60)
-    axes_ = [_segments(np.stack([F[:3, 3], F[:3, 3] + 50 * F[:3, k]]), 4) for F in [*G, *cams] for k in range(3)]
-    label_points(ax, np.stack([np.zeros(3), G[0][:3, 3], cams[0][:3, 3], T_board[:3, 3]]),
+    axes_ = [_segments(np.stack([F[:3, 3], F[:3, 3] + 50 * F[:3, k]]), 4) for F in [*G, *Ts_cam2base] for k in range(3)]
+    label_points(ax, np.stack([np.zeros(3), G[0][:3, 3], Ts_cam2base[0][:3, 3], T_target2base[:3, 3]]),
                  ["base", "gripper (first view)", "camera (first view)", "board (mean)"], avoid=np.vstack(axes_), fontsize=9)
     ax.set_title(f"{result.dataset.root.name}: frames with {result.recommended}'s X (mm)")
     return fig
@@ -627,9 +627,7 @@ _SCHEMATIC_KNOWN, _SCHEMATIC_UNKNOWN = "#1f77b4", "#d62728"
 
 
 def _check_schematic_setup(setup: str) -> str:
-    if setup not in SCHEMATIC_SETUPS:
-        raise ValueError(f"`setup`: expected one of {SCHEMATIC_SETUPS}, got {setup!r}")
-    return setup
+    return setup_named(setup).name
 
 
 def _schematic_sketch(ax, setup: str, frames: dict[str, tuple[float, float]]) -> None:

@@ -173,11 +173,6 @@ def predicted_target2cam(*, setup: str, T_gripper2base: Array, T_cam2mount: Arra
 
 
 # ------------------------------------------------------------------ methods
-def _carriers(setup: str, Ts_gripper2base: Array) -> Array:
-    """The motion that carries the camera relative to the board: gripper poses (eye-in-hand), or their inverses."""
-    return setup_named(setup).carriers(Ts_gripper2base)
-
-
 def solve_full_model(*, setup: str, Ts_gripper2base: Array, views: list[View], camera: PinholeCamera, priors: FullModelPriors,
                      p_touch_base_mm: Array | None = None, init: tuple[Array, Array] | None = None) -> tuple[Array, Array, FullModelFit]:
     """``ba_full`` on the views: ``(T_cam2mount, T_target2holder, fit)``.
@@ -186,7 +181,7 @@ def solve_full_model(*, setup: str, Ts_gripper2base: Array, views: list[View], c
     ``[R_i·exp([δω_i]×), t_i + δp_i]``.  Eye-in-hand, ``C_i = T_gripper2base_i`` and X = ``T_gripper2cam``
     (the paper's X, the inverse of the ``T_cam2gripper`` returned): δp is the TCP's position error in the
     base frame and δω its orientation error on the gripper side, as the priors mean them.  Eye-to-hand, the
-    carrier is the inverted pose ``T_base2gripper`` (as :func:`_carriers` gives every method) and X =
+    carrier is the inverted pose ``T_base2gripper`` (as :meth:`~handeye.core.setups.Setup.carriers` gives every method) and X =
     ``T_base2cam``: a correction (δp, δω) of the carrier moves the TCP by ``−R_Cᵀ·δp − δω × t_G`` in the base frame,
     so the position correction is tied to the orientation one through the lever arm
     (:func:`~handeye.calibration.full_model.eye_to_hand_lever_arms`) and the TCP's position and orientation errors
@@ -196,7 +191,7 @@ def solve_full_model(*, setup: str, Ts_gripper2base: Array, views: list[View], c
     Without `init` it starts from OpenCV's Park, or on pure translations with the touch (the paper's protocol,
     which Park cannot solve) from the ``centroid`` estimator, as :func:`handeye.calibration.methods.estimate_x` does.
     """
-    carriers = _carriers(setup, Ts_gripper2base)
+    carriers = setup_named(setup).carriers(Ts_gripper2base)
     touch = p_touch_base_mm if (setup_named(setup).touch_possible and priors.touch_used) else None
     report = None
     if touch is None:
@@ -249,7 +244,7 @@ def solve(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View], c
                        corners=corners, board=board_points, camera=camera)
         T = invert_transform(X, check=name != "paper")
     elif name == ROBUST_BA:
-        carriers = _carriers(setup, Ts_gripper2base)
+        carriers = setup_named(setup).carriers(Ts_gripper2base)
         report = observability_report(Ts_gripper2base=carriers)
         if not (report.rotation_determined and report.translation_determined):
             raise DegenerateMotionError(f"{name}: {report.summary}")
@@ -502,9 +497,9 @@ def tcp_corrections(Ts_carrier_fit: Array, Ts_gripper2base: Array, setup: str) -
     """The TCP's corrections from corrected carriers: position change in the base frame (n, 3) mm, orientation change on the
     gripper side (n, 3) rad (rotation vectors) — what the arm's priors describe, eye-in-hand and eye-to-hand alike.
 
-    `Ts_carrier_fit` are the fitted carriers (:func:`_carriers`): ``T_gripper2base`` eye-in-hand, ``T_base2gripper`` eye-to-hand.
+    `Ts_carrier_fit` are the fitted carriers (:meth:`~handeye.core.setups.Setup.carriers`): ``T_gripper2base`` eye-in-hand, ``T_base2gripper`` eye-to-hand.
     """
-    G_fit = _carriers(setup, Ts_carrier_fit)  # the carrier of a carrier is the pose: inverting twice is the identity
+    G_fit = setup_named(setup).carriers(Ts_carrier_fit)  # the carrier of a carrier is the pose: inverting twice is the identity
     G = np.asarray(Ts_gripper2base, dtype=float)
     dpos = G_fit[:, :3, 3] - G[:, :3, 3]
     drot = Rotation.from_matrix(np.transpose(G[:, :3, :3], (0, 2, 1)) @ G_fit[:, :3, :3]).as_rotvec()
@@ -1090,7 +1085,7 @@ def _calibrate_stages(dataset: Dataset, names: list[str], *, method: str, force:
         if not force:
             raise ConventionError(msg)
         warn.append("forced: " + msg)
-    report = observability_report(Ts_gripper2base=_carriers(dataset.setup, G))
+    report = observability_report(Ts_gripper2base=setup_named(dataset.setup).carriers(G))
     if report.classification != "healthy":
         warn.append(f"observability: {report.summary}")
     poor = rotation_richness_warning(G, [v.image for v in used])

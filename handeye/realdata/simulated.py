@@ -594,7 +594,8 @@ def _description(d: SimulatedDesign, intrinsics: str, noise: NoiseModel, sensor_
 def _truth(d: SimulatedDesign, Ts_true: Array, Ws_true: Array, names: list[str], given: PinholeCamera | None, noise: NoiseModel,
            sensor_noise: float, touch_true: Array | None, touch: Array | None, poses: dict) -> dict:
     s = setup_named(d.setup)
-    frames = {f"T_cam2{s.mount}": _matrix(d.T_cam2mount), f"T_{s.mount}2cam": _matrix(invert_transform(d.T_cam2mount)),
+    cam2mount, mount2cam = s.hand_eye_names
+    frames = {cam2mount: _matrix(d.T_cam2mount), mount2cam: _matrix(invert_transform(d.T_cam2mount)),
               f"T_target2{s.holder}": _matrix(d.T_target2holder)}
     camera = {f.name: getattr(d.camera, f.name) for f in fields(d.camera)}
     camera["dist"] = list(camera["dist"])

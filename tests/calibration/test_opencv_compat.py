@@ -231,7 +231,7 @@ def test_malformed_lists_name_the_argument(change, message, eye_in_hand):
 
 def test_unknown_setup_and_unit_are_refused(eye_in_hand):
     G, W, _ = eye_in_hand
-    with pytest.raises(ValueError, match="`setup`: expected one of eye_in_hand, eye_to_hand, got 'eye-in-hand'"):
+    with pytest.raises(ValueError, match=r"`setup`: expected one of \('eye_in_hand', 'eye_to_hand'\), got 'eye-in-hand'"):
         he.calibrate_hand_eye(*_lists(G, W), setup="eye-in-hand")
     with pytest.raises(ValueError, match="`unit`: expected one of mm, m, got 'cm'"):
         he.calibrate_hand_eye(*_lists(G, W), unit="cm")
