@@ -52,3 +52,15 @@ def test_zhang_calibration_recovers_the_intrinsics(scene, rng):
     assert rms < 0.1
     assert cam.fx == pytest.approx(scene.camera.fx, rel=5e-3)
     assert cam.dist[0] == pytest.approx(scene.camera.dist[0], abs=0.03)
+
+
+def test_cv2_is_imported_in_one_module_only():
+    """``import cv2`` stands in handeye/vision/opencv.py alone; its siblings take OpenCV from ``opencv.cv2_module``."""
+    import re
+    from pathlib import Path
+
+    package = Path(opencv.__file__).resolve().parents[1]
+    importers = sorted(p.relative_to(package).as_posix() for p in package.rglob("*.py")
+                       if re.search(r"^\s*(import cv2|from cv2 import)", p.read_text(encoding="utf-8"), re.M))
+    assert importers == ["vision/opencv.py"]
+    assert opencv.cv2_module() is opencv._cv2()

@@ -7,6 +7,7 @@ import pytest
 
 from handeye.core.transforms import geodesic_angle, matrix_from_rotvec
 from handeye.vision import opencv as ocv
+from handeye.vision import opencv_targets
 from handeye.vision import targets as tg
 from handeye.world.camera import PinholeCamera, project_points
 
@@ -166,7 +167,7 @@ def test_target_from_the_loader_keys():
 
 def test_charuco_object_points_are_opencvs():
     target = TARGETS["charuco 7x5"]
-    board = ocv._charuco_board(target)
+    board = opencv_targets._charuco_board(target)
     np.testing.assert_allclose(target.object_points, np.asarray(board.getChessboardCorners()).reshape(-1, 3), atol=1e-9)
 
 

@@ -237,7 +237,7 @@ def test_symmetries_are_computed_once_per_target_and_shared_read_only():
     # a 24 × 17 board has 408 points; the symmetries are cached per (hashable, frozen) target, so the arrays every
     # caller gets are the same objects and must not be writable
     target = tg.Target("chessboard", (24, 17), 20.0)
-    first, again = tg._point_symmetries(target), tg._point_symmetries(tg.Target("chessboard", (24, 17), 20.0))
+    first, again = tg.point_symmetries(target), tg.point_symmetries(tg.Target("chessboard", (24, 17), 20.0))
     assert [s.name for s in first] == ["identity", "rot180", "flip_x", "flip_y"]
     assert all(a is b for a, b in zip(first, again))
     with pytest.raises(ValueError, match="read-only"):
