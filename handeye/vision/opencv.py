@@ -184,12 +184,12 @@ def extrinsics_from_corners(corners: ArrayLike, board: Checkerboard, camera: Pin
     board : Checkerboard
         The board; its corners, shape (n, 3), mm in the target frame.
     camera : PinholeCamera
-        Intrinsics and distortion.
+        The camera that took the image.
 
     Returns
     -------
     ndarray, shape (4, 4)
-        ``T_target2cam``: target frame → camera frame, mm.
+        The board's pose in the camera frame (mm), as :func:`extrinsics_from_points` computes it.
     """
     c = check_array(corners, "corners", (len(board.corners), 2))
     return extrinsics_from_points(c, board.corners, camera)

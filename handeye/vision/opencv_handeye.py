@@ -116,25 +116,22 @@ def robot_world_raw(Rs_world2cam: Array, ts_world2cam: Array, Rs_base2gripper: A
         Rotations world (target) → camera of the n views.
     ts_world2cam : array, shape (n, 3)
         Translations world → camera, mm (any unit: the results' translations are in the same one).
-    Rs_base2gripper : array, shape (n, 3, 3)
-        Rotations base → gripper (the inverse robot poses).
-    ts_base2gripper : array, shape (n, 3)
-        Translations base → gripper, in the unit of `ts_world2cam`.
-    method : str
+    Rs_base2gripper, ts_base2gripper : array, shapes (n, 3, 3) and (n, 3)
+        The inverse robot poses, base → gripper, translations in the unit of `ts_world2cam`.
+    method : {"shah", "li"}
         One of :data:`ROBOT_WORLD_METHODS`.
 
     Returns
     -------
-    R_base2world : ndarray, shape (3, 3)
-    t_base2world : ndarray, shape (3,)
-    R_gripper2cam : ndarray, shape (3, 3)
-    t_gripper2cam : ndarray, shape (3,)
-        The base → world transform and the gripper → camera transform (the paper's X).
+    R_base2world, t_base2world : ndarray, shapes (3, 3) and (3,)
+        The robot base's pose in the world (target) frame.
+    R_gripper2cam, t_gripper2cam : ndarray, shapes (3, 3) and (3,)
+        The gripper → camera transform (the paper's X).
 
     Raises
     ------
     ValueError
-        When OpenCV raises, with OpenCV's message.
+        If ``cv2.calibrateRobotWorldHandEye`` raises (``cv2.error``); the message ends with OpenCV's.
 
     References
     ----------
