@@ -50,15 +50,15 @@ those paths name them in every report.
 :func:`load_dataset` checks all of it before any computation and raises :class:`DatasetError` naming the file,
 the row (and line) or key, what was expected and what arrived.  Inside, everything is in mm and radians and
 the robot poses are ``Ts_gripper2base`` whatever the file declared.
+
+This module owns the schema's top level and its ``[target]``, ``[camera]``, ``[touch]`` and ``[robot]``
+tables, :class:`CameraSpec`, :class:`Dataset` and :func:`load_dataset`.  The pose file and the images are read
+by :mod:`handeye.realdata.pose_file`, every key through :class:`handeye.realdata.tables.Table`.
 """
 
 from __future__ import annotations
 
-import csv
-import difflib
-import math
 import os
-import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -66,16 +66,16 @@ from pathlib import Path
 import numpy as np
 
 from ..core.setups import SETUPS  # noqa: F401  (the one list; dataset.toml's `setup` takes these)
-from ..core.transforms import invert_transform
 from ..core.validation import Array
 from ..vision.targets import Target
 from ..world.camera import PinholeCamera
-from .formats import (ANGLE_FORMATS, ANGLE_UNITS, POSE_COLUMNS, POSE_FORMATS, UNIT_SCALES_MM, DatasetError,
-                      camera_from_opencv_yaml, check_euler_sequence, transform_from_row)
+from .filestorage import camera_from_opencv_yaml
+from .formats import DatasetError
+from .pose_file import FRAMES, MAX_REACH_MM, natural_key, poses_from_table, view_name_of  # noqa: F401
+from .tables import Table
 
 __all__ = ["ARUCO_DICTIONARY_SIZES", "CameraSpec", "Dataset", "DatasetError", "TargetSpec", "load_dataset", "natural_key"]
 
-FRAMES = ("gripper2base", "base2gripper")
 #: Keys of ``[target]`` per type (besides ``type``), in the order messages list them.
 TARGET_KEYS = {"chessboard": ("inner_corners", "square_mm"),
                "charuco": ("squares", "square_mm", "marker_mm", "dictionary"),
@@ -86,8 +86,6 @@ TARGET_TYPES = tuple(TARGET_KEYS)
 ARUCO_DICTIONARY_SIZES = {**{f"DICT_{n}X{n}_{k}": k for n in (4, 5, 6, 7) for k in (50, 100, 250, 1000)},
                           "DICT_ARUCO_ORIGINAL": 1024, "DICT_APRILTAG_16h5": 30, "DICT_APRILTAG_25h9": 35,
                           "DICT_APRILTAG_36h10": 2320, "DICT_APRILTAG_36h11": 587, "DICT_ARUCO_MIP_36h12": 250}
-#: No arm reaches this far (mm): a longer translation means a unit slip (mm declared as m).
-MAX_REACH_MM = 100_000.0
 
 
 #: The target a data set names: the detector's :class:`handeye.vision.targets.Target` (one definition).
@@ -213,73 +211,7 @@ class Dataset:
         return self.camera.pinhole_camera(width=width, height=height)
 
 
-class _Table:
-    """One TOML table and where it is, for messages ``<file>: [<table>] key '<key>': expected …, got …``."""
-
-    def __init__(self, doc: dict, file: Path, name: str | None):
-        self.doc, self.file, self.name = doc, file, name
-
-    def where(self, key: str | None = None) -> str:
-        table = f" [{self.name}]" if self.name else ""
-        return f"{self.file}:{table}" + (f" key '{key}'" if key else "")
-
-    def check_keys(self, known: tuple[str, ...], required: tuple[str, ...], context: str = "") -> None:
-        for key in self.doc:
-            if key not in known:
-                close = difflib.get_close_matches(key, known, n=1)
-                hint = f" (did you mean '{close[0]}'?)" if close else ""
-                raise DatasetError(f"{self.where()} unknown key '{key}'{hint}; known keys{context}: {', '.join(known)}")
-        missing = [k for k in required if k not in self.doc]
-        if missing:
-            raise DatasetError(f"{self.where()} missing required key '{missing[0]}'{context}; required: {', '.join(required)}")
-
-    def _got(self, value: object) -> str:
-        return f"got {value!r} ({type(value).__name__})"
-
-    def string(self, key: str, default: object = ...) -> str:
-        value = self.doc.get(key, default)
-        if value is ... or not isinstance(value, str):
-            raise DatasetError(f"{self.where(key)}: expected a string, {self._got(value)}")
-        return value
-
-    def enum(self, key: str, allowed: tuple[str, ...]) -> str:
-        value = self.doc.get(key)
-        if not isinstance(value, str) or value not in allowed:
-            raise DatasetError(f"{self.where(key)}: expected one of {', '.join(map(repr, allowed))}, {self._got(value)}")
-        return value
-
-    def number(self, key: str, *, positive: bool = False) -> float:
-        value = self.doc.get(key)
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or (positive and value <= 0):
-            raise DatasetError(f"{self.where(key)}: expected a {'positive ' if positive else ''}finite number, {self._got(value)}")
-        return float(value)
-
-    def vector(self, key: str, n: int | None = None) -> list[float]:
-        value = self.doc.get(key)
-        ok = isinstance(value, list) and (n is None or len(value) == n) and all(
-            isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in value)
-        if not ok:
-            count = f"{n} " if n else ""
-            raise DatasetError(f"{self.where(key)}: expected a list of {count}finite numbers, {self._got(value)}")
-        return [float(x) for x in value]
-
-    def int_pair(self, key: str, what: str, minimum: int = 2) -> tuple[int, int]:
-        value = self.doc.get(key)
-        if not (isinstance(value, list) and len(value) == 2
-                and all(isinstance(x, int) and not isinstance(x, bool) and x >= minimum for x in value)):
-            raise DatasetError(f"{self.where(key)}: expected [{what}], two integers ≥ {minimum}, {self._got(value)}")
-        return (value[0], value[1])
-
-    def table(self, key: str) -> _Table | None:
-        value = self.doc.get(key)
-        if value is None:
-            return None
-        if not isinstance(value, dict):
-            raise DatasetError(f"{self.where(key)}: expected a table [{key}], {self._got(value)}")
-        return _Table(value, self.file, key if self.name is None else f"{self.name}.{key}")
-
-
-def _target_from_table(t: _Table) -> TargetSpec:
+def _target_from_table(t: Table) -> TargetSpec:
     kind = t.enum("type", TARGET_TYPES)
     keys = TARGET_KEYS[kind]
     t.check_keys(("type", *keys), ("type", *keys), f" for type '{kind}'")
@@ -298,7 +230,7 @@ def _target_from_table(t: _Table) -> TargetSpec:
     return TargetSpec(kind, squares, square, marker, dictionary)
 
 
-def _camera_from_table(t: _Table, root: Path) -> CameraSpec:
+def _camera_from_table(t: Table, root: Path) -> CameraSpec:
     if "file" in t.doc:
         t.check_keys(("file",), ("file",), " with 'file' (give either file or fx, fy, cx, cy[, dist])")
         path = root / t.string("file")
@@ -317,158 +249,13 @@ def _camera_from_table(t: _Table, root: Path) -> CameraSpec:
         raise DatasetError(f"{where} {exc}") from None
 
 
-def natural_key(path: str) -> list:
-    """Sort key that puts ``img2`` before ``img10``: digit runs compare as numbers (re.split alternates text, digits).
-
-    :func:`load_dataset` takes the views in this order of their images' paths relative to the folder (:func:`view_name_of`).
-    """
-    return [int(part) if part.isdigit() else part for part in re.split(r"(\d+)", path)]
-
-
-def view_name_of(path: Path, root: Path) -> str:
-    """`path` relative to the folder `root` with ``/`` separators, or the whole path if it lies outside."""
-    path = Path(path)
-    return path.relative_to(root).as_posix() if path.is_relative_to(root) else path.as_posix()
-
-
-def _image_path(cell: str, root: Path, where: str, seen: dict[Path, str], label: str) -> Path:
-    """Check one image reference (relative, existing, not named before) and return its path; `label` names it in `seen`."""
-    if not cell:
-        raise DatasetError(f"{where}: expected an image path, got an empty cell")
-    if Path(cell).is_absolute():
-        raise DatasetError(f"{where}: expected an image path relative to {root}, got the absolute path {cell!r}")
-    path = Path(os.path.normpath(root / cell))
-    if not path.is_file():
-        raise DatasetError(f"{where}: image {cell!r} does not exist (looked for {path})")
-    key = path.resolve()
-    if key in seen:
-        raise DatasetError(f"{where}: image {cell!r} is already named by {seen[key]}; expected one row per view")
-    seen[key] = label
-    return path
-
-
-def _listed_images(t: _Table, root: Path) -> list[Path] | None:
-    """The images of ``[poses] images`` (a glob or a list), or None if the pose file names them."""
-    if "images" not in t.doc:
-        return None
-    value, seen = t.doc["images"], {}
-    if isinstance(value, str):
-        try:
-            matches = [p for p in root.glob(value) if p.is_file()]
-        except (ValueError, NotImplementedError):
-            raise DatasetError(f"{t.where('images')}: expected a glob relative to {root}, got {value!r}") from None
-        cells = sorted((p.relative_to(root).as_posix() for p in matches), key=natural_key)
-        if not cells:
-            raise DatasetError(f"{t.where('images')}: expected the glob {value!r} to match image files in {root}, it matches none")
-    elif isinstance(value, list) and all(isinstance(x, str) for x in value):
-        cells = value
-    else:
-        raise DatasetError(f"{t.where('images')}: expected a glob string or a list of image paths, {t._got(value)}")
-    return [_image_path(cell, root, f"{t.where('images')} entry {k}", seen, f"entry {k}") for k, cell in enumerate(cells, 1)]
-
-
-def _pose_records(path: Path, where_file: str) -> list[tuple[int, list[str]]]:
-    """(line number, cells) of the non-blank, non-comment lines of the pose file."""
-    if not path.is_file():
-        raise DatasetError(f"{where_file}: expected the pose file {path}, it does not exist")
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise DatasetError(f"{path}: cannot read the pose file: {exc}") from None
-    return [(n, [c.strip() for c in next(csv.reader([line], skipinitialspace=True))])
-            for n, line in enumerate(text.splitlines(), 1) if line.strip() and not line.lstrip().startswith("#")]
-
-
-def _is_number(cell: str) -> bool:
-    try:
-        float(cell)
-    except ValueError:
-        return False
-    return True
-
-
-def _poses_from_file(path: Path, root: Path, *, options: dict, with_images: bool, where_file: str) -> tuple[list[Path], list[Array]]:
-    """Image paths (if the file has an image column) and transforms in mm as the file declares them."""
-    records = _pose_records(path, where_file)
-    fmt = options["format"]
-    columns = (["image"] if with_images else []) + list(POSE_COLUMNS[fmt])
-    expected_names = ", ".join(columns)
-    if not records:
-        raise DatasetError(f"{path}: expected a header row ({expected_names}) and one row per view, got an empty file")
-    header_line, header = records[0]
-    if header and all(_is_number(c) for c in header[1 if with_images else 0:]):
-        raise DatasetError(f"{path}: line {header_line}: expected a header row ({expected_names}) first, got numbers {header}")
-    if len(header) != len(columns):
-        raise DatasetError(f"{path}: line {header_line} (header): expected {len(columns)} columns for format {fmt!r} "
-                           f"({expected_names}), got {len(header)}: {header}")
-    images, Ts, seen = [], [], {}
-    for row, (line, cells) in enumerate(records[1:], 1):
-        where = f"{path}: row {row} (line {line})"
-        if len(cells) != len(columns):
-            raise DatasetError(f"{where}: expected {len(columns)} columns for format {fmt!r} ({expected_names}), got {len(cells)}")
-        if with_images:
-            images.append(_image_path(cells[0], root, where, seen, f"row {row} (line {line})"))
-        values = []
-        for col, (name, cell) in enumerate(zip(header, cells), 1):
-            if with_images and col == 1:
-                continue
-            if not _is_number(cell):
-                raise DatasetError(f"{where}: column {col} ({name!r}): expected a number, got {cell!r}")
-            if not math.isfinite(float(cell)):
-                raise DatasetError(f"{where}: column {col} ({name!r}): expected a finite number, got {cell!r}")
-            values.append(float(cell))
-        try:
-            T = transform_from_row(values, name=where, **options)
-        except ValueError as exc:
-            raise DatasetError(str(exc)) from None
-        reach = float(np.linalg.norm(T[:3, 3]))
-        if reach > MAX_REACH_MM:
-            raise DatasetError(f"{where}: expected a translation within {MAX_REACH_MM / 1000:g} m of the base, got "
-                               f"{reach / 1000:.4g} m with unit = {options['unit']!r} — is the file in mm?")
-        Ts.append(T)
-    return images, Ts
-
-
-def _poses_from_table(t: _Table, root: Path) -> tuple[list[Path], Array, dict]:
-    t.check_keys(("file", "format", "angles", "euler", "unit", "frame", "images"), ("file", "format", "unit", "frame"))
-    fmt = t.enum("format", POSE_FORMATS)
-    options = {"format": fmt, "unit": t.enum("unit", tuple(UNIT_SCALES_MM)), "angles": "rad", "euler": None}
-    if fmt in ANGLE_FORMATS:
-        if "angles" not in t.doc:
-            raise DatasetError(f"{t.where()} missing required key 'angles' for format {fmt!r}: expected 'rad' or 'deg'")
-        options["angles"] = t.enum("angles", ANGLE_UNITS)
-    elif "angles" in t.doc:
-        raise DatasetError(f"{t.where('angles')}: only used with formats {', '.join(ANGLE_FORMATS)}, got angles with format {fmt!r}")
-    if fmt == "xyz_euler":
-        if "euler" not in t.doc:
-            raise DatasetError(f"{t.where()} missing required key 'euler' for format 'xyz_euler': expected scipy's sequence, e.g. 'xyz' or 'ZYX'")
-        try:
-            options["euler"] = check_euler_sequence(t.doc["euler"], t.where("euler"))
-        except ValueError as exc:
-            raise DatasetError(str(exc)) from None
-    elif "euler" in t.doc:
-        raise DatasetError(f"{t.where('euler')}: only used with format 'xyz_euler', got euler with format {fmt!r}")
-    frame = t.enum("frame", FRAMES)
-    rel = t.string("file")
-    listed = _listed_images(t, root)
-    images, Ts = _poses_from_file(root / rel, root, options=options, with_images=listed is None, where_file=t.where("file"))
-    if listed is not None:
-        if len(listed) != len(Ts):
-            raise DatasetError(f"{root / rel}: expected one pose row per listed image ({len(listed)} from {t.where('images')}), "
-                               f"got {len(Ts)} rows")
-        images = listed
-    if len(Ts) < 3:
-        raise DatasetError(f"{root / rel}: expected at least 3 views (hand-eye calibration needs ≥ 2 motions), got {len(Ts)}")
-    Ts_arr = np.array(Ts)
-    if frame == "base2gripper":
-        Ts_arr = np.array([invert_transform(T) for T in Ts_arr])
-    declared = {"file": rel, "format": fmt, "unit": options["unit"], "frame": frame,
-                "angles": options["angles"] if fmt in ANGLE_FORMATS else None, "euler": options["euler"]}
-    return images, Ts_arr, declared
-
-
 def load_dataset(folder: str | os.PathLike) -> Dataset:
     """Read and validate the data set in `folder` (or the ``dataset.toml`` file itself).
+
+    Parameters
+    ----------
+    folder : str or path-like
+        The folder holding ``dataset.toml`` (the schema of this module's docstring), or that file.
 
     Returns
     -------
@@ -494,14 +281,14 @@ def load_dataset(folder: str | os.PathLike) -> Dataset:
             doc = tomllib.load(f)
     except tomllib.TOMLDecodeError as exc:
         raise DatasetError(f"{toml_path}: not valid TOML: {exc}") from None
-    top = _Table(doc, toml_path, None)
+    top = Table(doc, toml_path, None)
     top.check_keys(("setup", "description", "target", "camera", "poses", "touch", "robot"), ("setup", "target", "poses"))
     setup = top.enum("setup", SETUPS)
     description = top.string("description", "")
     target = _target_from_table(top.table("target"))
     camera_table = top.table("camera")
     camera = None if camera_table is None else _camera_from_table(camera_table, root)
-    images, Ts_gripper2base, declared = _poses_from_table(top.table("poses"), root)
+    images, Ts_gripper2base, declared = poses_from_table(top.table("poses"), root)
     order = sorted(range(len(images)), key=lambda k: natural_key(view_name_of(images[k], root)))  # stable: names are unique
     images, Ts_gripper2base = [images[k] for k in order], Ts_gripper2base[order]
     touch = top.table("touch")
@@ -513,7 +300,7 @@ def load_dataset(folder: str | os.PathLike) -> Dataset:
         if "sigma_mm" in touch.doc:
             touch_sigma = touch.number("sigma_mm")
             if touch_sigma < 0:
-                raise DatasetError(f"{touch.where('sigma_mm')}: expected a non-negative number (1σ per axis, mm), {touch._got(touch_sigma)}")
+                raise DatasetError(f"{touch.where('sigma_mm')}: expected a non-negative number (1σ per axis, mm), {touch.got(touch_sigma)}")
     robot = top.table("robot")
     arm: dict[str, float | None] = {"repeatability_mm": None, "jitter_deg": None}
     if robot is not None:
@@ -524,7 +311,7 @@ def load_dataset(folder: str | os.PathLike) -> Dataset:
                 if arm[key] < 0:
                     raise DatasetError(f"{robot.where(key)}: expected a non-negative number "
                                        f"({'the ISO 9283 repeatability, mm' if key == 'repeatability_mm' else '1σ per axis, degrees'}), "
-                                       f"{robot._got(arm[key])}")
+                                       f"{robot.got(arm[key])}")
     Ts_gripper2base.setflags(write=False)
     return Dataset(root=root, setup=setup, target=target, camera=camera, images=tuple(images),
                    Ts_gripper2base=Ts_gripper2base, declared=declared, p_touch_base_mm=p_touch, description=description,

@@ -74,7 +74,8 @@ from ..world.camera import BoardOutOfViewError, PinholeCamera, project_points
 from ..world.robot import UnreachablePoseError, inverse_kinematics
 from ..world.scene import paper_scene
 from .dataset import FRAMES, SETUPS
-from .formats import ANGLE_FORMATS, POSE_FORMATS, check_pose_options, row_from_transform, write_dataset
+from .formats import ANGLE_FORMATS, POSE_FORMATS, check_pose_options, row_from_transform
+from .writing import write_dataset
 
 __all__ = ["DESIGNS", "INTRINSICS", "KINDS", "KIND_VIEW_STEP", "SimulatedDesign", "TARGETS", "read_truth", "simulated_design", "write_simulated_dataset"]
 
