@@ -153,7 +153,7 @@ def test_truth_json_round_trips(written):
     _, folder, ds, truth, _ = written
     text = (folder / "truth.json").read_text(encoding="utf-8")
     assert json.loads(text) == _listed(truth)
-    assert sim._dumps(_listed(truth)) == text
+    assert sim.truth_text(_listed(truth)) == text
     assert isinstance(truth["views"][0]["T_target2cam_true"], np.ndarray) and truth["views"][0]["q_rad"].shape == (6,)
     assert sim.read_truth(folder / "truth.json").keys() == truth.keys()
     assert truth["camera_given"] == {k: getattr(ds.camera, k) if k != "dist" else list(ds.camera.dist) for k in ("fx", "fy", "cx", "cy", "dist")}
