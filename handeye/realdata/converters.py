@@ -21,7 +21,7 @@ import numpy as np
 import yaml
 
 from .filestorage import matrix_from_node
-from .formats import DatasetError
+from .pose_rows import DatasetError
 from .writing import place_images, write_dataset
 
 
@@ -129,6 +129,11 @@ def dataset_from_ros_industrial(cal_data_yaml: str | os.PathLike, *, target: Map
     -------
     Path
         `out_dir`, to read with :func:`handeye.realdata.dataset.load_dataset`.
+
+    References
+    ----------
+    ROS-Industrial ``industrial_calibration``, https://github.com/ros-industrial/industrial_calibration
+    (the ``cal_data.yaml`` of its test data sets).
     """
     path = Path(cal_data_yaml)
     doc = _load_yaml(path, "ROS-Industrial cal_data.yaml")

@@ -70,7 +70,7 @@ from ..core.validation import Array
 from ..vision.targets import Target
 from ..world.camera import PinholeCamera
 from .filestorage import camera_from_opencv_yaml
-from .formats import DatasetError
+from .pose_rows import DatasetError
 from .pose_file import FRAMES, MAX_REACH_MM, natural_key, poses_from_table, view_name_of  # noqa: F401
 from .tables import Table
 
@@ -82,7 +82,9 @@ TARGET_KEYS = {"chessboard": ("inner_corners", "square_mm"),
                "circles": ("grid", "spacing_mm"),
                "asymmetric_circles": ("grid", "spacing_mm")}
 TARGET_TYPES = tuple(TARGET_KEYS)
-#: Markers in OpenCV's predefined ArUco dictionaries (a ChArUco board of c × r squares needs ⌊c·r/2⌋).
+#: Markers in OpenCV's predefined ArUco dictionaries (a ChArUco board of c × r squares needs ⌊c·r/2⌋): ArUco's
+#: (S. Garrido-Jurado et al., Pattern Recognition 47(6):2280–2292, 2014) and the AprilTag families
+#: (J. Wang and E. Olson, "AprilTag 2: efficient and robust fiducial detection", IROS 2016).
 ARUCO_DICTIONARY_SIZES = {**{f"DICT_{n}X{n}_{k}": k for n in (4, 5, 6, 7) for k in (50, 100, 250, 1000)},
                           "DICT_ARUCO_ORIGINAL": 1024, "DICT_APRILTAG_16h5": 30, "DICT_APRILTAG_25h9": 35,
                           "DICT_APRILTAG_36h10": 2320, "DICT_APRILTAG_36h11": 587, "DICT_ARUCO_MIP_36h12": 250}

@@ -17,7 +17,7 @@ import numpy as np
 import yaml
 
 from ..core.validation import Array
-from .formats import DatasetError
+from .pose_rows import DatasetError
 
 
 class _MatrixNode(dict):

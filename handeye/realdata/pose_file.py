@@ -19,7 +19,7 @@ import numpy as np
 
 from ..core.transforms import invert_transform
 from ..core.validation import Array
-from .formats import ANGLE_FORMATS, ANGLE_UNITS, POSE_COLUMNS, POSE_FORMATS, UNIT_SCALES_MM, DatasetError, check_euler_sequence, transform_from_row
+from .pose_rows import ANGLE_FORMATS, ANGLE_UNITS, POSE_COLUMNS, POSE_FORMATS, UNIT_SCALES_MM, DatasetError, check_euler_sequence, transform_from_row
 from .tables import Table
 
 #: What each pose of the file maps: gripper → base, or its inverse.

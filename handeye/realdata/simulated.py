@@ -39,7 +39,7 @@ from ..vision import opencv
 from ..vision.targets import Target
 from ..world.camera import PinholeCamera
 from .dataset import FRAMES
-from .formats import ANGLE_FORMATS, POSE_FORMATS, check_pose_options, row_from_transform
+from .pose_rows import ANGLE_FORMATS, POSE_FORMATS, check_pose_options, row_from_transform
 from .simulated_truth import camera_table, read_truth, target_table, truth_record, truth_text  # noqa: F401
 from .simulated_world import (DESIGNS, DISTANCE_MM, MARGIN_SQUARES, MAX_VIEWS, MIN_SPACING_PX, MOVE_MM, SPREAD_MM,  # noqa: F401
                               T_CAM2BASE, TARGETS, TILT_DEG, VIEW_MARGIN_PX, SimulatedDesign, check_choice,
@@ -190,6 +190,11 @@ def write_simulated_dataset(out_dir: str | os.PathLike, *, rng: np.random.Genera
         A bad argument, naming it, what was expected and what arrived.
     FileExistsError
         `out_dir` is a file, or a non-empty folder without `overwrite` (or without a ``dataset.toml``).
+
+    References
+    ----------
+    Z. Zhang, "A flexible new technique for camera calibration", IEEE Trans. Pattern Analysis and Machine
+    Intelligence 22(11):1330–1334, 2000 (what ``intrinsics="zhang"`` leaves to the calibration).
     """
     if not isinstance(rng, np.random.Generator):
         raise ValueError(f"`rng`: expected a numpy.random.Generator (np.random.default_rng(seed)), got {type(rng).__name__}")

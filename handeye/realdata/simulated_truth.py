@@ -38,31 +38,33 @@ def _matrix(T: Array) -> list[list[float]]:
 
 
 def camera_table(camera: PinholeCamera) -> dict:
-    """The ``[camera]`` table of a camera: the intrinsics a data set gives.
+    """The ``[camera]`` table of a camera, ``{fx, fy, cx, cy, dist}``: the intrinsics a data set gives.
 
     Parameters
     ----------
     camera : PinholeCamera
+        The intrinsics given to the user (``dataset.toml``), or the true or given ones (``truth.json``).
 
     Returns
     -------
     dict
-        ``fx, fy, cx, cy`` (pixels) and ``dist`` (OpenCV's order, a list).
+        Focal lengths and principal point in pixels; ``dist`` as a list in OpenCV's order (k1, k2, p1, p2, k3).
     """
     return {"fx": camera.fx, "fy": camera.fy, "cx": camera.cx, "cy": camera.cy, "dist": list(camera.dist)}
 
 
 def target_table(target: Target) -> dict:
-    """The ``[target]`` table of a simulated target (a chessboard or a ChArUco board).
+    """The ``[target]`` table of a simulated target: the keys the loader reads for its type, lengths in mm.
 
     Parameters
     ----------
     target : Target
+        A chessboard (``inner_corners``, ``square_mm``) or a ChArUco board (``squares``, ``square_mm``,
+        ``marker_mm``, ``dictionary``); the simulator draws no circle grids.
 
     Returns
     -------
     dict
-        The keys :func:`handeye.realdata.dataset.load_dataset` reads for its type, lengths in mm.
     """
     if target.type == "chessboard":
         return {"type": "chessboard", "inner_corners": list(target.size), "square_mm": target.pitch_mm}
@@ -128,12 +130,12 @@ def truth_text(truth: dict) -> str:
     Parameters
     ----------
     truth : dict
-        From :func:`truth_record`.
+        From :func:`truth_record` (any JSON-able mapping).
 
     Returns
     -------
     str
-        The text, ending with a newline.
+        The text of ``truth.json``, with a final newline.
     """
     text = json.dumps(truth, indent=1, ensure_ascii=False)
     return _NUMBER_LIST.sub(lambda m: "[" + ", ".join(x.strip() for x in m.group(1).split(",")) + "]", text) + "\n"

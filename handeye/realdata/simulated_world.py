@@ -374,12 +374,14 @@ def design_description(d: SimulatedDesign) -> dict:
     Parameters
     ----------
     d : SimulatedDesign
+        From :func:`simulated_design`.
 
     Returns
     -------
     dict
-        ``name``, ``n_views``, ``distance_mm``, ``arm``, the design's own numbers (``tilt_deg`` and
-        ``spread_mm``, or ``move_mm``) and a one-sentence ``summary``.
+        ``name``, ``n_views``, ``distance_mm`` and ``arm``; the design's own numbers — ``tilt_deg`` and
+        ``spread_mm`` for rotations, ``move_mm`` for the paper's translations —; and a one-sentence ``summary``
+        of how the views were chosen.
     """
     out = {"name": d.design, "n_views": len(d.Ts_gripper2base), "distance_mm": DISTANCE_MM, "arm": _scene().arm.name}
     if d.design == "rotations":

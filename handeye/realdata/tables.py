@@ -10,7 +10,7 @@ import difflib
 import math
 from pathlib import Path
 
-from .formats import DatasetError
+from .pose_rows import DatasetError
 
 
 class Table:

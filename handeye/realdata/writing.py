@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .formats import POSE_COLUMNS, DatasetError
+from .pose_rows import POSE_COLUMNS, DatasetError
 
 
 def _toml_value(value: object) -> str:

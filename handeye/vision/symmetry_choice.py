@@ -167,6 +167,13 @@ def resolve_symmetries(Ts_target2cam: ArrayLike, Ts_gripper2base: ArrayLike, sym
     Returns
     -------
     SymmetryResolution
+        Per view its :class:`SymmetryChoice`, the chosen symmetries, and the poses re-expressed in view 0's
+        target frame, shape (n, 4, 4), mm.
+
+    References
+    ----------
+    R. C. Prim, "Shortest connection networks and some generalizations", Bell System Technical Journal
+    36(6):1389–1401, 1957 (the tree grown from view 0 over the deciding pairs, surest first).
     """
     Ts_cam = check_transforms(Ts_target2cam, "Ts_target2cam", atol=POSE_ATOL)
     Ts_grip = check_transforms(Ts_gripper2base, "Ts_gripper2base", n=len(Ts_cam), atol=POSE_ATOL)
