@@ -24,8 +24,9 @@ from typing import Any
 
 import numpy as np
 
-from ..calibration.names import METHODS, SOLVERS
+from ..calibration.names import SOLVERS
 from ..calibration.observability import observability_report
+from ..calibration.registry import method_names
 from ..calibration.solvers import HandEyeConsistencyWarning, HandEyeSolution, calibrate_opencv
 from ..core.console import fit_width
 from ..core.validation import MethodRefused
@@ -73,8 +74,8 @@ def compare(*, trials: int, noise: NoiseModel, seed: int, n_images: int = 3, wor
     methods, degenerate = {}, []
     for d in designs:
         sup = supported_methods(d)
-        methods[d.name] = [m for m in METHODS if sup.get(m, (False, ""))[0]]
-        degenerate += [{"name": m, "design": d.name, "reason": sup[m][1]} for m in METHODS if m in sup and not sup[m][0]]
+        methods[d.name] = [m for m in method_names() if sup[m][0]]
+        degenerate += [{"name": m, "design": d.name, "reason": sup[m][1]} for m in method_names() if not sup[m][0]]
     if intrinsics not in INTRINSICS_DRAWS:
         raise ValueError(f"`intrinsics`: expected one of {', '.join(INTRINSICS_DRAWS)}, got {intrinsics!r}")
     jobs = [(designs, methods, noise, s, intrinsics) for s in np.random.SeedSequence(seed).spawn(trials)]

@@ -8,7 +8,8 @@
   distance, which breaks Andreff's and Li's linear systems.
 
 A :class:`Design` holds the commanded poses and the truth; :func:`run_method` runs any method of
-:data:`handeye.calibration.names.METHODS` on a design's measurements.
+the registry (:mod:`handeye.calibration.registry`) on a design's measurements, and
+:func:`supported_methods` says which can run on a design.
 """
 
 from __future__ import annotations
@@ -18,12 +19,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..calibration.full_model import FullModelPriors, default_touches
-from ..calibration.methods import estimate_x
 from ..calibration.observability import observability_report
-from ..calibration.names import METHODS
+from ..calibration.problem import Problem
+from ..calibration.registry import method_spec
+from ..calibration.registry import supported_methods as registry_support
 from ..core.metrics import target2cam_from_poses
-from ..core.motions import is_pure_translation
 from ..core.transforms import invert_transform, matrix_from_rotvec, transform_from
+from ..core.setups import EYE_IN_HAND
 from ..core.validation import Array
 from ..paper.data import PAPER_MOVES_MM
 from ..world.camera import BoardOutOfViewError, Checkerboard, PinholeCamera, project_points
@@ -141,15 +143,22 @@ def _in_view(camera: PinholeCamera, T_target2cam: Array, board: Checkerboard, ma
 
 
 def supported_methods(design: Design) -> dict[str, tuple[bool, str]]:
-    """For every method of :data:`~handeye.calibration.names.METHODS`: can it run on `design`, and why not."""
+    """For every registered method (:func:`~handeye.calibration.registry.method_names`): can it run on `design`, and why not.
+
+    Parameters
+    ----------
+    design : Design
+        The commanded poses (eye-in-hand).
+
+    Returns
+    -------
+    dict of str → (bool, str)
+        Method name → (can run, the observability report's reason if not); each method's rule is its
+        registry entry's ``supports`` (``ba_full`` takes the touch on pure translations, as
+        :func:`run_method` gives it: then R must be determined).
+    """
     report = observability_report(Ts_gripper2base=design.Ts_gripper2base)
-    out = {m: report.support[m] for m in METHODS if m in report.support}
-    healthy = report.rotation_determined and report.translation_determined
-    out["ba_reprojection"] = (True, "") if healthy else (False, report.summary)
-    # on pure translations ba_full takes the touch (run_method, default_touches): then R must be determined
-    touched = is_pure_translation(design.Ts_gripper2base) and report.rotation_determined
-    out["ba_full"] = (True, "") if healthy or touched else (False, report.summary)
-    return out
+    return registry_support(report, design.Ts_gripper2base)
 
 
 def run_method(name: str, *, design: Design, measurements) -> Array:
@@ -158,9 +167,24 @@ def run_method(name: str, *, design: Design, measurements) -> Array:
     The method sees what a real calibration sees: the commanded poses, the measured corners and
     extrinsics, the intrinsics it was given and the touched origin — never the truth.  (OpenCV's
     post-solve diagnosis of mixed-up inputs is off: the experiments know their inputs are right.)
-    ``ba_full`` takes its priors from the noise model behind the measurements (``measurements.noise``)
-    and uses the touch on pure-translation designs only, as the full-model bound does
-    (:func:`~handeye.calibration.full_model.default_touches`).
+    Every method gets the full model's priors from the noise model behind the measurements
+    (``measurements.noise``; ``ba_full`` needs them) with the touch on pure-translation designs only,
+    as the full-model bound has it (:func:`~handeye.calibration.full_model.default_touches`).
+
+    Parameters
+    ----------
+    name : str
+        A registered method (:func:`~handeye.calibration.registry.method_names`).
+    design : Design
+        The commanded poses (eye-in-hand) and the board.
+    measurements : Measurements
+        One trial's extrinsics (n, 4, 4), corners (n arrays (m, 2), px), intrinsics and touched origin
+        (base frame, mm).
+
+    Returns
+    -------
+    ndarray, shape (4, 4)
+        ``T_gripper2cam``, mm.
 
     Raises
     ------
@@ -169,10 +193,10 @@ def run_method(name: str, *, design: Design, measurements) -> Array:
         the callers count it as a failed trial.  Any other exception is a defect and propagates.
     """
     m = measurements
+    spec = method_spec(name)
     priors = None
-    if name == "ba_full":
-        if m.noise is None:
-            raise ValueError("`measurements.noise`: 'ba_full' takes its priors from the noise model behind the data, got None")
+    if m.noise is not None:
         priors = FullModelPriors.from_noise(m.noise, camera=m.camera, n_touches=default_touches(design.Ts_gripper2base))
-    return estimate_x(name, Ts_gripper2base=design.Ts_gripper2base, Ts_target2cam=m.Ts_target2cam, corners=m.corners,
-                      board=design.board, camera=m.camera, p_base_touched=m.p_base_touched, diagnose=False, priors=priors)
+    problem = Problem(setup=EYE_IN_HAND, Ts_gripper2base=design.Ts_gripper2base, Ts_target2cam=m.Ts_target2cam, image_points=m.corners,
+                      board=design.board, camera=m.camera, p_base_touched=m.p_base_touched, priors=priors, diagnose=False)
+    return spec.fit(problem, None).T_mount2cam
