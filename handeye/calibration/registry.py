@@ -15,12 +15,15 @@ is built from it.  A method declines what it cannot handle with
 :class:`~handeye.core.validation.MethodRefused`; any other exception is a defect and propagates.
 
 ``unit_sensitive`` was measured (tests/calibration/test_registry.py re-measures it): every translation of
-the input (poses, touch, board) scaled by 1000 on a noisy rotation design (5 views, 0.1 px) and a noisy
-translation design, the answer's rotation compared and its translation divided by 1000.  Park, Horaud and
-Daniilidis solve R first from rotations alone, then t linearly: their answer does not depend on the unit
-(≤ 1e-12°); Tsai scales its translation equation by the unit, and Andreff, Shah and Li solve R and t in one
-linear system whose rows mix the two, so their noisy answers move with the unit; the estimators of the
-paper's protocol are unit-free; the bundle adjustments minimise pixels and stop on relative tolerances.
+the input (poses, touch, board, the priors' mm) scaled by 1000, on five noisy trials (the nominal noise) of
+the 5-view rotation and translation designs, the answer's rotation compared and its translation divided by
+1000.  Tsai, Park, Horaud and Shah solve R from the rotations alone, then t linearly: their answers moved by
+0° and ≤ 5e-13 mm (rounding).  Andreff, Daniilidis and Li solve R and t in one linear system whose rows mix
+the two: theirs moved by up to 2.1e-6° / 8.1e-5 mm, 1.6e-6° / 3.8e-5 mm and 4.0e-4° / 0.011 mm — the unit
+weighs the rotation rows against the translation rows.  The paper's estimators moved by ≤ 3.5e-13° / 7e-12 mm;
+the bundle adjustments, which minimise pixels and stop on relative tolerances, by ≤ 4.2e-7° / 8.4e-6 mm
+(ba_translation), 2.0e-7° / 1.6e-6 mm (ba_reprojection) and 2.6e-9° / 5.3e-8 mm (ba_full): their stopping
+tolerances, not the unit.
 
 References
 ----------
@@ -162,7 +165,7 @@ _BUILTIN = [
                refuses="pure translations without the touch (the board's and the camera's positions trade off), motions that "
                        "determine neither R nor X, and views without their points, camera or priors"),
     *(MethodSpec(name, opencv_fit(name), "rotation", needs_touch=False, needs_rotations=True, needs_points=False, takes_start=False,
-                 unit_sensitive=name in ("tsai", "andreff", "shah", "li"),
+                 unit_sensitive=name in ("andreff", "daniilidis", "li"),
                  refuses="motions the observability report finds cannot determine X for it (pure translations, rotations about "
                          "one axis" + ("; pose pairs outside its rotation window" if name == "tsai" else "")
                          + ("; concentric orbits, which break its linear system" if name in ("andreff", "li") else "")
