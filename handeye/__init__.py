@@ -97,7 +97,7 @@ SUBMODULES = {
     "planning": "experiments.planning",
     "figures": "output.figures", "display": "output.display", "cli": "output.cli",
     "exercises": "output.exercises", "teaching": "output.teaching", "book": "output.book",
-    "opencv_compat": "calibration.opencv_compat",
+    "opencv_compat": "calibration.opencv_compat", "registry": "calibration.registry",
 }
 
 #: Functions offered at the top level and the modules they live in, imported on first use (the real-data

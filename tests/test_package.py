@@ -24,6 +24,7 @@ def test_public_modules_without_a_short_name_are_few():
     internal = {"paper.data",  # handeye.paper.data; the short name "paper_data" is the data package
                 "realdata.bundle", "realdata.dataset", "realdata.formats", "realdata.calibrate",
                 "realdata.simulated", "vision.targets", "calibration.names", "calibration.methods",
+                "calibration.problem", "calibration.fits", "experiments.raw_solvers",
                 *(f"calibration.full_model.{m}" for m in ("priors", "layout", "model", "solver", "bound", "fit")), "paper.audit.findings",
                 "paper.audit.text", "paper.audit.repairs", "paper.audit.physics", "paper.audit.table1", "paper.audit.claims"}
     found = set()

@@ -5,7 +5,7 @@
 * :func:`rotation_design` — rotations by ~30° about varied axes, each view aimed at a different
   point near the board (the design AX = XB solvers need, Andreff and Li included);
 * :func:`concentric_orbit_design` — a pitfall: every view aimed at the board centre from the same
-  distance, which breaks Andreff's and Li's linear systems.
+  distance, which breaks Andreff's (2001) and Li's (2010) linear systems.
 
 A :class:`Design` holds the commanded poses and the truth; :func:`run_method` runs any method of
 the registry (:mod:`handeye.calibration.registry`) on a design's measurements, and
@@ -59,7 +59,22 @@ class Design:
 
 
 def translation_design(scene: Scene, n_images: int = 3, move_mm: tuple[float, float] = PAPER_MOVES_MM) -> Design:
-    """The paper's design: A, +move along a (base y), +move along a' (base x), then −a, −a', … in turn."""
+    """The paper's design: A, +move along a (base y), +move along a' (base x), then −a, −a', … in turn.
+
+    Parameters
+    ----------
+    scene : Scene
+        The arm's pose A, the truth and the board.
+    n_images : int
+        Views, ≥ 3 (A and two moves).
+    move_mm : tuple of 2 floats
+        The moves along a and a′, mm (the paper's 37 and 55 mm by default).
+
+    Returns
+    -------
+    Design
+        ``"translations"``: pure translations of pose A (gripper → base, mm) and the scene's truth.
+    """
     steps = [np.array([0.0, move_mm[0], 0.0]), np.array([move_mm[1], 0.0, 0.0]),
              np.array([0.0, -move_mm[0], 0.0]), np.array([-move_mm[1] / 2, 0.0, 0.0])]
     poses = [scene.T_gripper2base_A.copy()]
@@ -90,6 +105,20 @@ def rotation_design(scene: Scene, n_images: int = 3, angle_deg: float = 30.0) ->
     determined.  Deterministic; every view keeps the board's corners :data:`VIEW_MARGIN_PX` inside
     the image (views that would not are skipped).  For the concentric orbit that real users often
     make and that breaks Andreff and Li, see :func:`concentric_orbit_design`.
+
+    Parameters
+    ----------
+    scene : Scene
+        The arm's pose A, the truth and the board.
+    n_images : int
+        Views, ≥ 3.
+    angle_deg : float
+        The rotation of every view from view A, degrees.
+
+    Returns
+    -------
+    Design
+        ``"rotations"``: the commanded poses (gripper → base, mm) and the scene's truth.
     """
     return _orbit_design(scene, n_images, angle_deg, spread_mm=ROTATION_SPREAD_MM, name="rotations")
 
@@ -102,6 +131,27 @@ def concentric_orbit_design(scene: Scene, n_images: int = 3, angle_deg: float = 
     camera coordinates in every view, so every motion fixes it: X is determined, but Andreff's and
     Li's linear systems are not (the observability report flags ``concentric_orbit`` and refuses
     them); Tsai, Park, Horaud, Daniilidis and Shah are exact.
+
+    Parameters
+    ----------
+    scene : Scene
+        The arm's pose A, the truth and the board.
+    n_images : int
+        Views, ≥ 3.
+    angle_deg : float
+        The rotation of every view from view A, degrees.
+
+    Returns
+    -------
+    Design
+        ``"concentric_orbit"``: the commanded poses (gripper → base, mm) and the scene's truth.
+
+    References
+    ----------
+    .. [1] N. Andreff, R. Horaud and B. Espiau, "Robot hand-eye calibration using structure-from-motion",
+       Int. J. Robotics Research 20(3), 2001.
+    .. [2] A. Li, L. Wang and D. Wu, "Simultaneous robot-world and hand-eye calibration using dual-quaternions
+       and Kronecker product", Int. J. Physical Sciences 5(10), 2010.
     """
     return _orbit_design(scene, n_images, angle_deg, spread_mm=(0.0, 0.0, 0.0), name="concentric_orbit")
 
