@@ -135,16 +135,14 @@ def concentric_orbit_design(scene: Scene, n_images: int = 3, angle_deg: float = 
     Parameters
     ----------
     scene : Scene
-        The arm's pose A, the truth and the board.
-    n_images : int
-        Views, ≥ 3.
-    angle_deg : float
-        The rotation of every view from view A, degrees.
+        As :func:`rotation_design`'s.
+    n_images, angle_deg : int, float
+        As :func:`rotation_design`'s (views ≥ 3; degrees).
 
     Returns
     -------
     Design
-        ``"concentric_orbit"``: the commanded poses (gripper → base, mm) and the scene's truth.
+        ``"concentric_orbit"``, with the scene's truth.
 
     References
     ----------
