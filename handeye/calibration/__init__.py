@@ -1,2 +1,3 @@
 """Hand-eye calibration from measurements: observability, OpenCV's solvers, the package's estimators,
-and uncertainty (Cramér–Rao bounds, propagated covariance)."""
+the method registry (one entry per method, :mod:`handeye.calibration.registry`), and uncertainty
+(Cramér–Rao bounds, propagated covariance)."""
