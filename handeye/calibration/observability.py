@@ -22,6 +22,11 @@ returns the minimum-norm member of the family, so on exact data the translation 
 rotation scale can reach zero ("determinant(R) is null").  Tsai, Park, Horaud, Daniilidis and
 Shah solve the rotation first and are exact.  :func:`orbit_conditioning` measures how nearly the
 motions share a fixed point.
+
+References
+----------
+Tsai and Lenz 1989, Park and Martin 1994, Horaud and Dornaika 1995, Andreff et al. 2001, Daniilidis 1999,
+Shah 2013, Li et al. 2010 (OpenCV's seven solvers): the full entries are in :mod:`handeye.calibration.registry`.
 """
 
 from __future__ import annotations
@@ -198,6 +203,13 @@ def observability_report(*, Ts_gripper2base: ArrayLike, check: bool = True) -> O
     check : bool
         Check the poses (:data:`~handeye.core.validation.POSE_ATOL`, as every public function taking
         robot poses), default; ``False`` for a stack the caller has already checked.
+
+    Returns
+    -------
+    ObservabilityReport
+        The classification, what of X the poses determine (rotation, translation, the free directions),
+        the concentric-orbit test and, per solver and translation estimator, whether it can run
+        (``support``: name → (bool, reason)).
     """
     Gs = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=POSE_ATOL) if check else np.asarray(Ts_gripper2base, dtype=float)
     n = len(Gs)
