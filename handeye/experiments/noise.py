@@ -27,6 +27,9 @@ The nominal setting, in one place (:data:`NOMINAL`), and where each number comes
 * intrinsics exact (their errors are a separate factor of the study).
 
 :data:`REALISTIC` is every source at once, each at a value a careful lab reaches.
+
+The design's Cramér–Rao bounds under a noise model (:func:`pixel_only_bound`, :func:`full_model_bound`)
+live in :mod:`handeye.experiments.noise_bounds` and are reachable from here.
 """
 
 from __future__ import annotations
@@ -38,13 +41,14 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
-# the bounds' modules (scipy.optimize, scipy.spatial) are imported where used: the command line's
-# `--help` reads NOMINAL and must not pay for them
+# the full model and the bounds (scipy.optimize, scipy.spatial) are imported where used: the command
+# line's `--help` reads NOMINAL and must not pay for them
 from ..core.metrics import target2cam_from_poses
 from ..core.transforms import matrix_from_rotvec
-from ..core.validation import Array, DegenerateMotionError
+from ..core.validation import Array
 from ..vision import opencv
 from ..world.camera import PinholeCamera, project_points
+from .noise_bounds import full_model_bound, pixel_only_bound
 
 if TYPE_CHECKING:  # designs imports the full model (scipy): a type here, not an import at run time
     from .designs import Design
@@ -122,7 +126,21 @@ class NoiseModel:
 
 
 def camera_with_errors(camera: PinholeCamera, errors: ArrayLike) -> PinholeCamera:
-    """`camera` with errors of (fx, fy, cx, cy, k1) added (px, px, px, px, 1)."""
+    """`camera` with errors of its intrinsics added.
+
+    Parameters
+    ----------
+    camera : PinholeCamera
+        The true intrinsics.
+    errors : array_like, shape (5,)
+        Errors of (fx, fy, cx, cy, k1), in px, px, px, px, 1 (the order of
+        :data:`~handeye.calibration.full_model.INTRINSICS`).
+
+    Returns
+    -------
+    PinholeCamera
+        `camera` with ``fx + e0``, ``fy + e1``, ``cx + e2``, ``cy + e3`` and ``k1 + e4``.
+    """
     from ..calibration.full_model import INTRINSICS
 
     e = np.asarray(errors, dtype=float)
@@ -147,6 +165,26 @@ NOMINAL = NoiseModel(pixel_sigma_px=0.1, touch_sigma_mm=0.5, repeatability_sigma
 #: Every error source at once, each at a value a careful lab reaches.
 REALISTIC = replace(NOMINAL, pixel_sigma_px=0.2, jitter_sigma_rad=float(np.radians(0.01)), focal_error=0.002,
                     principal_point_error_px=2.0, k1_error=0.005)
+
+
+def noise_with_touches(noise: NoiseModel, n_touches: int) -> NoiseModel:
+    """`noise` with the touch error of `n_touches` touches averaged: its σ divided by √n.
+
+    Parameters
+    ----------
+    noise : NoiseModel
+        The error sources, ``touch_sigma_mm`` that of one touch.
+    n_touches : int
+        Touches of the board origin averaged (≥ 1).
+
+    Returns
+    -------
+    NoiseModel
+        `noise` with ``touch_sigma_mm / √n_touches``.
+    """
+    if isinstance(n_touches, bool) or not isinstance(n_touches, (int, np.integer)) or n_touches < 1:
+        raise ValueError(f"`n_touches`: expected a whole number ≥ 1, got {n_touches!r}")
+    return replace(noise, touch_sigma_mm=noise.touch_sigma_mm / np.sqrt(n_touches))
 
 
 @dataclass(frozen=True)
@@ -187,10 +225,25 @@ INTRINSICS_DRAWS = ("fixed", "random")
 def random_errors(design: Design, noise: NoiseModel, *, rng: np.random.Generator, intrinsics: str = "fixed") -> MeasurementErrors:
     """Draw one trial's errors of `noise` for `design` (positions, orientations, corners, touch, in that order).
 
-    `intrinsics`: ``"fixed"`` gives every trial the noise model's intrinsics errors (one calibration
-    used for every trial, a bias); ``"random"`` draws them per trial, independent Gaussians with
-    the σ they mean (:meth:`NoiseModel.intrinsics_sigma`) — the model of the full-model bound.
-    The random draw comes after the others, so the other errors are the same in both modes.
+    Parameters
+    ----------
+    design : Design
+        The n commanded poses and the board of m corners the errors are drawn for.
+    noise : NoiseModel
+        The σ of every source.
+    rng : numpy.random.Generator
+        The source of the draws.
+    intrinsics : {"fixed", "random"}
+        ``"fixed"`` gives every trial the noise model's intrinsics errors (one calibration used for
+        every trial, a bias; ``intrinsics`` of the result None); ``"random"`` draws them per trial,
+        independent Gaussians with the σ they mean (:meth:`NoiseModel.intrinsics_sigma`) — the model
+        of the full-model bound.  The random draw comes after the others, so the other errors are
+        the same in both modes.
+
+    Returns
+    -------
+    MeasurementErrors
+        Positions (n, 3) mm and orientations (n, 3) rad of the arm, corners (n, m, 2) px, touch (3,) mm.
     """
     if intrinsics not in INTRINSICS_DRAWS:
         raise ValueError(f"`intrinsics`: expected one of {', '.join(INTRINSICS_DRAWS)}, got {intrinsics!r}")
@@ -245,7 +298,20 @@ Detector = Callable[[int, Array], Array]
 
 
 def actual_poses(Ts_gripper2base: Array, errors: MeasurementErrors) -> Array:
-    """The poses the arm really reaches: commanded positions + δp, orientations · exp([δω]×)."""
+    """The poses the arm really reaches: commanded positions + δp, orientations · exp([δω]×).
+
+    Parameters
+    ----------
+    Ts_gripper2base : ndarray, shape (n, 4, 4)
+        The commanded poses, gripper → base, mm.
+    errors : MeasurementErrors
+        Its ``position_mm`` (n, 3), base frame, and ``rotation_rad`` (n, 3), gripper side, are used.
+
+    Returns
+    -------
+    ndarray, shape (n, 4, 4)
+        The reached poses, gripper → base, mm (a new array).
+    """
     out = np.array(Ts_gripper2base, dtype=float, copy=True)
     for T, dp, dw in zip(out, errors.position_mm, errors.rotation_rad):
         T[:3, 3] += dp
@@ -271,6 +337,12 @@ def measurements_from_errors(design: Design, errors: MeasurementErrors, *, noise
         Intrinsics given to the estimators, overriding `noise` and `errors` (e.g. a Zhang calibration).
     detector : callable, optional
         Corners from rendered images instead of exact projections (pixel errors are added on top).
+
+    Returns
+    -------
+    Measurements
+        The reported and true poses, the measured and true corners, the PnP extrinsics (None if PnP
+        failed on a view), the intrinsics given and the touched board origin.
     """
     Ts_true = actual_poses(design.Ts_gripper2base, errors)
     Ws_true = target2cam_from_poses(Ts_gripper2base=Ts_true, T_gripper2cam=design.T_gripper2cam, T_target2base=design.T_target2base)
@@ -294,40 +366,25 @@ def measurements_from_errors(design: Design, errors: MeasurementErrors, *, noise
 
 def random_measurements(design: Design, noise: NoiseModel, *, rng: np.random.Generator, camera: PinholeCamera | None = None,
                         detector: Detector | None = None, intrinsics: str = "fixed") -> Measurements:
-    """One trial's measurements of `design` under `noise` (:func:`random_errors` then :func:`measurements_from_errors`)."""
+    """One trial's measurements of `design` under `noise` (:func:`random_errors` then :func:`measurements_from_errors`).
+
+    Parameters
+    ----------
+    design : Design
+        Commanded poses and the truth.
+    noise : NoiseModel
+        The σ of every source.
+    rng : numpy.random.Generator
+        The source of the draws.
+    camera, detector
+        As for :func:`measurements_from_errors`.
+    intrinsics : {"fixed", "random"}
+        As for :func:`random_errors`.
+
+    Returns
+    -------
+    Measurements
+        What a calibration sees in this trial, with the truth behind it.
+    """
     return measurements_from_errors(design, random_errors(design, noise, rng=rng, intrinsics=intrinsics), noise=noise, camera=camera,
                                     detector=detector)
-
-
-def pixel_only_bound(design: Design, noise: NoiseModel) -> tuple[float | None, float | None]:
-    """The design's Cramér–Rao bound (RMS rotation deg, RMS translation mm) under pixel noise alone.
-
-    None where it does not apply: no pixel noise, or an arm error present (rotation and translation),
-    or a touch error (translation: the bound assumes an exact touch).
-    """
-    from ..calibration.uncertainty import crb_rotation_design, crb_translation_design
-
-    if noise.pixel_sigma_px <= 0 or noise.repeatability_sigma_mm > 0 or noise.jitter_sigma_rad > 0:
-        return None, None
-    crb = (crb_translation_design if design.name == "translations" else crb_rotation_design)(
-        board=design.board, camera=design.camera, Ts_gripper2base=design.Ts_gripper2base, T_gripper2cam=design.T_gripper2cam,
-        T_target2base=design.T_target2base, sigma_px=noise.pixel_sigma_px)
-    return crb.rotation_std_deg, (crb.translation_std_mm if noise.touch_sigma_mm == 0 else None)
-
-
-def full_model_bound(design: Design, noise: NoiseModel, *, n_touches: int | None = None) -> tuple[float | None, float | None]:
-    """The design's full-model Cramér–Rao bound (RMS rotation deg, RMS translation mm) under every source of `noise`.
-
-    :func:`handeye.calibration.full_model.full_model_crb`, with the design's own touches unless
-    `n_touches` is given (1 for pure translations, 0 for rotation designs).  None where it does
-    not apply: no pixel noise (exact corners), or a design it cannot determine.
-    """
-    from ..calibration.full_model import full_model_crb
-
-    if noise.pixel_sigma_px <= 0:
-        return None, None
-    try:
-        crb = full_model_crb(design=design, noise=noise, n_touches=n_touches)
-    except DegenerateMotionError:
-        return None, None
-    return crb.rotation_std_deg, crb.translation_std_mm

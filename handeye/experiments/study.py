@@ -15,179 +15,49 @@ full-model Cramér–Rao bound (:func:`~handeye.experiments.noise.full_model_bou
 :data:`HEADLINE_METHOD`, the ``"headline"`` rows of a result.  The sweeps do not run it (ba_full:
 headline cells only, its cost per trial: in these cells it adds about half to a trial's time,
 ≈ 0.01 s per design measured on the shared 2-core machine).
+
+This module owns the sweep (:func:`run_cell`, :func:`run_headline_cell`, :func:`run_study`) and the
+emulation of the paper's Table 1 check (:func:`table1_emulation`).  The cells, factors, presets and
+the designs of a cell are :mod:`handeye.experiments.study_cells`; the results file, the rows, the
+drift check (:func:`~handeye.experiments.study_results.agreement`) and the text summary are
+:mod:`handeye.experiments.study_results`.  Every name of both is reachable from here too.
+
+References
+----------
+.. [1] B. Efron, "Bootstrap methods: another look at the jackknife," *The Annals of Statistics*,
+   vol. 7, no. 1, pp. 1–26, 1979 (the bootstrap 95 % intervals of every summary).
+.. [2] C. R. Rao, "Information and the accuracy attainable in the estimation of statistical
+   parameters," *Bulletin of the Calcutta Mathematical Society*, vol. 37, pp. 81–91, 1945;
+   H. Cramér, *Mathematical Methods of Statistics*, Princeton University Press, 1946 (the bound).
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, fields, replace
-from pathlib import Path
+from dataclasses import asdict, replace
 from typing import Any
 
 import numpy as np
 
-from ..core.console import fit_width
 from ..core.metrics import ax_xb_residual, camera_motion_from_extrinsics, x_error
 from ..core.transforms import invert_transform, transform_from
 from ..core.validation import Array, MethodRefused
 from ..paper.audit import claimed_table1_maxima, table1_gripper_moves
-from ..paper.data import PAPER_MOVES_MM, load_paper
+from ..paper.data import load_paper
 from ..world.camera import BoardOutOfViewError
-from ..world.scene import Scene, paper_scene, true_extrinsics
-from .designs import Design, rotation_design, run_method, translation_design
-from .noise import NOMINAL, REALISTIC, NoiseModel, full_model_bound, pixel_only_bound, random_measurements
+from ..world.scene import Scene, paper_scene
+from .designs import Design, run_method, translation_design
+from .noise import REALISTIC, NoiseModel, full_model_bound, pixel_only_bound, random_measurements
+from .study_cells import (
+    DESIGN_FACTORS, HEADLINE_CELLS, HEADLINE_METHOD, MOVE_SIGNS, NOISE_FACTORS, NOMINAL_CELL, PAPER_BOARD_DISTANCE_MM, PRESETS,
+    REALISTIC_CELL, STUDY_METHODS, SWEEPS_FULL, SWEEPS_QUICK, StudyCell, cells_of, designs_for, display_value, held_out_points,
+    moves_from_design, scene_at_distance, task_error_mm, translation_design_in_view,
+)
+from .study_results import (
+    AGREEMENT_QUANTITIES, COMMITTED_COMMAND, COMMITTED_SEED, RESULTS_FORMAT, agreement, committed_results_path, format_study,
+    load_results, provenance, results_text, save_results, study_row,
+)
 from .trials import rms, run_trials, summarise_errors, worker_pool
-
-#: The paper's board distance at position A (W1's tz, corrected), mm.
-PAPER_BOARD_DISTANCE_MM = 1254.218
-
-
-@dataclass(frozen=True)
-class StudyCell:
-    """One cell of the study: a noise model and the design settings."""
-
-    noise: NoiseModel = NOMINAL
-    move_scale: float = 1.0
-    board_distance_mm: float = PAPER_BOARD_DISTANCE_MM
-    n_images: int = 3
-
-    def with_factor(self, factor: str, value: float) -> "StudyCell":
-        """This cell with one factor (a noise-model field or a design setting) set to `value`."""
-        if factor in NOISE_FACTORS:
-            return replace(self, noise=replace(self.noise, **{factor: float(value)}))
-        if factor in DESIGN_FACTORS:
-            return replace(self, **{factor: type(getattr(self, factor))(value)})
-        raise ValueError(f"`factor`: expected one of {', '.join(NOISE_FACTORS + DESIGN_FACTORS)}, got {factor!r}")
-
-    def factor(self, factor: str) -> float:
-        return float(getattr(self.noise, factor) if factor in NOISE_FACTORS else getattr(self, factor))
-
-
-NOISE_FACTORS = tuple(f.name for f in fields(NoiseModel))
-DESIGN_FACTORS = ("move_scale", "board_distance_mm", "n_images")
-NOMINAL_CELL = StudyCell()
-REALISTIC_CELL = StudyCell(noise=REALISTIC)
-
-#: Methods of the study, with the design each runs on.
-STUDY_METHODS = {"paper": "translations", "centroid": "translations", "ba_translation": "translations",
-                 "tsai": "rotations", "park": "rotations", "ba_reprojection": "rotations"}
-
-_JITTER_DEG = [0.0, 0.005, 0.01, 0.02, 0.05]
-SWEEPS_FULL = {
-    "pixel_sigma_px": [0.02, 0.05, 0.1, 0.2, 0.5, 1.0],
-    "move_scale": [0.5, 1.0, 1.5, 2.0, 3.0],
-    "board_distance_mm": [800.0, 1000.0, PAPER_BOARD_DISTANCE_MM, 1600.0, 2000.0],
-    "touch_sigma_mm": [0.1, 0.2, 0.5, 1.0, 2.0],
-    "repeatability_sigma_mm": [0.0, 0.014, 0.028, 0.056, 0.1],
-    "jitter_sigma_rad": [float(np.radians(d)) for d in _JITTER_DEG],
-    "focal_error": [-0.01, -0.003, 0.0, 0.003, 0.01],
-    "principal_point_error_px": [0.0, 2.0, 5.0, 10.0],
-    "k1_error": [0.0, 0.01, 0.03],
-    "n_images": [3, 4, 6, 9],
-}
-SWEEPS_QUICK = {
-    "pixel_sigma_px": [0.02, 0.1, 0.5, 1.0],
-    "move_scale": [0.5, 1.0, 2.0, 3.0],
-    "board_distance_mm": [800.0, PAPER_BOARD_DISTANCE_MM, 2000.0],
-    "touch_sigma_mm": [0.1, 0.5, 2.0],
-    "repeatability_sigma_mm": [0.0, 0.028, 0.1],
-    "jitter_sigma_rad": [float(np.radians(d)) for d in (0.0, 0.005, 0.05)],
-    "focal_error": [-0.01, 0.0, 0.01],
-    "principal_point_error_px": [0.0, 5.0],
-    "k1_error": [0.0, 0.03],
-    "n_images": [3, 6],
-}
-PRESETS = {"quick": (SWEEPS_QUICK, 30), "full": (SWEEPS_FULL, 400)}
-
-#: The method the headline cells (nominal, realistic) add, on both designs, against the full-model bound.
-HEADLINE_METHOD = "ba_full"
-#: The headline cells, by name.
-HEADLINE_CELLS = {"nominal": NOMINAL_CELL, "realistic": REALISTIC_CELL}
-
-
-def display_value(factor: str, value: float) -> float:
-    """A factor's value in its display unit (degrees for the jitter, the library unit otherwise)."""
-    return float(np.degrees(value)) if factor.endswith("_rad") else float(value)
-
-
-def scene_at_distance(scene: Scene, distance_mm: float) -> Scene:
-    """The paper's scene with the board moved along the line of sight of its centre until its origin is `distance_mm` deep at A.
-
-    The board keeps its orientation, and its centre keeps its place in the image of view A (so a
-    nearer board grows about the image point where it was, instead of sliding out of the image as
-    it would if its corner, the origin, were kept on its own line of sight).  The depth is the
-    origin's, as the paper's W1 gives it (:data:`PAPER_BOARD_DISTANCE_MM`).
-    """
-    if not np.isfinite(distance_mm) or distance_mm <= 0:
-        raise ValueError(f"`distance_mm`: expected a positive depth in mm, got {distance_mm!r}")
-    T = true_extrinsics(scene, scene.T_gripper2base_A).copy()  # board → camera at A
-    centre = T[:3, :3] @ scene.board.centroid + T[:3, 3]
-    sight = centre / np.linalg.norm(centre)
-    T[:3, 3] += (distance_mm - T[2, 3]) / sight[2] * sight
-    return replace(scene, T_target2base=scene.T_gripper2base_A @ invert_transform(scene.T_gripper2cam) @ T)
-
-
-#: The signs tried, in order, for the moves along a and a' when the commanded views lose the board.
-MOVE_SIGNS = ((1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0))
-
-
-def translation_design_in_view(scene: Scene, n_images: int, move_mm: tuple[float, float]) -> Design:
-    """The paper's translation design, its moves reversed where that keeps every view's board in the image.
-
-    The moves keep their lengths and axes (a = base y, a' = base x, :func:`translation_design`);
-    the first of :data:`MOVE_SIGNS` whose views all see every corner is used, so a sweep point
-    that would lose the board is measured with the same move lengths rather than skipped
-    (:func:`moves_from_design` reads back the signed moves used; the study records them per point).
-
-    Raises
-    ------
-    BoardOutOfViewError
-        No choice of signs keeps the board in view (the message gives the paper's signs' reason).
-    """
-    first_error = None
-    for sa, sb in MOVE_SIGNS:
-        d = translation_design(scene, n_images, move_mm=(sa * move_mm[0], sb * move_mm[1]))
-        try:
-            d.check_in_view()
-        except BoardOutOfViewError as exc:
-            first_error = first_error or exc
-            continue
-        return d
-    raise BoardOutOfViewError(f"no sign of the moves ({move_mm[0]:g} mm along a, {move_mm[1]:g} mm along a') keeps the board in view; "
-                              f"with the paper's signs: {first_error}")
-
-
-def moves_from_design(design: Design) -> list[float]:
-    """The signed first moves along a (base y) and a' (base x) of a translation design, mm (a' None with 2 views)."""
-    G = design.Ts_gripper2base[:, :3, 3]
-    return [float(G[1, 1] - G[0, 1]), float(G[2, 0] - G[1, 0]) if len(G) > 2 else None]
-
-
-def designs_for(scene: Scene, cell: StudyCell) -> dict[str, Design]:
-    """Both designs for a cell, the translation moves reversed if needed to keep the board in view (:func:`translation_design_in_view`).
-
-    Raises BoardOutOfViewError if no sign of the moves keeps the board in every view.
-    """
-    sc = scene_at_distance(scene, cell.board_distance_mm)
-    t = translation_design_in_view(sc, cell.n_images, move_mm=tuple(m * cell.move_scale for m in PAPER_MOVES_MM))
-    return {"translations": t, "rotations": rotation_design(sc, cell.n_images)}
-
-
-def held_out_points(scene: Scene) -> Array:
-    """Board corners in the camera frame seen from 4 held-out poses (a 20° orbit), shape (4·48, 3): for the task error.
-
-    The task error of an estimate X̂ is the mean distance, over these points, between where X̂⁻¹ and
-    the true X⁻¹ put them in the gripper frame: how far off the arm would be sent to a point the
-    camera sees near the board.
-    """
-    d = rotation_design(scene, 5, angle_deg=20.0)
-    return np.concatenate([d.board.corners @ T[:3, :3].T + T[:3, 3] for T in d.Ts_target2cam[1:]])
-
-
-def task_error_mm(estimate: Array, truth: Array, points_cam: Array) -> float:
-    """Mean distance (mm) between the gripper-frame images of `points_cam` under ``estimate⁻¹`` and ``truth⁻¹``."""
-    D = np.linalg.inv(estimate) - invert_transform(truth)
-    return float(np.linalg.norm(points_cam @ D[:3, :3].T + D[:3, 3], axis=1).mean())
 
 
 def _errors(method: str, design: Design, m, task_points: Array) -> tuple[float, ...]:
@@ -275,8 +145,37 @@ def _headline_rows(designs: dict[str, Design], cell: StudyCell, results: list[di
     return rows
 
 
+
 def run_cell(cell: StudyCell, *, trials: int, seed: int, scene: Scene, pool=None, task_points: Array | None = None) -> list[dict[str, Any]]:
-    """Every method in one cell; one row per method."""
+    """Every method of :data:`STUDY_METHODS` in one cell, with common random numbers; one row per method.
+
+    Parameters
+    ----------
+    cell : StudyCell
+        The noise model and the design settings.
+    trials : int
+        Monte Carlo trials; trial k draws from ``default_rng([seed, k])``, at every level of every factor.
+    seed : int
+        The study's seed (the bootstrap of the summaries draws from ``[seed, 99]``).
+    scene : Scene
+        The study's scene (:func:`~handeye.world.scene.paper_scene` with distortion).
+    pool : Executor, optional
+        Worker processes (:func:`~handeye.experiments.trials.worker_pool`); None runs in this process.
+    task_points : ndarray, shape (k, 3), optional
+        Camera-frame points of the task error, mm (default :func:`held_out_points` of `scene`).
+
+    Returns
+    -------
+    list of dict
+        Per method: the rotation, translation and task error summaries
+        (:func:`~handeye.experiments.trials.summarise_errors`), the RMS about and across the optical
+        axis, failures, the pixel-only Cramér–Rao bound [2]_ and the efficiency, the signed moves used.
+
+    Raises
+    ------
+    BoardOutOfViewError
+        No sign of the moves keeps the board in every view of the cell's translation design.
+    """
     designs, results = _runs(cell, trials=trials, seed=seed, scene=scene, pool=pool, task_points=task_points, headline=False)
     return _cell_rows(designs, cell, results, seed)
 
@@ -289,10 +188,23 @@ def run_headline_cell(cell: StudyCell, *, trials: int, seed: int, scene: Scene, 
     :func:`run_cell`'s rows, the design's full-model bound (``rotation_bound_deg``,
     ``translation_bound_mm``; :func:`~handeye.experiments.noise.full_model_bound`, None where it
     does not apply) and ``rotation_rms_over_bound`` / ``translation_rms_over_bound``
-    (``{"value", "ci"}``, the RMS's bootstrap 95 % interval over the bound).  The study's
+    (``{"value", "ci"}``, the RMS's bootstrap 95 % interval [1]_ over the bound).  The study's
     intrinsics errors are those of the noise model in every trial (one calibration: a bias
     common to all trials), while the bound treats them as random, so RMS / bound can exceed 1
     where those errors matter.
+
+    Parameters
+    ----------
+    cell, trials, seed, scene, pool, task_points
+        As for :func:`run_cell`; the headline rows' bootstrap draws from ``[seed, 97]``, so the
+        other rows' intervals are those of :func:`run_cell`.
+
+    Returns
+    -------
+    rows : list of dict
+        :func:`run_cell`'s rows.
+    headline_rows : list of dict
+        One row per design, as described above.
     """
     designs, results = _runs(cell, trials=trials, seed=seed, scene=scene, pool=pool, task_points=task_points, headline=True)
     return _cell_rows(designs, cell, results, seed), _headline_rows(designs, cell, results, seed)
@@ -300,15 +212,6 @@ def run_headline_cell(cell: StudyCell, *, trials: int, seed: int, scene: Scene, 
 
 def _cell_dict(cell: StudyCell) -> dict[str, Any]:
     return {**asdict(cell.noise), "move_scale": cell.move_scale, "board_distance_mm": cell.board_distance_mm, "n_images": cell.n_images}
-
-
-def cells_of(preset: str) -> list[StudyCell]:
-    """The distinct cells a preset runs, in order: the sweeps' (shared nominal levels once), then the realistic cell."""
-    if preset not in PRESETS:
-        raise ValueError(f"`preset`: expected one of {tuple(PRESETS)}, got {preset!r}")
-    sweeps = PRESETS[preset][0]
-    cells = dict.fromkeys(NOMINAL_CELL.with_factor(f, v) for f, levels in sweeps.items() for v in levels)
-    return [*cells, REALISTIC_CELL]
 
 
 def run_study(preset: str = "quick", *, seed: int = 0, workers: int = 2, progress: bool = True, trials: int | None = None) -> dict[str, Any]:
@@ -320,6 +223,27 @@ def run_study(preset: str = "quick", *, seed: int = 0, workers: int = 2, progres
     A cell that several sweeps share (each factor's nominal level is the nominal cell) is run once:
     with common random numbers it would give the same numbers every time.  The result carries its
     provenance (:func:`provenance`); :func:`save_results` writes it, :func:`load_results` reads it.
+
+    Parameters
+    ----------
+    preset : {"quick", "full"}
+        The sweeps and the default trials per cell (:data:`PRESETS`).
+    seed : int
+        The seed of every trial (``[seed, k]``) and of the bootstrap.
+    workers : int
+        Processes (:func:`~handeye.experiments.trials.worker_pool`).
+    progress : bool
+        A progress bar over the cells on stderr.
+    trials : int, optional
+        Trials per cell (≥ 2, for the bootstrap), instead of the preset's.
+
+    Returns
+    -------
+    dict
+        ``{"preset", "trials", "seed", "methods", "nominal", "realistic_setting", "sweeps", "skipped",
+        "realistic", "headline", "table1", "seconds", "cells_run", "provenance"}``: each sweep row is
+        :func:`run_cell`'s row with its ``factor``, ``value`` and ``display_value``; a level whose
+        board leaves the view is in ``skipped`` with the reason.
     """
     if preset not in PRESETS:
         raise ValueError(f"`preset`: expected one of {tuple(PRESETS)}, got {preset!r}")
@@ -365,168 +289,6 @@ def run_study(preset: str = "quick", *, seed: int = 0, workers: int = 2, progres
     return out
 
 
-def provenance() -> dict[str, Any]:
-    """Where a result comes from: package version, git commit (and the package files changed since), library versions."""
-    import platform
-    import subprocess
-
-    import scipy
-
-    from .. import __version__
-    from ..vision.opencv import opencv_version
-
-    root = Path(__file__).resolve().parents[2]
-
-    def git(*args: str) -> str | None:
-        try:
-            return subprocess.run(["git", *args], cwd=root, capture_output=True, text=True, timeout=10, check=True).stdout
-        except (OSError, subprocess.SubprocessError):
-            return None
-
-    commit = git("rev-parse", "HEAD")
-    changed = git("status", "--porcelain", "--", "handeye")  # lines "XY path"
-    return {"package_version": __version__, "git_commit": None if commit is None else commit.strip(),
-            "uncommitted_package_files": None if changed is None else [line[3:] for line in changed.splitlines() if line.strip()],
-            "python": platform.python_version(), "numpy": np.__version__, "scipy": scipy.__version__, "opencv": opencv_version()}
-
-
-#: The format tag of a study results file (:func:`save_results`).
-RESULTS_FORMAT = "handeye-study-results/1"
-
-
-def committed_results_path() -> Path:
-    """Location of the committed results of the full preset: ``results/study_full.json`` of the repository.
-
-    Written by ``python -m handeye study --full --save-results results/study_full.json`` (with ``--seed`` and
-    ``--trials`` as recorded in the file); shipped in the package as ``handeye.results``, so an installed
-    package finds it as an editable one does.
-    """
-    import importlib.resources
-
-    return Path(str(importlib.resources.files("handeye.results") / "study_full.json"))
-
-
-#: The seed the committed full study was run with (results/README.md).
-COMMITTED_SEED = 1
-#: The command that writes the committed file.
-COMMITTED_COMMAND = f"python -m handeye study --full --seed {COMMITTED_SEED} --save-results results/study_full.json"
-_RESULT_KEYS = ("preset", "trials", "seed", "nominal", "sweeps", "skipped", "realistic", "table1", "provenance")
-
-
-def results_text(result: dict[str, Any]) -> str:
-    """A study result as the text of a results file: JSON with the format tag, keys in a fixed order."""
-    import json
-
-    missing = [k for k in _RESULT_KEYS if k not in result]
-    if missing:
-        raise ValueError(f"`result`: expected a study result (run_study), got one without {', '.join(missing)}")
-    return json.dumps({"format": RESULTS_FORMAT, **result}, indent=1, ensure_ascii=False) + "\n"
-
-
-def save_results(result: dict[str, Any], path: str | Path) -> Path:
-    """Write a study result (:func:`run_study`) to `path` as a results file (:func:`results_text`); returns the path."""
-    p = Path(path)
-    if not p.parent.is_dir():
-        raise ValueError(f"`path`: expected a file in an existing folder, got {str(p)!r}")
-    p.write_text(results_text(result), encoding="utf-8")
-    return p
-
-
-def load_results(path: str | Path | None = None) -> dict[str, Any]:
-    """A study result read from a results file (default: the committed full study, :func:`committed_results_path`).
-
-    Raises
-    ------
-    FileNotFoundError
-        No file at `path` (with the command that writes one).
-    ValueError
-        The file is not a study results file of this format.
-    """
-    import json
-
-    p = Path(path) if path is not None else committed_results_path()
-    if not p.is_file():
-        raise FileNotFoundError(f"`path`: expected a study results file, got {str(p)!r}, which "
-                                + ("is a folder" if p.is_dir() else "does not exist")
-                                + f"; write one with `python -m handeye study --full --seed {COMMITTED_SEED} --save-results {p}`")
-    try:
-        data = json.loads(p.read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"`path`: expected a study results file (JSON), got {str(p)!r}, which is not JSON: {exc}") from None
-    if not isinstance(data, dict) or data.get("format") != RESULTS_FORMAT:
-        got = data.get("format") if isinstance(data, dict) else type(data).__name__
-        raise ValueError(f"`path`: expected a study results file of format {RESULTS_FORMAT!r}, got {got!r} in {str(p)!r}")
-    missing = [k for k in _RESULT_KEYS if k not in data]
-    if missing:
-        raise ValueError(f"`path`: the study results in {str(p)!r} lack {', '.join(missing)}")
-    return {k: v for k, v in data.items() if k != "format"}
-
-
-def study_row(result: dict[str, Any], *, method: str, factor: str | None = None, value: float | None = None) -> dict[str, Any]:
-    """One method's row of a study result: at a sweep level (`factor` = `value`, the value in display units), or in the realistic cell.
-
-    `factor` None gives the realistic cell; ``factor="nominal"`` the nominal cell (any factor at its nominal level).
-    """
-    if factor is None:
-        rows = [r for r in result["realistic"] if r["method"] == method]
-    else:
-        if factor == "nominal":
-            factor, value = "pixel_sigma_px", result["nominal"]["pixel_sigma_px"]
-        if value is None:
-            raise ValueError(f"`value`: expected a level of {factor!r} (display units), got None")
-        rows = [r for r in result["sweeps"] if r["factor"] == factor and r["method"] == method and np.isclose(r["display_value"], value)]
-    if not rows:
-        levels = sorted({r["display_value"] for r in result["sweeps"] if r["factor"] == factor})
-        raise ValueError(f"`method`, `factor`, `value`: no row for {method!r} at {factor} = {value!r} in this result "
-                         f"(methods {', '.join(result.get('methods', STUDY_METHODS))}; levels of {factor}: {levels})")
-    return rows[0]
-
-
-#: The RMS quantities of a method's row compared by :func:`agreement`.
-AGREEMENT_QUANTITIES = ("rotation_deg", "translation_mm", "task_mm")
-
-
-def agreement(result: dict[str, Any], reference: dict[str, Any]) -> list[dict[str, Any]]:
-    """Every point of `result` against the same point of `reference` (two study results; e.g. quick and full).
-
-    A point is one statistic with its bootstrap 95 % interval: the RMS of each of
-    :data:`AGREEMENT_QUANTITIES` per sweep level and method and in the realistic cell, and the
-    medians of the Table 1 emulation, and the same RMS of the headline rows (:func:`run_headline_cell`)
-    where both results have them.  For each: the difference and ``ratio`` = |difference| /
-    root-sum-square of the two intervals' half-widths — at most 1 when the two agree within their
-    combined 95 % interval (for independent estimates, ≈ 5 % of points exceed 1 by chance).
-    Points missing from `reference` (a level it does not have) are skipped; a point with no
-    interval (every trial failed) in either is compared only if both are None.
-    """
-    def key(r: dict[str, Any]) -> tuple:
-        return (r["factor"], float(r["value"]), r["method"])
-
-    ref_rows = {key(r): r for r in reference["sweeps"]}
-    pairs = [(f"{r['factor']}={r['display_value']:g} {r['method']}", r, ref_rows[key(r)]) for r in result["sweeps"] if key(r) in ref_rows]
-    ref_real = {r["method"]: r for r in reference["realistic"]}
-    pairs += [(f"realistic {r['method']}", r, ref_real[r["method"]]) for r in result["realistic"] if r["method"] in ref_real]
-    for cell in HEADLINE_CELLS:  # results written before the headline rows have none
-        ref_head = {(r["method"], r["design"]): r for r in reference.get("headline", {}).get(cell, [])}
-        pairs += [(f"{cell} {r['method']} {r['design']}", r, ref_head[(r["method"], r["design"])])
-                  for r in result.get("headline", {}).get(cell, []) if (r["method"], r["design"]) in ref_head]
-    points = [(where, q, "rms", a[q], b[q]) for where, a, b in pairs for q in AGREEMENT_QUANTITIES]
-    points += [("table1", q, "median", result["table1"][q], reference["table1"][q]) for q in result["table1"]
-               if isinstance(result["table1"][q], dict) and "median" in result["table1"][q] and q in reference["table1"]]
-    out = []
-    for where, quantity, stat, a, b in points:
-        x, y, ca, cb = a[stat], b[stat], a[stat + "_ci"], b[stat + "_ci"]
-        if x is None or y is None or ca is None or cb is None:
-            ratio = 0.0 if (x is None) == (y is None) else float("inf")
-            out.append({"where": where, "quantity": quantity, "statistic": stat, "value": x, "reference": y, "difference": None,
-                        "allowed": None, "ratio": ratio})
-            continue
-        allowed = float(np.hypot((ca[1] - ca[0]) / 2, (cb[1] - cb[0]) / 2))
-        d = x - y
-        out.append({"where": where, "quantity": quantity, "statistic": stat, "value": x, "reference": y, "difference": d,
-                    "allowed": allowed, "ratio": abs(d) / allowed if allowed > 0 else (0.0 if d == 0 else float("inf"))})
-    return out
-
-
 def table1_emulation(scene: Scene, noise: NoiseModel, *, trials: int, seed: int) -> dict[str, Any]:
     """What the paper's Table 1 check would print for the paper's design, next to the true error of X.
 
@@ -535,6 +297,25 @@ def table1_emulation(scene: Scene, noise: NoiseModel, *, trials: int, seed: int)
     does, the largest |entry| of the rotation blocks and of the translation columns.  Also, per
     trial, the translation maximum over the rotation maximum (mm per unit entry), and the fractions
     of trials that print a translation as small as the paper's or a rotation entry as large.
+
+    Parameters
+    ----------
+    scene : Scene
+        The paper's scene (:func:`~handeye.world.scene.paper_scene`).
+    noise : NoiseModel
+        The error sources of every image and pose (the study uses :data:`~handeye.experiments.noise.REALISTIC`).
+    trials : int
+        Monte Carlo trials.
+    seed : int
+        The trials draw from ``default_rng([seed, 7])``, the bootstrap of the summaries from ``[seed, 98]``.
+
+    Returns
+    -------
+    dict
+        Summaries (:func:`~handeye.experiments.trials.summarise_errors`: median, RMS, p95 with
+        bootstrap intervals [1]_) of the check's largest rotation entry and translation (mm), of the
+        true rotation (deg) and translation (mm) error of X and of their ratio per trial; the two
+        fractions; and ``paper_printed``, what Table 1 prints.
     """
     rng = np.random.default_rng([seed, 7])
     design = translation_design(scene, 3)
@@ -570,43 +351,13 @@ def table1_emulation(scene: Scene, noise: NoiseModel, *, trials: int, seed: int)
             "paper_printed": printed}
 
 
-def format_study(result: dict[str, Any]) -> str:
-    """Plain-text summary: RMS rotation, then RMS translation, per factor level and method; the realistic cell, Table 1.
-
-    The tables fit :data:`~handeye.core.console.WIDTH` columns (one quantity per table); the sentences wrap.
-    """
-    methods = list(STUDY_METHODS)
-    widths = [max(len(m), 7) for m in methods]
-    cells = list(dict.fromkeys((r["factor"], r["display_value"]) for r in result["sweeps"]))
-    label = lambda f: f.replace("_rad", "_deg")  # noqa: E731 - the jitter is shown in degrees
-    lines = [f"handeye study ({result['preset']}: {result['trials']} trials per point, seed {result['seed']})"]
-    for quantity, title, digits in (("rotation_deg", "RMS rotation error of X (deg)", 3), ("translation_mm", "RMS translation error of X (mm)", 2)):
-        lines += ["", f"{title}, one factor varied, the others nominal:",
-                  f"{'factor':24s} {'value':>8s}" + "".join(f" {m:>{w}s}" for m, w in zip(methods, widths))]
-        for factor, value in cells:
-            rows = {r["method"]: r for r in result["sweeps"] if r["factor"] == factor and r["display_value"] == value}
-            f = lambda r: "—" if r[quantity]["rms"] is None else f"{r[quantity]['rms']:.{digits}f}"  # noqa: E731
-            lines.append(f"{label(factor):24s} {value:8g}" + "".join(f" {f(rows[m]):>{w}s}" for m, w in zip(methods, widths)))
-    if result.get("skipped"):
-        lines += ["", "levels skipped:"] + [f"{label(s['factor']):24s} {s['display_value']:8g} {s['reason']}" for s in result["skipped"]]
-    lines += ["", "realistic cell (every source at once): " + ", ".join(
-        f"{r['method']} {r['rotation_deg']['rms']:.3f}° / {r['translation_mm']['rms']:.2f} mm" for r in result["realistic"])]
-    head = result.get("headline")
-    if head:
-        lines += ["", f"{head['method']} against the full-model bound (RMS / bound, bootstrap 95 % interval; "
-                  f"{head['method']}: headline cells only, its cost per trial):"]
-        ratio = lambda q: "—" if q["value"] is None else f"{q['value']:.2f} [{q['ci'][0]:.2f}, {q['ci'][1]:.2f}]"  # noqa: E731
-        num = lambda x, f: "—" if x is None else format(x, f)  # noqa: E731
-        for cell in HEADLINE_CELLS:
-            for r in head.get(cell, []):
-                lines.append(f"  {cell:9s} {r['design']:12s} rotation    {num(r['rotation_deg']['rms'], '.4f')}° "
-                             f"(bound {num(r['rotation_bound_deg'], '.4f')}°, {ratio(r['rotation_rms_over_bound'])})"
-                             + (f", {r['failures']} failed" if r["failures"] else ""))
-                lines.append(f"  {'':9s} {'':12s} translation {num(r['translation_mm']['rms'], '.2f')} mm "
-                             f"(bound {num(r['translation_bound_mm'], '.2f')} mm, {ratio(r['translation_rms_over_bound'])})")
-    t = result["table1"]
-    lines += ["", "Table 1 emulated (the paper's check on the paper's design, realistic noise):",
-              f"  largest |rotation entry| of err: median {t['check_max_rotation_entry']['median']:.4f} (paper prints {t['paper_printed']['max_rotation_entry']})",
-              f"  largest |translation| of err: median {t['check_max_translation_mm']['median']:.2f} mm (paper prints {t['paper_printed']['max_translation_mm']} mm)",
-              f"  true error of X meanwhile: median {t['true_rotation_error_deg']['median']:.2f}°, {t['true_translation_error_mm']['median']:.1f} mm"]
-    return fit_width("\n".join(lines))
+#: The names of this module and those it re-exports from :mod:`~handeye.experiments.study_cells` and
+#: :mod:`~handeye.experiments.study_results` (the old paths of notebooks, docs and the command line).
+__all__ = [
+    "run_cell", "run_headline_cell", "run_study", "table1_emulation",
+    "PAPER_BOARD_DISTANCE_MM", "StudyCell", "NOISE_FACTORS", "DESIGN_FACTORS", "NOMINAL_CELL", "REALISTIC_CELL", "STUDY_METHODS",
+    "SWEEPS_FULL", "SWEEPS_QUICK", "PRESETS", "HEADLINE_METHOD", "HEADLINE_CELLS", "MOVE_SIGNS", "display_value", "cells_of",
+    "scene_at_distance", "translation_design_in_view", "moves_from_design", "designs_for", "held_out_points", "task_error_mm",
+    "provenance", "RESULTS_FORMAT", "committed_results_path", "COMMITTED_SEED", "COMMITTED_COMMAND", "results_text",
+    "save_results", "load_results", "study_row", "AGREEMENT_QUANTITIES", "agreement", "format_study",
+]
