@@ -14,7 +14,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from handeye.calibration import estimators, methods, observability, solvers
+from handeye.calibration import consistency, estimators, methods, observability, solvers
 from handeye.calibration.opencv_compat import calibrate_hand_eye
 from handeye.core import validation
 from handeye.core.transforms import invert_transforms
@@ -220,7 +220,7 @@ def test_one_ba_reprojection_solve_checks_the_poses_and_makes_the_observability_
         checked.append(name)
         return real_check(Ts, name, **kw)
 
-    for module in (solvers, calibrate):
+    for module in (solvers, consistency, calibrate):
         monkeypatch.setattr(module, "observability_report", spy)
     for module in (solvers, methods, estimators, observability):
         monkeypatch.setattr(module, "check_transforms", check_spy)
