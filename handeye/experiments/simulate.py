@@ -144,6 +144,18 @@ def corner_error_summary(result: SimulationResult) -> list[dict[str, float]]:
 
     A non-zero mean or radial component is a *systematic* error within the view, which i.i.d.
     noise of the same RMS does not have; PnP turns a scale bias into a depth error of the board.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A run of :func:`simulate_protocol` (its measured and true corners and extrinsics).
+
+    Returns
+    -------
+    list of dict
+        Per view ``{"view": "W1"…, "rms_px", "mean_u_px", "mean_v_px", "radial_px", "depth_error_mm"}``:
+        the radial mean is the corner error's mean component away from the view's corner centroid (px), the
+        depth error the measured minus the true board depth, camera z (mm).
     """
     rows = []
     for k, (c, t, W, Wt) in enumerate(zip(result.corners, result.corners_true, result.Ts_target2cam, result.Ts_target2cam_true)):
@@ -184,6 +196,18 @@ def protocol_design(scene: Scene, move_mm: tuple[float, float]) -> Design:
 
     The poses are realised by inverse kinematics along straight lines and checked by forward kinematics.
 
+    Parameters
+    ----------
+    scene : Scene
+        The paper's scene (its arm, joint angles at A, X, board and camera).
+    move_mm : (float, float)
+        Lengths of the two moves, mm (the paper's: :data:`~handeye.paper.data.PAPER_MOVES_MM`).
+
+    Returns
+    -------
+    Design
+        The three commanded poses ``Ts_gripper2base`` (gripper → base, mm) and the scene's truth.
+
     Notes
     -----
     These are the moves of the *base-axis* reading of the paper's a = [0 1 0], a′ = [1 0 0]
@@ -203,7 +227,25 @@ def protocol_design(scene: Scene, move_mm: tuple[float, float]) -> Design:
 
 
 def calibrate_camera(scene: Scene, config: SimulationConfig, *, rng: np.random.Generator) -> tuple[PinholeCamera, float | None]:
-    """The intrinsics the protocol uses: a Zhang calibration from `config.n_calibration_views` views, or the truth."""
+    """The intrinsics the protocol uses: a Zhang calibration from `config.n_calibration_views` views, or the truth.
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene whose camera and board are imaged.
+    config : SimulationConfig
+        ``intrinsics`` (``"zhang"`` or ``"true"``), ``n_calibration_views``, ``corners`` (rendered or
+        projected) and the pixel noise.
+    rng : numpy.random.Generator
+        The source of the calibration views, the rendering noise and the corner noise.
+
+    Returns
+    -------
+    camera : PinholeCamera
+        The calibrated intrinsics (the true ones with ``intrinsics="true"``).
+    rms_px : float or None
+        The calibration's RMS reprojection error, px; None for the true intrinsics.
+    """
     if config.intrinsics == "true":
         return scene.camera, None
     views = random_calibration_views(scene, config.n_calibration_views, rng=rng)
@@ -216,7 +258,22 @@ def calibrate_camera(scene: Scene, config: SimulationConfig, *, rng: np.random.G
 
 
 def simulate_protocol(config: SimulationConfig, *, rng: np.random.Generator, scene: Scene | None = None) -> SimulationResult:
-    """Run the paper's protocol once in the simulated scene (see the module docstring)."""
+    """Run the paper's protocol once in the simulated scene (see the module docstring).
+
+    Parameters
+    ----------
+    config : SimulationConfig
+        The moves, the noise, how corners and intrinsics are obtained, the orthonormalisation.
+    rng : numpy.random.Generator
+        The source of every random draw of the run.
+    scene : Scene, optional
+        The scene (default :func:`~handeye.world.scene.paper_scene` with ``config.distortion``).
+
+    Returns
+    -------
+    SimulationResult
+        Truth, measurements and the paper's estimate of X (``T_gripper2cam``).
+    """
     scene = scene or paper_scene(distortion=config.distortion)
     design = protocol_design(scene, config.move_mm)
     design.check_in_view()
@@ -244,7 +301,24 @@ def simulate_protocol(config: SimulationConfig, *, rng: np.random.Generator, sce
 
 
 def protocol_monte_carlo(config: SimulationConfig, *, trials: int, rng: np.random.Generator, scene: Scene | None = None) -> tuple[Array, Array]:
-    """Rotation (deg) and translation (mm) errors of X over `trials` runs of the protocol, shape (trials,) each."""
+    """Rotation (deg) and translation (mm) errors of X over `trials` runs of the protocol.
+
+    Parameters
+    ----------
+    config : SimulationConfig
+        The settings of every run.
+    trials : int
+        Runs (≥ 1).
+    rng : numpy.random.Generator
+        The source of every run's draws, in turn.
+    scene : Scene, optional
+        As for :func:`simulate_protocol`.
+
+    Returns
+    -------
+    rotation_deg, translation_mm : ndarray, shape (trials,)
+        Each run's rotation error (deg) and translation error (mm) of X.
+    """
     if isinstance(trials, bool) or not isinstance(trials, (int, np.integer)) or trials < 1:
         raise ValueError(f"`trials`: expected a whole number ≥ 1, got {trials!r}")
     scene = scene or paper_scene(distortion=config.distortion)
@@ -253,7 +327,18 @@ def protocol_monte_carlo(config: SimulationConfig, *, trials: int, rng: np.rando
 
 
 def check_move(move_mm: Any) -> tuple[float, float]:
-    """Parse ``--move-mm`` (one length for both moves, or two)."""
+    """Parse ``--move-mm`` (one length for both moves, or two).
+
+    Parameters
+    ----------
+    move_mm : float or sequence of float
+        One length for both moves, or the two lengths, mm; finite and non-zero.
+
+    Returns
+    -------
+    (float, float)
+        The lengths along a and a', mm.
+    """
     v = np.atleast_1d(np.asarray(move_mm, dtype=float))
     if v.size == 1:
         v = np.repeat(v, 2)

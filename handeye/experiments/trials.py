@@ -39,6 +39,16 @@ def worker_pool(workers: int) -> Iterator[Executor | None]:
 
     The workers ignore Ctrl-C; on any error in the parent the trials not yet started are cancelled, and on Ctrl-C
     the workers are stopped at once (so that the command ends in a moment, not when the running trials end).
+
+    Parameters
+    ----------
+    workers : int
+        Processes (≥ 1); 1 runs the trials in this process.
+
+    Yields
+    ------
+    Executor or None
+        The pool, or None for one worker (what :func:`run_trials` takes as `pool`).
     """
     if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
         raise ValueError(f"`workers`: expected a whole number ≥ 1, got {workers!r}")
@@ -66,7 +76,23 @@ def run_trials(trial: Callable[[Job], Result], jobs: Sequence[Job], *, pool: Exe
                desc: str = "trials") -> list[Result]:
     """``[trial(job) for job in jobs]``, in order, in `pool` if given (and worth it), with a progress bar.
 
-    `trial` must be a module-level function (it is pickled to the worker processes).
+    Parameters
+    ----------
+    trial : callable
+        One trial, job → result; a module-level function (it is pickled to the worker processes).
+    jobs : sequence
+        The jobs, each everything a trial needs (seeds included: the results do not depend on the pool).
+    pool : Executor, optional
+        From :func:`worker_pool`; None (or fewer than :data:`MIN_JOBS_FOR_POOL` jobs) runs them here.
+    progress : bool
+        A progress bar on stderr.
+    desc : str
+        The progress bar's label.
+
+    Returns
+    -------
+    list
+        The results, in the order of `jobs`.
     """
     jobs = list(jobs)
     if pool is None or len(jobs) < MIN_JOBS_FOR_POOL:
@@ -91,7 +117,19 @@ def _run_chunk(trial: Callable[[Job], Result], jobs: Sequence[Job]) -> list[Resu
 
 
 def errors_deg_mm(estimate: ArrayLike, truth: ArrayLike) -> tuple[float, float]:
-    """(rotation error in degrees, translation error in mm) of `estimate` against `truth`; NaN if not finite."""
+    """(rotation error in degrees, translation error in mm) of `estimate` against `truth`; NaN if not finite.
+
+    Parameters
+    ----------
+    estimate, truth : array_like, shape (4, 4)
+        The estimated and the true transform, same frames (e.g. X, gripper → camera), mm.
+
+    Returns
+    -------
+    rotation_deg, translation_mm : float
+        Angle of the rotation error (:func:`~handeye.core.metrics.x_error`), degrees, and the
+        distance between the translations, mm; both NaN when `estimate` is not finite.
+    """
     E = np.asarray(estimate, dtype=float)
     if not np.all(np.isfinite(E)):
         return float("nan"), float("nan")
@@ -100,12 +138,38 @@ def errors_deg_mm(estimate: ArrayLike, truth: ArrayLike) -> tuple[float, float]:
 
 
 def rms(x: ArrayLike, axis: int = -1) -> Array:
-    """Root mean square along `axis`."""
+    """Root mean square along `axis`.
+
+    Parameters
+    ----------
+    x : array_like
+        The values.
+    axis : int
+        The axis reduced.
+
+    Returns
+    -------
+    ndarray
+        ``√mean(x²)`` along `axis`.
+    """
     return np.sqrt(np.mean(np.square(x), axis=axis))
 
 
 def p95(x: ArrayLike, axis: int = -1) -> Array:
-    """95th percentile along `axis`."""
+    """95th percentile along `axis`.
+
+    Parameters
+    ----------
+    x : array_like
+        The values.
+    axis : int
+        The axis reduced.
+
+    Returns
+    -------
+    ndarray
+        The 95th percentile (numpy's linear interpolation) along `axis`.
+    """
     return np.percentile(x, 95, axis=axis)
 
 
@@ -115,8 +179,30 @@ STATISTICS: dict[str, Callable[..., Array]] = {"median": np.median, "rms": rms, 
 def summarise_errors(values: ArrayLike, *, rng: np.random.Generator, n_boot: int = 300) -> dict[str, Any]:
     """Median, RMS and 95th percentile of the finite `values`, each with a bootstrap 95 % interval.
 
-    Returns ``{"median", "median_ci", "rms", "rms_ci", "p95", "p95_ci", "n"}``: a statistic is None
-    when no finite value remains, an interval when fewer than two do; ``n`` counts the finite values.
+    The intervals are percentile bootstrap intervals [1]_ [2]_: `n_boot` resamples with replacement of
+    the finite values, the 2.5th and 97.5th percentiles of the statistic over them.
+
+    Parameters
+    ----------
+    values : array_like
+        The errors (any shape, flattened); NaN and inf (failed trials) are left out.
+    rng : numpy.random.Generator
+        The source of the resamples.
+    n_boot : int
+        Bootstrap resamples.
+
+    Returns
+    -------
+    dict
+        ``{"median", "median_ci", "rms", "rms_ci", "p95", "p95_ci", "n"}``: a statistic is None
+        when no finite value remains, an interval when fewer than two do; ``n`` counts the finite values.
+
+    References
+    ----------
+    .. [1] B. Efron, "Bootstrap methods: another look at the jackknife," *The Annals of Statistics*,
+       vol. 7, no. 1, pp. 1–26, 1979.
+    .. [2] B. Efron and R. J. Tibshirani, *An Introduction to the Bootstrap*, Chapman & Hall, 1993,
+       ch. 13 (the percentile interval).
     """
     x = np.asarray(values, dtype=float).ravel()
     x = x[np.isfinite(x)]
