@@ -217,18 +217,15 @@ def board_on_gripper_consistency(*, Ts_gripper2base: ArrayLike, T_cam2base: Arra
 
     Parameters
     ----------
-    Ts_gripper2base : array_like, shape (n, 4, 4)
-        Gripper → base, mm.
     T_cam2base : array_like, shape (4, 4)
         Camera → base (OpenCV's eye-to-hand result), mm.
-    Ts_target2cam : array_like, shape (n, 4, 4)
-        Board → camera, mm.
+    Ts_gripper2base, Ts_target2cam
+        As for :func:`board_consistency`.
 
     Returns
     -------
     spread_mm, spread_deg : float
-        RMS distance of the board origin from its mean position on the gripper (mm) and RMS angle
-        of its orientation from the chordal mean (degrees), across the n views.
+        The scatter of the board's pose on the gripper, as :func:`board_consistency` measures it in the base.
     """
     G, W = _checked_lists(Ts_gripper2base, Ts_target2cam)
     return pose_spread(invert_transforms(G) @ check_transform(T_cam2base, "T_cam2base", atol=POSE_ATOL) @ W)

@@ -154,12 +154,13 @@ def table_rows(result: dict[str, Any], cell: str, *, quantity: str = "rotation_d
 def share_rows(result: dict[str, Any], cell: str) -> list[dict[str, Any]]:
     """Each row's variance shares of the full-model bound, in % (rotation / translation), one column per source.
 
+    The shares are :func:`~handeye.calibration.full_model.variance_shares`: each source's term of the
+    bound's covariance, its trace over the rotation (translation) block; a column sums to 100 %.
+
     Parameters
     ----------
-    result : dict
-        An achievable-accuracy table (:func:`~handeye.experiments.planning_table.achievable_table`).
-    cell : str
-        A noise cell of `result` (``"nominal"``, ``"realistic"``).
+    result, cell : dict, str
+        The table and the noise cell whose shares are shown (as for :func:`table_rows`).
 
     Returns
     -------
@@ -175,10 +176,8 @@ def advice_rows(result: dict[str, Any], cell: str) -> list[dict[str, Any]]:
 
     Parameters
     ----------
-    result : dict
-        An achievable-accuracy table (:func:`~handeye.experiments.planning_table.achievable_table`).
-    cell : str
-        A noise cell of `result` (``"nominal"``, ``"realistic"``).
+    result, cell
+        The table and the noise cell whose advice is shown (as for :func:`table_rows`).
 
     Returns
     -------
@@ -202,10 +201,8 @@ def efficiency_range(result: dict[str, Any], cell: str, method: str = "ba_full")
 
     Parameters
     ----------
-    result : dict
-        An achievable-accuracy table (:func:`~handeye.experiments.planning_table.achievable_table`).
-    cell : str
-        A noise cell of `result` (``"nominal"``, ``"realistic"``).
+    result, cell
+        The table and the noise cell whose rows are compared with their bounds (as for :func:`table_rows`).
     method : str
         A method of the table's rows (rows without it are left out).
 
@@ -229,10 +226,8 @@ def bound_coverage(result: dict[str, Any], cell: str, method: str = "ba_full") -
 
     Parameters
     ----------
-    result : dict
-        An achievable-accuracy table (:func:`~handeye.experiments.planning_table.achievable_table`).
-    cell : str
-        A noise cell of `result` (``"nominal"``, ``"realistic"``).
+    result, cell
+        The table and the noise cell whose intervals are checked (as for :func:`table_rows`).
     method : str
         A method every row of the cell ran.
 
@@ -261,10 +256,8 @@ def translations_against_rotations(result: dict[str, Any], cell: str, *, views: 
 
     Parameters
     ----------
-    result : dict
-        An achievable-accuracy table (:func:`~handeye.experiments.planning_table.achievable_table`).
-    cell : str
-        A noise cell of `result` (``"nominal"``, ``"realistic"``).
+    result, cell
+        The table and the noise cell compared (as for :func:`table_rows`).
     views : int
         Views of the rotation design compared against (one of
         :data:`~handeye.experiments.planning_table.ROTATION_VIEWS`).

@@ -32,6 +32,8 @@ PAPER_BOARD_DISTANCE_MM = 1254.218
 class StudyCell:
     """One cell of the study: a noise model and the design settings.
 
+    A factor of the study (:meth:`with_factor`) is a field of `noise` or one of the design settings.
+
     Attributes
     ----------
     noise : NoiseModel

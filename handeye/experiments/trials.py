@@ -160,10 +160,8 @@ def p95(x: ArrayLike, axis: int = -1) -> Array:
 
     Parameters
     ----------
-    x : array_like
-        The values.
-    axis : int
-        The axis reduced.
+    x, axis
+        As for :func:`rms`.
 
     Returns
     -------
