@@ -82,7 +82,7 @@ class Protocol:
         return len(self.design.Ts_gripper2base)
 
 
-def design_with_optical_axis_move(design: Design, move_mm: float = 40.0) -> Design:
+def design_with_optical_axis_move(design: Design, move_mm: float = OPTICAL_AXIS_MOVE_MM) -> Design:
     """`design` plus one more view after a move of `move_mm` along the camera's optical axis (towards the board).
 
     Parameters
