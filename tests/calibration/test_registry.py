@@ -15,7 +15,7 @@ from handeye.core.metrics import x_error
 from handeye.core.setups import EYE_IN_HAND, setup_named
 from handeye.core.transforms import invert_transforms
 from handeye.core.validation import MethodRefused
-from handeye.experiments import compare, designs, planning, study
+from handeye.experiments import compare, designs, planning, planning_table, study
 from handeye.experiments.noise import NOMINAL, random_measurements
 from handeye.realdata import calibrate
 from handeye.world.camera import Checkerboard, project_points
@@ -125,7 +125,7 @@ def test_a_registered_method_runs_in_the_studys_trials(monkeypatch):
 
 
 def test_a_registered_method_runs_in_the_achievable_table(monkeypatch):
-    monkeypatch.setattr(planning, "TABLE_METHODS", {k: v + ("toy_park",) for k, v in planning.TABLE_METHODS.items()})
+    monkeypatch.setattr(planning_table, "TABLE_METHODS", {k: v + ("toy_park",) for k, v in planning_table.TABLE_METHODS.items()})
     with registry.registered(_toy()):
         result = planning.achievable_table(noise_cells={"nominal": NOMINAL}, trials=2, workers=1)
     for row in result["cells"]["nominal"]["rows"]:
