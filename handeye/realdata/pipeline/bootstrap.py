@@ -1,0 +1,153 @@
+"""Step 8 of ``calibrate``, its second estimate: the answer's 1σ per axis from a bootstrap over views of the
+recommended method (:func:`uncertainty_from_bootstrap`), with the degrees of freedom of that σ
+(:func:`bootstrap_dof`), and the warning when the bootstrap leaves the touch's error out (:func:`touch_warning`).
+Rotations in degrees per axis, translations in mm.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...calibration.full_model import FullModelPriors
+from ...calibration.names import TRANSLATION_METHODS
+from ...core.metrics import x_error
+from ...core.validation import Array, MethodRefused
+from ...world.camera import PinholeCamera
+from ..dataset import Dataset
+from .fitting import FULL_BA, ROBUST_BA, solve
+from .records import View, WarningRecord
+from .uncertainty import Sigma, sigma_multiplier
+
+
+def bootstrap_dof(n_views: int, resamples: int) -> float:
+    """Degrees of freedom of a bootstrap σ from `resamples` refits over `n_views` views.
+
+    Two independent errors: the views are one sample of n (the bootstrap's σ² scatters like a sample variance,
+    ν = n − 1) and B resamples estimate its σ² with the scatter of ν = B − 1.  Their relative variances add,
+    2/ν = 2/(n − 1) + 2/(B − 1) (Satterthwaite, first order).  On the simulated data sets the bootstrap σ of one
+    axis varied by 35 % (coefficient of variation) over ten seeded 8-view runs, 20 resamples each: ν ≈ 4 against
+    the 5.1 this gives (tests/realdata/test_calibrate_coverage.py).
+
+    Parameters
+    ----------
+    n_views : int
+        Views resampled (≥ 2).
+    resamples : int
+        Successful refits (≥ 2).
+
+    Returns
+    -------
+    float
+        ν = 1 / (1/(n − 1) + 1/(B − 1)).
+
+    References
+    ----------
+    Satterthwaite, F. E. (1946). An approximate distribution of estimates of variance components. Biometrics
+    Bulletin 2(6), 110–114.
+    """
+    if n_views < 2 or resamples < 2:
+        raise ValueError(f"`n_views`, `resamples`: expected at least 2 of each, got {n_views!r} and {resamples!r}")
+    return 1.0 / (1.0 / (n_views - 1) + 1.0 / (resamples - 1))
+
+
+def uncertainty_from_bootstrap(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View], camera: PinholeCamera,
+                               T_ref: Array, rng: np.random.Generator, resamples: int = 100,
+                               p_touch_base_mm: Array | None = None, touch_sigma_mm: float | None = None,
+                               board_ref: Array | None = None, priors: FullModelPriors | None = None) -> Sigma:
+    """1σ of ``T_cam2mount`` per axis from refitting `name` on views resampled with replacement.
+
+    For the paper's methods (:data:`~handeye.calibration.names.TRANSLATION_METHODS`), which take the
+    translation from the touched origin, each resample also redraws the touch, ``p_touch_base_mm + σ·N(0, I₃)``
+    with σ = `touch_sigma_mm` (``[touch] sigma_mm``): resampling views alone keeps the one touch, and its error,
+    in every resample, so the spread would leave out the error that dominates the translation.  Without a
+    declared σ the touch is kept fixed and the source says so.  They also read *moves* between views, and a view
+    drawn twice is a move of length zero: their resamples keep each drawn view once (on average 63 % of the
+    views, in their order).  The paper's own method and ``paper_polar`` use the first two moves of whatever views
+    they get, so each resample shows them a different pair of moves — the scatter of their answer over the
+    design's moves, which resampling with repeats hid (tests/realdata/test_calibrate_coverage.py: with repeats and a
+    fixed touch, 8 of 10 seeded runs covered the truth, the misses both paper_polar's; now all 10).
+
+    Parameters
+    ----------
+    name : str
+        The method refitted.
+    setup : str
+        ``"eye_in_hand"`` or ``"eye_to_hand"``.
+    Ts_gripper2base : ndarray, shape (n, 4, 4)
+        The views' robot poses, gripper → base, mm.
+    views : list of View
+        The n used views.
+    camera : PinholeCamera
+        The intrinsics.
+    T_ref : ndarray, shape (4, 4)
+        The all-views answer ``T_cam2mount`` (mm) the resamples' errors are measured from.
+    rng : numpy.random.Generator
+        Draws the resamples (and the touches).
+    resamples : int
+        Refits drawn.
+    p_touch_base_mm : ndarray, shape (3,), optional
+        The touched board origin in the base frame, mm.
+    touch_sigma_mm : float, optional
+        Its declared 1σ per axis, mm.
+    board_ref : ndarray, shape (4, 4), optional
+        The all-views board in its holder frame (mm): with `T_ref`, the bundle adjustments' start.
+    priors : FullModelPriors, optional
+        ``ba_full``'s priors.
+
+    Returns
+    -------
+    Sigma
+        1σ per axis (deg, mm, ``ddof=1`` over the successful refits) with ``dof`` (:func:`bootstrap_dof`) and
+        ``k_sigma``; no σ when fewer than 2 refits succeeded.
+    """
+    n, errs, failed = len(views), [], 0
+    uses_touch = name in TRANSLATION_METHODS and p_touch_base_mm is not None
+    redraw = uses_touch and touch_sigma_mm is not None and touch_sigma_mm > 0
+    for _ in range(resamples):
+        pick = np.sort(rng.integers(0, n, n))
+        if name in TRANSLATION_METHODS:
+            pick = np.unique(pick)  # a repeated view is a zero-length move, which the paper's methods cannot use
+        touch = p_touch_base_mm + touch_sigma_mm * rng.standard_normal(3) if redraw else p_touch_base_mm
+        try:
+            T, _ = solve(name, setup=setup, Ts_gripper2base=Ts_gripper2base[pick], views=[views[i] for i in pick], camera=camera,
+                         p_touch_base_mm=touch, priors=priors,
+                         init=(T_ref, board_ref) if name in (ROBUST_BA, FULL_BA) and board_ref is not None else None)
+        except (MethodRefused, np.linalg.LinAlgError):  # a resample the method declines, or a singular one; a defect propagates
+            failed += 1
+            continue
+        errs.append(x_error(estimate=T, truth=T_ref))
+    if len(errs) < 2:
+        return Sigma(None, None, f"bootstrap over views: {failed} of {resamples} failed")
+    errs = np.array(errs)
+    dof = bootstrap_dof(n, len(errs))
+    touch_note = ""
+    if uses_touch:
+        touch_note = (f"; the touched origin redrawn with its declared σ = {touch_sigma_mm:g} mm per axis" if redraw else
+                      "; the touched origin kept fixed (no [touch] sigma_mm declared): its error is not included")
+    return Sigma(rotation_deg=np.degrees(errs[:, :3].std(axis=0, ddof=1)), translation_mm=errs[:, 3:].std(axis=0, ddof=1),
+                 source=f"bootstrap over views ({len(errs)} resamples of {n} views with {name}; {failed} degenerate resamples dropped{touch_note})",
+                 dof=dof, k_sigma=sigma_multiplier(dof))
+
+
+def touch_warning(recommended: str, dataset: Dataset) -> WarningRecord | None:
+    """A warning when the recommended method reads the touched origin and the touch's σ is not declared, else None.
+
+    Parameters
+    ----------
+    recommended : str
+        The recommended method.
+    dataset : Dataset
+        Its ``[touch] sigma_mm``.
+
+    Returns
+    -------
+    WarningRecord or None
+        Code ``touch-sigma-missing``.
+    """
+    if recommended not in TRANSLATION_METHODS or dataset.touch_sigma_mm is not None:
+        return None
+    return WarningRecord("touch-sigma-missing", f"uncertainty: {recommended} takes X's translation from the touched origin, whose error is "
+                         "not in the bootstrap: declare it as [touch] sigma_mm (1σ per axis, mm)", {"method": recommended})
+
+
+__all__ = ["bootstrap_dof", "touch_warning", "uncertainty_from_bootstrap"]

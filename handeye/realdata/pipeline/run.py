@@ -1,0 +1,168 @@
+"""The ``calibrate`` pipeline itself: its stages in order, and nothing else (each stage lives in its own module,
+and returns its results and its warnings).
+
+measurement → conventions → design checks → the methods, cross-validated → ``ba_full``'s robot-pose corrections →
+the recommendation and the outlier views → the uncertainty → :class:`~handeye.realdata.pipeline.report.CalibrationResult`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from ...calibration.names import SOLVERS, TRANSLATION_METHODS
+from ...calibration.observability import observability_report
+from ...core.console import progress_bar
+from ...core.setups import setup_named
+from ..dataset import Dataset
+from .bootstrap import touch_warning, uncertainty_from_bootstrap
+from .conventions import ConventionError, check_conventions, convention_message, forced_warning
+from .corrections import correction_warnings, robot_corrections
+from .crossval import CRITERIA, DEFAULT_CRITERION, holdout_outliers, observability_warning, recommend, rotation_richness_warning
+from .fitting import FULL_BA, ROBUST_BA, evaluate
+from .measurement import measure_views
+from .priors import full_model_priors, prior_warnings
+from .report import CalibrationResult
+from .uncertainty import Uncertainty, interval_from, model_uncertainty, sigma_disagreement
+
+
+def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = False, rng: np.random.Generator,
+                      bootstrap: int = 100, criterion: str = DEFAULT_CRITERION, progress: bool = False) -> CalibrationResult:
+    """Run the whole pipeline of :mod:`handeye.realdata.calibrate` on a loaded data set.
+
+    Parameters
+    ----------
+    dataset : Dataset
+        The loaded, validated data set.
+    method : str
+        ``"auto"`` (every applicable method, the recommendation by `criterion`) or one method's name.
+    force : bool
+        Go on when another reading of the poses fits far better (a warning instead of the error).
+    rng : numpy.random.Generator
+        Draws the bootstrap's resamples.
+    bootstrap : int
+        Bootstrap resamples (≥ 2).
+    criterion : str
+        What ``auto`` ranks by (:data:`~handeye.realdata.pipeline.crossval.CRITERIA`): the held-out board-pose
+        error (mm, the default) or the held-out reprojection error (px).
+    progress : bool
+        A bar of the stages on stderr (:func:`handeye.core.console.progress_bar`: only when stderr is a terminal).
+
+    Returns
+    -------
+    CalibrationResult
+        The answer ``T_cam2mount`` (mm) of the recommended method, every method's errors, the uncertainty, the warnings.
+
+    Raises
+    ------
+    ConventionError
+        Another reading of the poses fits far better than the declared one (unless `force`).
+    DegenerateMotionError
+        Fewer than 3 usable views, or no method can be run.
+    """
+    if criterion not in CRITERIA:
+        raise ValueError(f"`criterion`: expected one of {', '.join(CRITERIA)}, got {criterion!r}")
+    if isinstance(bootstrap, bool) or not isinstance(bootstrap, (int, np.integer)) or bootstrap < 2:
+        raise ValueError(f"`bootstrap`: expected a whole number of resamples ≥ 2 (a σ needs two), got {bootstrap!r}")
+    names = method_names(dataset)
+    if method != "auto":
+        if method not in names:
+            raise ValueError(f"`method`: expected 'auto' or one of {', '.join(names)}, got {method!r}")
+        names = [method]
+    # the stages: detection, PnP, conventions, one per method, the robot-pose corrections, the bootstrap
+    with progress_bar(desc="calibrate", total=5 + len(names), unit="step", enabled=progress, leave=False) as bar:
+        return _calibrate_stages(dataset, names, method=method, force=force, rng=rng, bootstrap=bootstrap, criterion=criterion,
+                                 stage=_stage_reporter(bar))
+
+
+def method_names(dataset: Dataset) -> list[str]:
+    """The methods ``calibrate`` runs on `dataset`: the paper's three with a touch (eye-in-hand), OpenCV's seven, the two BAs.
+
+    Parameters
+    ----------
+    dataset : Dataset
+        Its setup and touch.
+
+    Returns
+    -------
+    list of str
+        The methods, in the order they run (a tie in the recommendation goes to the first).
+    """
+    names = list(SOLVERS) + [ROBUST_BA, FULL_BA]
+    if dataset.p_touch_base_mm is not None and setup_named(dataset.setup).touch_possible:
+        names = list(TRANSLATION_METHODS[:3]) + names
+    return names
+
+
+def _stage_reporter(bar: Any) -> Callable[[str | None], None]:
+    """``stage(label)``: the previous stage is done (the bar advances), `label` starts (None: the last one ended)."""
+    started: list[str] = []
+
+    def stage(label: str | None) -> None:
+        if started:
+            bar.update()
+        if label is not None:
+            started.append(label)
+            bar.set_description_str(f"calibrate: {label}")
+
+    return stage
+
+
+def _calibrate_stages(dataset: Dataset, names: list[str], *, method: str, force: bool, rng: np.random.Generator, bootstrap: int,
+                      criterion: str, stage: Callable[[str | None], None]) -> CalibrationResult:
+    """:func:`calibrate_dataset` once its arguments are checked, telling `stage` each step as it starts."""
+    setup, touch = dataset.setup, dataset.p_touch_base_mm
+    measured = measure_views(dataset, stage=stage)
+    used, camera, G = measured.used, measured.camera, measured.Ts_gripper2base
+    warnings = list(measured.warnings)
+    stage("checking the conventions of the poses")
+    conventions = check_conventions(dataset, measured.views, camera)
+    if not conventions["declared_ok"]:
+        if not force:
+            raise ConventionError(convention_message(conventions, dataset))
+        warnings.append(forced_warning(conventions, dataset))
+    report = observability_report(Ts_gripper2base=setup_named(setup).carriers(G))
+    warnings += [w for w in (observability_warning(report), rotation_richness_warning(G, [v.image for v in used])) if w]
+    priors = full_model_priors(dataset, used)  # ba_full's, and the full model's uncertainty whatever the method
+    warnings += prior_warnings(dataset)
+    results = []
+    for m in names:
+        stage(f"{m} and its {len(used)} leave-one-out refits")
+        results.append(evaluate(m, setup=setup, Ts_gripper2base=G, views=used, camera=camera, p_touch_base_mm=touch, priors=priors))
+    stage(f"{FULL_BA}'s robot-pose corrections")
+    full = next((m for m in results if m.name == FULL_BA), None)
+    corrections, correction_flags = None, {}
+    if full is not None and full.fit is not None:
+        corrections = robot_corrections(full.fit, setup=setup, Ts_gripper2base=G, views=used, camera=camera, priors=priors, p_touch_base_mm=touch)
+        correction_flags, found = correction_warnings(corrections)
+        warnings += found
+    recommended, why = recommend(results, criterion=criterion)
+    if method != "auto":
+        attr, label, unit = CRITERIA[criterion]
+        value = getattr(results[0], attr)
+        why = f"{method}: asked for (--method)" + (f"; {label} {value:.2f} {unit} RMS over the left-out views" if value is not None else "")
+    best = next(m for m in results if m.name == recommended)
+    holdout_flags, found = holdout_outliers(best, used)
+    warnings += found
+    for v in used:
+        v.correction_flag, v.holdout_flag = correction_flags.get(v.image), holdout_flags.get(v.image)
+    stage(f"the uncertainty ({bootstrap} bootstrap resamples of {recommended})")
+    model = model_uncertainty(dataset, used, G, camera, priors, full=full)
+    boot = uncertainty_from_bootstrap(recommended, setup=setup, Ts_gripper2base=G, views=used, camera=camera, T_ref=best.T_cam2mount,
+                                      board_ref=best.T_target2holder, rng=rng, resamples=bootstrap, p_touch_base_mm=touch,
+                                      touch_sigma_mm=dataset.touch_sigma_mm, priors=priors)
+    # the full model's σ describes ba_full's answer: the interval around another method's answer is its own bootstrap's
+    uncertainty = Uncertainty(model=model, bootstrap=boot, interval=interval_from(model if recommended == FULL_BA else None, boot))
+    if recommended == FULL_BA:
+        warnings += [w for w in (sigma_disagreement(model, boot),) if w]
+    warnings += [w for w in (touch_warning(recommended, dataset),) if w]
+    stage(None)
+    return CalibrationResult(dataset=dataset, views=measured.views, camera=camera, intrinsics_source=measured.intrinsics_source,
+                             intrinsics_rms_px=measured.intrinsics_rms_px, observability=report, conventions=conventions, methods=results,
+                             recommended=recommended, why=why, uncertainty=uncertainty, warning_records=tuple(warnings),
+                             symmetry_summary=measured.symmetry_summary, robot_corrections=corrections)
+
+
+__all__ = ["calibrate_dataset", "method_names"]
