@@ -11,7 +11,7 @@ The data set is written in a child process (outside the timing, and outside the 
 Stages are timed in CPU seconds (``time.process_time``: every thread of the process, so the figures do not
 depend on what else the machine runs; the total is printed as wall time too, with the machine's load) by wrapping the pipeline's steps (``detect_views``, ``intrinsics_for``, ``check_conventions``,
 ``evaluate`` — one method on all views plus its cross-validation —, ``model_uncertainty``,
-``uncertainty_from_bootstrap``) where :func:`~handeye.realdata.calibrate.calibrate_dataset` looks them up;
+``uncertainty_from_bootstrap``) where :func:`~handeye.realdata.calibrate.calibrate_dataset` looks them up (its stage modules);
 the rest (PnP per view, symmetry resolution, observability) is "other".
 
 With ``--views`` above :data:`MAX_DIRECT` (e.g. the issue's 200) the benchmark times 15 and 30 views and prints
@@ -86,9 +86,13 @@ def calibrate(folder: Path, seed: int, bootstrap: int) -> dict[str, float]:
 
     seconds: dict[str, float] = defaultdict(float)
     per_method: dict[str, float] = {}
-    for name in ("detect_views", "intrinsics_for", "check_conventions", "model_uncertainty", "uncertainty_from_bootstrap"):
-        _timed(cal, name, seconds)
-    evaluate = cal.evaluate
+    from handeye.realdata.pipeline import measurement, run as pipeline
+
+    # wrapped where the pipeline looks each step up (handeye.realdata.pipeline: measurement's steps, then run's)
+    for module, name in ((measurement, "detect_views"), (measurement, "intrinsics_for"), (pipeline, "check_conventions"),
+                         (pipeline, "model_uncertainty"), (pipeline, "uncertainty_from_bootstrap")):
+        _timed(module, name, seconds)
+    evaluate = pipeline.evaluate
 
     def timed_evaluate(name, **kwargs):
         t0 = time.process_time()
@@ -98,7 +102,7 @@ def calibrate(folder: Path, seed: int, bootstrap: int) -> dict[str, float]:
             per_method[name] = time.process_time() - t0
             seconds["evaluate (all views + leave-one-out)"] += per_method[name]
 
-    cal.evaluate = timed_evaluate
+    pipeline.evaluate = timed_evaluate
     cpu0, load0 = _cpu_seconds(), os.getloadavg()[0]
     wall0 = time.perf_counter()
     t0 = time.process_time()
@@ -157,7 +161,7 @@ def _worst_case_bootstrap(cal, dataset, result, seed: int, bootstrap: int, measu
         return
     used = [v for v in result.views if v.used]
     G = np.array(dataset.Ts_gripper2base)[[k for k, v in enumerate(result.views) if v.used]]
-    priors = cal.full_model_priors(dataset, used, [])
+    priors = cal.full_model_priors(dataset, used)
     t0, w0 = time.process_time(), time.perf_counter()
     cal.uncertainty_from_bootstrap(cal.FULL_BA, setup=dataset.setup, Ts_gripper2base=G, views=used, camera=result.camera,
                                    T_ref=full.T_cam2mount, board_ref=full.T_target2holder, rng=np.random.default_rng(seed),

@@ -52,7 +52,8 @@ from __future__ import annotations
 from ..calibration.names import SOLVERS, TRANSLATION_METHODS
 from ..experiments.noise import RP_PER_SIGMA
 from .pipeline.bootstrap import bootstrap_dof, touch_warning, uncertainty_from_bootstrap
-from .pipeline.conventions import CONVENTION_FACTOR, ConventionError, check_conventions, convention_message, forced_warning, pose_readings
+from .pipeline.conventions import (CONVENTION_FACTOR, ConventionError, Conventions, Reading, check_conventions, convention_message, forced_warning,
+                                   pose_readings)
 from .pipeline.corrections import (CORRECTION_QUANTILE, RobotCorrections, ViewCorrection, correction_warnings, full_fit_dof, robot_corrections,
                                    tcp_corrections)
 from .pipeline.crossval import (CRITERIA, DEFAULT_CRITERION, MIN_ORIENTATIONS, OUTLIER_MADS, TIE_FRACTION, holdout_outliers,
@@ -92,9 +93,9 @@ def full_model_priors(dataset, views, warn=None):
     return _priors.full_model_priors(dataset, views)
 
 
-__all__ = ["CONVENTION_FACTOR", "CORRECTION_QUANTILE", "CRITERIA", "CalibrationResult", "ConventionError", "DEFAULT_CRITERION",
+__all__ = ["CONVENTION_FACTOR", "CORRECTION_QUANTILE", "CRITERIA", "CalibrationResult", "ConventionError", "Conventions", "DEFAULT_CRITERION",
            "DETECTION_THREADS", "FULL_BA", "INTERVAL_PROBABILITY", "Interval", "Intrinsics", "MIN_ORIENTATIONS", "Measurements", "MethodResult",
-           "OUTLIER_MADS", "ROBUST_BA", "ROBUST_SCALE_PX", "RP_PER_SIGMA", "RobotCorrections", "SOLVERS", "Sigma", "TIE_FRACTION",
+           "OUTLIER_MADS", "ROBUST_BA", "Reading", "ROBUST_SCALE_PX", "RP_PER_SIGMA", "RobotCorrections", "SOLVERS", "Sigma", "TIE_FRACTION",
            "TRANSLATION_METHODS", "TargetPoints", "Uncertainty", "View", "ViewCorrection", "WARNING_CODES", "WarningRecord", "bootstrap_dof",
            "calibrate_dataset", "check_conventions", "convention_message", "correction_warnings", "detect_views", "evaluate", "forced_warning",
            "format_result", "full_fit_dof", "full_model_priors", "holdout_outliers", "interval_from", "intrinsics_for", "mean_transform",

@@ -21,6 +21,7 @@ from handeye.core.transforms import invert_transforms
 from handeye.core.validation import POSE_ATOL, DegenerateMotionError, MethodRefused, orthonormality_error
 from handeye.experiments import compare, designs, study
 from handeye.realdata import calibrate
+from handeye.realdata.pipeline import fitting
 from handeye.world.camera import project_points
 from handeye.world.scene import paper_scene
 
@@ -82,7 +83,7 @@ def _raises(exc):
 
 @pytest.mark.parametrize("defect", [ValueError("a bug inside the method"), ZeroDivisionError("division by zero"), IndexError("index 3")])
 def test_evaluate_lets_a_defect_inside_a_method_through(rotations, monkeypatch, defect):
-    monkeypatch.setattr(calibrate, "solve", _raises(defect))
+    monkeypatch.setattr(fitting, "solve", _raises(defect))
     with pytest.raises(type(defect), match=str(defect)):
         calibrate.evaluate("park", setup="eye_in_hand", Ts_gripper2base=rotations.Ts_gripper2base, views=_views(rotations),
                            camera=rotations.camera)
@@ -108,7 +109,7 @@ def test_evaluate_counts_a_refused_refit_as_missing_and_raises_on_a_defective_on
             raise DegenerateMotionError("refused on this subset")
         return real(name, **kw)
 
-    monkeypatch.setattr(calibrate, "solve", refit_refused)
+    monkeypatch.setattr(fitting, "solve", refit_refused)
     out = calibrate.evaluate("park", setup="eye_in_hand", Ts_gripper2base=rotations.Ts_gripper2base, views=_views(rotations),
                              camera=rotations.camera)
     assert out.refused is None and np.isnan(out.holdout_per_view_px[0]) and np.isfinite(out.holdout_per_view_px[1:]).all()
@@ -121,7 +122,7 @@ def test_evaluate_counts_a_refused_refit_as_missing_and_raises_on_a_defective_on
             raise ValueError("a bug in a refit")
         return real(name, **kw)
 
-    monkeypatch.setattr(calibrate, "solve", refit_defective)
+    monkeypatch.setattr(fitting, "solve", refit_defective)
     with pytest.raises(ValueError, match="a bug in a refit"):
         calibrate.evaluate("park", setup="eye_in_hand", Ts_gripper2base=rotations.Ts_gripper2base, views=_views(rotations),
                            camera=rotations.camera)
@@ -220,7 +221,7 @@ def test_one_ba_reprojection_solve_checks_the_poses_and_makes_the_observability_
         checked.append(name)
         return real_check(Ts, name, **kw)
 
-    for module in (solvers, calibrate):
+    for module in (solvers, fitting):  # where calibrate.solve looks its helpers up
         monkeypatch.setattr(module, "observability_report", spy)
     for module in (solvers, methods, estimators, observability):
         monkeypatch.setattr(module, "check_transforms", check_spy)

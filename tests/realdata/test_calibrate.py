@@ -77,15 +77,16 @@ def test_bootstrap_dof_adds_the_views_and_the_resamples_scatter():
 
 
 def test_interval_takes_the_wider_per_axis_and_skips_a_missing_sigma():
-    model = {"rotation_deg_1sigma": [0.01, 0.02, 0.03], "translation_mm_1sigma": [1.0, 1.0, 1.0], "k_sigma": 3.0}
-    boot = {"rotation_deg_1sigma": [0.02, 0.005, 0.01], "translation_mm_1sigma": [0.1, 2.0, 0.5], "k_sigma": 5.0}
+    model = calibrate.Sigma(np.array([0.01, 0.02, 0.03]), np.array([1.0, 1.0, 1.0]), "model", dof=100, k_sigma=3.0, fit_dof=100)
+    boot = calibrate.Sigma(np.array([0.02, 0.005, 0.01]), np.array([0.1, 2.0, 0.5]), "bootstrap", dof=5.0, k_sigma=5.0)
     iv = calibrate.interval_from(model, boot)
-    np.testing.assert_allclose(iv["rotation_deg"], [0.1, 0.06, 0.09])
-    np.testing.assert_allclose(iv["translation_mm"], [3.0, 10.0, 3.0])
-    assert iv["source"] == "the wider per axis of full model ±3.00σ and bootstrap ±5.00σ"
-    missing = {"rotation_deg_1sigma": None, "translation_mm_1sigma": None, "source": "x"}
-    np.testing.assert_allclose(calibrate.interval_from(missing, boot)["rotation_deg"], [0.1, 0.025, 0.05])
-    assert calibrate.interval_from(missing, missing)["rotation_deg"] is None
+    np.testing.assert_allclose(iv.rotation_deg, [0.1, 0.06, 0.09])
+    np.testing.assert_allclose(iv.translation_mm, [3.0, 10.0, 3.0])
+    assert iv.source == "the wider per axis of full model ±3.00σ and bootstrap ±5.00σ"
+    missing = calibrate.Sigma(None, None, "x")
+    np.testing.assert_allclose(calibrate.interval_from(missing, boot).rotation_deg, [0.1, 0.025, 0.05])
+    np.testing.assert_allclose(calibrate.interval_from(None, boot).rotation_deg, [0.1, 0.025, 0.05])
+    assert calibrate.interval_from(missing, missing).rotation_deg is None
 
 
 def test_the_full_model_sigma_grows_with_an_excess_chi2(result):
@@ -94,14 +95,14 @@ def test_the_full_model_sigma_grows_with_an_excess_chi2(result):
     base = calibrate.uncertainty_from_full_model(fit, dof=int(fit.chi2 * 2))  # χ²/dof = 0.5: no scaling
     four = calibrate.uncertainty_from_full_model(fit, dof=max(1, int(round(fit.chi2 / 4))))  # χ²/dof ≈ 4: σ doubles
     ratio = fit.chi2 / max(1, int(round(fit.chi2 / 4)))
-    np.testing.assert_allclose(four["rotation_deg_1sigma"], np.sqrt(ratio) * np.array(base["rotation_deg_1sigma"]), rtol=1e-9)
-    assert "no scaling" in base["source"] and f"scaled by χ²/dof = {ratio:.2f}" in four["source"]
+    np.testing.assert_allclose(four.rotation_deg, np.sqrt(ratio) * base.rotation_deg, rtol=1e-9)
+    assert "no scaling" in base.source and f"scaled by χ²/dof = {ratio:.2f}" in four.source
     # a fit that fails its χ² test: the scale rests on the views, and k on their degrees of freedom
     failing = calibrate.uncertainty_from_full_model(fit, dof=max(1, int(round(fit.chi2 / 4))), n_views=6)
-    assert failing["dof"] == 5 and failing["k_sigma"] == pytest.approx(calibrate.sigma_multiplier(5))
-    assert "fails its χ² test, so the scale rests on the 6 views (5 degrees of freedom)" in failing["source"]
+    assert failing.dof == 5 and failing.k_sigma == pytest.approx(calibrate.sigma_multiplier(5))
+    assert "fails its χ² test, so the scale rests on the 6 views (5 degrees of freedom)" in failing.source
     passing = calibrate.uncertainty_from_full_model(fit, dof=int(fit.chi2 * 2), n_views=6)
-    assert passing["dof"] == passing["fit_dof"] == int(fit.chi2 * 2)
+    assert passing.dof == passing.fit_dof == int(fit.chi2 * 2)
     with pytest.raises(ValueError, match=r"`dof`: expected the fit's degrees of freedom, a positive integer \(full_fit_dof\), got 0"):
         calibrate.uncertainty_from_full_model(fit, dof=0)
 
@@ -208,7 +209,9 @@ def test_orientation_clusters_group_pure_translations():
     T = np.stack([np.eye(4)] * 3 + [he.transform_from(R=he.matrix_from_rotvec([0, 0, 0.5]), t=[0, 0, 0])])
     T[1, :3, 3] = [10.0, 0, 0]
     assert calibrate.orientation_clusters(T) == [[0, 1, 2], [3]]
-    assert "rotation-poor design: the 4 views take 2 distinct orientations" in calibrate.rotation_richness_warning(T, list("abcd"))
+    poor = calibrate.rotation_richness_warning(T, list("abcd"))
+    assert poor.code == "rotation-poor" and "rotation-poor design: the 4 views take 2 distinct orientations" in poor.message
+    assert poor.numbers["orientations"] == 2 and poor.numbers["shared"] == 3
 
 
 def test_the_touch_error_enters_the_papers_bootstrap_only_when_declared(tmp_path):
@@ -296,13 +299,15 @@ def test_the_command_ranks_by_the_chosen_criterion(simulated, capsys):
 
 def test_a_bootstrap_far_above_the_model_is_reported():
     """The bootstrap σ of a 15-view, 100-resample fit (12.3 degrees of freedom) may exceed the model's by up to 1.65× by chance (99.9 %)."""
-    model = {"rotation_deg_1sigma": [0.01, 0.01, 0.01], "translation_mm_1sigma": [0.1, 0.1, 0.1]}
+    sigma = lambda rot, trans, dof=None: calibrate.Sigma(np.array(rot), np.array(trans), "test", dof=dof)  # noqa: E731
+    model = sigma([0.01, 0.01, 0.01], [0.1, 0.1, 0.1])
     nu = calibrate.bootstrap_dof(15, 100)
-    near = {"rotation_deg_1sigma": [0.015, 0.01, 0.01], "translation_mm_1sigma": [0.12, 0.1, 0.1], "dof": nu}
-    far = {"rotation_deg_1sigma": [0.01, 0.01, 0.01], "translation_mm_1sigma": [0.1, 0.5, 0.1], "dof": nu}
+    near = sigma([0.015, 0.01, 0.01], [0.12, 0.1, 0.1], nu)
+    far = sigma([0.01, 0.01, 0.01], [0.1, 0.5, 0.1], nu)
     assert calibrate.sigma_disagreement(model, near) is None
-    msg = calibrate.sigma_disagreement(model, far)
-    assert msg.startswith("uncertainty: the bootstrap's σ of ba_full is 5.0× its posterior σ (translation in y), more than the 1.65")
-    assert calibrate.sigma_disagreement({"rotation_deg_1sigma": None}, far) is None
-    exact_z = {"rotation_deg_1sigma": [0.01, 0.01, 0.0], "translation_mm_1sigma": [0.1, 0.1, 0.1]}  # an axis held exactly
-    assert "(translation in y)" in calibrate.sigma_disagreement(exact_z, far)
+    warning = calibrate.sigma_disagreement(model, far)
+    assert warning.message.startswith("uncertainty: the bootstrap's σ of ba_full is 5.0× its posterior σ (translation in y), more than the 1.65")
+    assert warning.code == "sigma-disagreement" and warning.numbers["ratio"] == pytest.approx(5.0) and warning.numbers["dof"] == nu
+    assert calibrate.sigma_disagreement(calibrate.Sigma(None, None, "none"), far) is None
+    exact_z = sigma([0.01, 0.01, 0.0], [0.1, 0.1, 0.1])  # an axis held exactly
+    assert "(translation in y)" in calibrate.sigma_disagreement(exact_z, far).message

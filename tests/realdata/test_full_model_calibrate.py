@@ -38,8 +38,8 @@ def fitted(request, tmp_path_factory):
     folder = _write(tmp_path_factory.mktemp("full") / request.param, **CASES[request.param])
     ds = load_dataset(folder)
     m = calibrate.measure_views(ds)
-    warn: list[str] = []
-    priors = calibrate.full_model_priors(ds, m.used, warn)
+    priors = calibrate.full_model_priors(ds, m.used)
+    warn = [w.message for w in calibrate.prior_warnings(ds)]
     res = calibrate.evaluate(calibrate.FULL_BA, setup=ds.setup, Ts_gripper2base=m.Ts_gripper2base, views=m.used, camera=m.camera,
                              priors=priors)
     return folder, ds, m, priors, warn, res
@@ -72,8 +72,8 @@ def test_consistent_views_are_not_flagged(fitted):
     _, ds, m, priors, _, res = fitted
     rc = calibrate.robot_corrections(res.fit, setup=ds.setup, Ts_gripper2base=m.Ts_gripper2base, views=m.used, camera=m.camera,
                                      priors=priors)
-    assert rc["dof"] == 6 and rc["flagged"] == [], rc["views"]
-    assert len(rc["views"]) == len(m.used)
+    assert rc.dof == 6 and rc.flagged == [], rc.views
+    assert len(rc.views) == len(m.used)
 
 
 @pytest.mark.parametrize("case", list(CASES))
@@ -95,11 +95,11 @@ def test_a_robot_pose_off_by_5_mm_is_flagged(case, tmp_path):
     (folder / "poses.csv").write_text("\n".join([header] + rows) + "\n", encoding="utf-8")
     res = calibrate.calibrate_dataset(load_dataset(folder), rng=np.random.default_rng(0), bootstrap=5, method=calibrate.FULL_BA)
     rc = res.robot_corrections
-    assert rc["flagged"] == [res.views[3].image], rc["views"]
+    assert rc.flagged == [res.views[3].image], rc.views
     # the flagged view's correction is the one its own image asks for: the 5 mm back, to the PnP pose's error along the
     # optical axis and the arm's simulated repeatability (a few 0.01 mm each at these distances; 0.25 mm leaves room)
-    assert rc["views"][3]["from"] == "its own image" and abs(rc["views"][3]["position_norm_mm"] - 5.0) < 0.25
-    assert max(r["mahalanobis"] for r in rc["views"] if not r["flagged"]) <= rc["mahalanobis_limit"]  # the others are clean again
+    assert rc.views[3].source == "its own image" and abs(rc.views[3].position_norm_mm - 5.0) < 0.25
+    assert max(r.mahalanobis for r in rc.views if not r.flagged) <= rc.mahalanobis_limit  # the others are clean again
     assert res.views[3].correction_flag and any(res.views[3].image in w and "Mahalanobis" in w for w in res.warnings)
     d = res.to_dict()
     assert d["robot_corrections"]["views"][3]["flagged"] and d["views"][3]["robot_correction_flag"]
@@ -113,8 +113,8 @@ def test_missing_priors_warn_and_take_the_nominal_arm(tmp_path):
     ds = load_dataset(folder)
     assert ds.repeatability_mm is None and ds.jitter_deg is None
     m = calibrate.measure_views(ds)
-    warn: list[str] = []
-    priors = calibrate.full_model_priors(ds, m.used, warn)
+    priors = calibrate.full_model_priors(ds, m.used)
+    warn = [w.message for w in calibrate.prior_warnings(ds)]
     assert any("no [robot] repeatability_mm / jitter_deg" in w and "nominal arm" in w for w in warn)
     from handeye.experiments.noise import NOMINAL
     assert priors.repeatability_sigma_mm == NOMINAL.repeatability_sigma_mm and priors.jitter_sigma_rad == NOMINAL.jitter_sigma_rad
@@ -140,7 +140,7 @@ def test_priors_far_too_tight_fail_the_fits_chi_square(tmp_path):
     folder = _write(tmp_path / "tight", robot="\n[robot]\nrepeatability_mm = 0.0003\njitter_deg = 0.00002\n")
     res = calibrate.calibrate_dataset(load_dataset(folder), rng=np.random.default_rng(0), bootstrap=5, method=calibrate.FULL_BA)
     rc = res.robot_corrections
-    assert not rc["fit_ok"] and rc["chi2"] > rc["chi2_limit"]
+    assert not rc.fit_ok and rc.chi2 > rc.chi2_limit
     assert sum("do not explain the data" in w for w in res.warnings) == 1
 
 
@@ -148,8 +148,8 @@ def test_consistent_priors_pass_the_fits_chi_square(fitted):
     _, ds, m, priors, _, res = fitted
     rc = calibrate.robot_corrections(res.fit, setup=ds.setup, Ts_gripper2base=m.Ts_gripper2base, views=m.used, camera=m.camera,
                                      priors=priors)
-    assert rc["fit_ok"], (rc["chi2"], rc["chi2_limit"])
-    assert rc["chi2_dof"] == sum(2 * len(v.image_points) for v in m.used) - 12
+    assert rc.fit_ok, (rc.chi2, rc.chi2_limit)
+    assert rc.chi2_dof == sum(2 * len(v.image_points) for v in m.used) - 12
 
 
 @pytest.mark.slow
@@ -166,5 +166,5 @@ def test_on_the_real_data_set_ba_full_beats_opencv_and_its_corrections_indict_th
     assert full.holdout_reprojection_px < min(by_name[n].holdout_reprojection_px for n in calibrate.SOLVERS)
     rc = res.robot_corrections
     assert any("no [robot]" in w for w in res.warnings)
-    assert not rc["fit_ok"] and "abandoned" in rc["rule"] and len(rc["flagged"]) > len(rc["views"]) / 2
+    assert not rc.fit_ok and rc.abandoned and "abandoned" in res.to_dict()["robot_corrections"]["rule"] and len(rc.flagged) > len(rc.views) / 2
     assert sum("priors that do not fit these data" in w for w in res.warnings) == 1

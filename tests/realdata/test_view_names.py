@@ -9,22 +9,24 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from handeye.realdata.calibrate import View, format_result
+from handeye.calibration.full_model import FullModelPriors
+from handeye.realdata.calibrate import (Interval, RobotCorrections, Sigma, Uncertainty, View, ViewCorrection,
+                                        format_result)
 
 def _result_with(names):
     views = [View(image=n, used=False, reason="no chessboard found") for n in names]
-    rows = [{"image": n, "position_norm_mm": 0.1, "rotation_norm_deg": 0.01, "mahalanobis": 2.0, "flagged": False} for n in names]
-    return views, rows
+    rows = tuple(ViewCorrection(image=n, position_mm=np.array([0.1, 0.0, 0.0]), rotation_rad=np.radians([0.01, 0.0, 0.0]), mahalanobis=2.0,
+                                flagged=False, source="the fit") for n in names)
+    priors = FullModelPriors(pixel_sigma_px=0.3, repeatability_sigma_mm=0.028, jitter_sigma_rad=float(np.radians(0.005)))
+    return views, RobotCorrections(priors=priors, dof=6, chi2=1.0, chi2_dof=3, chi2_limit=9.0, mahalanobis_limit=4.7, views=rows,
+                                   abandoned=False)
 
 
 def test_the_console_prints_whole_names():
     """The robot-corrections table and the skipped views show each name whole (not its last 24 characters)."""
     names = [f"session_2026_12_21/camera_left/pose_{k:02d}/image.png" for k in range(3)]
-    views, rows = _result_with(names)
-    fake = SimpleNamespace(views=views, robot_corrections={"views": rows, "sigma_position_mm": 0.028, "sigma_rotation_deg": 0.005,
-                                                            "pixel_sigma_px": 0.3, "rule": "rule", "flagged": [], "chi2": 1.0,
-                                                            "chi2_dof": 3, "chi2_limit": 9.0, "fit_ok": True})
-    lines = _corrections_lines(fake)
+    views, corrections = _result_with(names)
+    lines = _corrections_lines(SimpleNamespace(views=views, robot_corrections=corrections))
     for n in names:
         assert any(line.startswith(f"  {n} ") for line in lines), lines
         assert f"  {n}: no chessboard found" in lines
@@ -35,14 +37,13 @@ def _corrections_lines(fake):
     T = np.eye(4)
     best = SimpleNamespace(name="park", T_cam2mount=T, refused=None, holdout_reprojection_px=1.0, holdout_translation_mm=1.0,
                            holdout_rotation_deg=0.1, consistency_translation_mm=1.0, consistency_rotation_deg=0.1)
-    unc = {"rotation_deg_1sigma": None, "translation_mm_1sigma": None,
-           "bootstrap": {"rotation_deg_1sigma": None, "translation_mm_1sigma": None},
-           "interval_99_7": {"probability": 0.9973, "rotation_deg": None, "source": "none"}}
-    d = {"T_cam2gripper": T.tolist(), "uncertainty": unc, "translation_m": [0.0, 0.0, 0.0], "quaternion_xyzw": [0.0, 0.0, 0.0, 1.0]}
+    none = Sigma(None, None, "none")
+    unc = Uncertainty(model=none, bootstrap=none, interval=Interval(None, None, 0.9973, "none"))
+    d = {"T_cam2gripper": T.tolist(), "translation_m": [0.0, 0.0, 0.0], "quaternion_xyzw": [0.0, 0.0, 0.0, 1.0]}
     result = SimpleNamespace(**vars(fake), to_dict=lambda: d, setup="eye_in_hand", dataset=SimpleNamespace(root=SimpleNamespace(name="set")),
                              intrinsics_source="given", camera=SimpleNamespace(fx=1.0, fy=1.0, cx=1.0, cy=1.0), intrinsics_rms_px=None,
                              observability=SimpleNamespace(summary="healthy"), methods=[best], why="park: asked for",
-                             recommended="park", warnings=[])
+                             recommended="park", warnings=[], uncertainty=unc)
     return format_result(result).splitlines()
 
 

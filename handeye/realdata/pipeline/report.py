@@ -19,6 +19,7 @@ from ...core.setups import setup_named
 from ...core.transforms import invert_transform
 from ...world.camera import PinholeCamera
 from ..dataset import Dataset
+from .conventions import Conventions, Reading
 from .corrections import CORRECTION_QUANTILE, RobotCorrections, ViewCorrection
 from .fitting import FULL_BA
 from .records import MethodResult, View, WarningRecord
@@ -38,7 +39,7 @@ class CalibrationResult:
     intrinsics_source : {"given", "zhang"}
     intrinsics_rms_px : float or None
     observability : ObservabilityReport
-    conventions : dict
+    conventions : Conventions
         :func:`~handeye.realdata.pipeline.conventions.check_conventions`.
     methods : list of MethodResult
         Every method run, in the order run.
@@ -58,7 +59,7 @@ class CalibrationResult:
     intrinsics_source: str
     intrinsics_rms_px: float | None
     observability: Any
-    conventions: dict[str, Any]
+    conventions: Conventions
     methods: list[MethodResult]
     recommended: str
     why: str
@@ -115,7 +116,7 @@ class CalibrationResult:
             "intrinsics": {"fx": cam.fx, "fy": cam.fy, "cx": cam.cx, "cy": cam.cy, "dist": list(cam.dist), "source": self.intrinsics_source,
                            "rms_px": self.intrinsics_rms_px},
             "observability": {"classification": self.observability.classification, "summary": self.observability.summary},
-            "conventions": self.conventions,
+            "conventions": conventions_json(self.conventions),
             "robot_corrections": None if self.robot_corrections is None else corrections_json(self.robot_corrections),
             "warnings": self.warnings,
         }
@@ -219,6 +220,39 @@ def uncertainty_json(uncertainty: Uncertainty) -> dict[str, Any]:
     dict
     """
     return {**sigma_json(uncertainty.model), "bootstrap": sigma_json(uncertainty.bootstrap), "interval_99_7": interval_json(uncertainty.interval)}
+
+
+def reading_json(reading: Reading) -> dict[str, Any]:
+    """One reading of the poses in the JSON's ``conventions.readings``.
+
+    Parameters
+    ----------
+    reading : Reading
+
+    Returns
+    -------
+    dict
+        ``translation_mm``, ``rotation_deg``, ``score`` (unrounded, None when refused) and, when refused, ``refused``.
+    """
+    out = {"translation_mm": reading.translation_mm, "rotation_deg": reading.rotation_deg, "score": reading.score}
+    return out if reading.refused is None else {**out, "refused": reading.refused}
+
+
+def conventions_json(conventions: Conventions) -> dict[str, Any]:
+    """The JSON's ``conventions``.
+
+    Parameters
+    ----------
+    conventions : Conventions
+
+    Returns
+    -------
+    dict
+        ``method``, ``readings`` (:func:`reading_json` by name), ``tolerance_mm``, ``tolerance_deg``, ``best``, ``declared_ok``.
+    """
+    c = conventions
+    return {"method": c.method, "readings": {name: reading_json(r) for name, r in c.readings.items()}, "tolerance_mm": c.tolerance_mm,
+            "tolerance_deg": c.tolerance_deg, "best": c.best, "declared_ok": c.declared_ok}
 
 
 def correction_row_json(row: ViewCorrection) -> dict[str, Any]:
@@ -356,5 +390,5 @@ def _corrections_lines(rc: RobotCorrections) -> list[str]:
     return lines
 
 
-__all__ = ["CalibrationResult", "correction_row_json", "correction_rule", "corrections_json", "format_result", "interval_json", "method_json",
-           "sigma_json", "uncertainty_json", "view_json"]
+__all__ = ["CalibrationResult", "conventions_json", "correction_row_json", "correction_rule", "corrections_json", "format_result", "interval_json", "method_json",
+           "reading_json", "sigma_json", "uncertainty_json", "view_json"]

@@ -119,7 +119,7 @@ def _calibrate_stages(dataset: Dataset, names: list[str], *, method: str, force:
     warnings = list(measured.warnings)
     stage("checking the conventions of the poses")
     conventions = check_conventions(dataset, measured.views, camera)
-    if not conventions["declared_ok"]:
+    if not conventions.declared_ok:
         if not force:
             raise ConventionError(convention_message(conventions, dataset))
         warnings.append(forced_warning(conventions, dataset))
