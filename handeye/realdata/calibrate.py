@@ -49,8 +49,10 @@ the public path to them.
 
 from __future__ import annotations
 
+from ..calibration.full_model import FullModelPriors
 from ..calibration.names import SOLVERS, TRANSLATION_METHODS
 from ..experiments.noise import RP_PER_SIGMA
+from .dataset import Dataset
 from .pipeline.bootstrap import bootstrap_dof, touch_warning, uncertainty_from_bootstrap
 from .pipeline.conventions import (CONVENTION_FACTOR, ConventionError, Conventions, Reading, check_conventions, convention_message, forced_warning,
                                    pose_readings)
@@ -70,7 +72,7 @@ from .pipeline.uncertainty import (INTERVAL_PROBABILITY, Interval, Sigma, Uncert
                                    sigma_multiplier, uncertainty_from_full_model)
 
 
-def full_model_priors(dataset, views, warn=None):
+def full_model_priors(dataset: Dataset, views: list[View], warn: list[str] | None = None) -> FullModelPriors:
     """The priors of ``ba_full`` on a data set (:func:`handeye.realdata.pipeline.priors.full_model_priors`).
 
     Parameters
