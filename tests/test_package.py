@@ -25,7 +25,10 @@ def test_public_modules_without_a_short_name_are_few():
                 "realdata.bundle", "realdata.dataset", "realdata.formats", "realdata.calibrate",
                 "realdata.simulated", "vision.targets", "calibration.names", "calibration.methods",
                 *(f"calibration.full_model.{m}" for m in ("priors", "layout", "model", "solver", "bound", "fit")), "paper.audit.findings",
-                "paper.audit.text", "paper.audit.repairs", "paper.audit.physics", "paper.audit.table1", "paper.audit.claims"}
+                "paper.audit.text", "paper.audit.repairs", "paper.audit.physics", "paper.audit.table1", "paper.audit.claims",
+                # calibrate's stages: handeye.realdata.calibrate is their public path
+                *(f"realdata.pipeline.{m}" for m in ("records", "measurement", "conventions", "fitting", "crossval", "priors", "corrections",
+                                                     "uncertainty", "bootstrap", "report", "run"))}
     found = set()
     for info in pkgutil.walk_packages(he.__path__, prefix="handeye."):
         if info.ispkg or info.name.startswith("handeye.paper_data"):
