@@ -98,6 +98,7 @@ SUBMODULES = {
     "figures": "output.figures", "display": "output.display", "cli": "output.cli",
     "exercises": "output.exercises", "teaching": "output.teaching", "book": "output.book",
     "opencv_compat": "calibration.opencv_compat", "registry": "calibration.registry",
+    "design_strength": "calibration.design_strength",
 }
 
 #: Functions offered at the top level and the modules they live in, imported on first use (the real-data

@@ -31,7 +31,10 @@ def test_public_modules_without_a_short_name_are_few():
                 "paper.audit.text", "paper.audit.repairs", "paper.audit.physics", "paper.audit.table1", "paper.audit.claims",
                 # parts whose names their parent module re-exports (study, planning, noise, solvers)
                 "experiments.study_cells", "experiments.study_results", "experiments.planning_table", "experiments.planning_advice",
-                "experiments.noise_bounds", "calibration.consistency"}
+                "experiments.noise_bounds", "calibration.consistency",
+                # calibrate's stages: handeye.realdata.calibrate is their public path
+                *(f"realdata.pipeline.{m}" for m in ("records", "measurement", "conventions", "fitting", "crossval", "priors", "corrections",
+                                                     "uncertainty", "bootstrap", "report", "run"))}
     found = set()
     for info in pkgutil.walk_packages(he.__path__, prefix="handeye."):
         if info.ispkg or info.name.startswith("handeye.paper_data"):
