@@ -371,3 +371,17 @@ def test_frames_schematic_rejects_an_unknown_setup():
 
     with pytest.raises(ValueError, match="`setup`: expected one of"):
         plot_frames_schematic("eye_on_table")
+
+
+def test_matplotlib_is_imported_by_one_module_only():
+    """The figures package draws through `figures.canvas`; no other module of the package imports matplotlib."""
+    import ast
+
+    package = Path(__file__).resolve().parents[2] / "handeye"
+    importers = set()
+    for path in package.rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else [node.module or ""] if isinstance(node, ast.ImportFrom) else []
+            if any(n.split(".")[0] in ("matplotlib", "mpl_toolkits") for n in names):
+                importers.add(path.relative_to(package.parent).as_posix())
+    assert importers == {"handeye/output/figures/canvas.py"}
