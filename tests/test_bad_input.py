@@ -13,7 +13,7 @@ import pytest
 
 import handeye as he
 from handeye.calibration import estimators, observability, solvers
-from handeye.output import cli
+from handeye.output import cli, outputs
 from handeye.paper.synthetic import random_transform
 from handeye.world.camera import Checkerboard, PinholeCamera
 
@@ -352,14 +352,14 @@ def test_json_into_a_missing_folder_is_refused_and_writes_nothing(tmp_path, caps
 
 def test_json_onto_a_folder_is_refused(tmp_path):
     with pytest.raises(ValueError, match=r"`--json`: expected a file path, got '.*', which is a folder"):
-        cli._write_json(str(tmp_path), {"a": 1})
+        outputs.write_json(str(tmp_path), {"a": 1})
     assert list(tmp_path.iterdir()) == []
 
 
 def test_unserialisable_data_leave_no_file(tmp_path):
     target = tmp_path / "out.json"
     with pytest.raises(TypeError, match="not JSON serializable"):
-        cli._write_json(str(target), {"x": object()})
+        outputs.write_json(str(target), {"x": object()})
     assert list(tmp_path.iterdir()) == []
 
 
@@ -372,7 +372,7 @@ def test_a_failing_serialiser_leaves_the_old_file_untouched(tmp_path, monkeypatc
 
     monkeypatch.setattr(json, "dumps", boom)
     with pytest.raises(RuntimeError, match="serialiser failed"):
-        cli._write_json(str(target), {"new": True})
+        outputs.write_json(str(target), {"new": True})
     assert target.read_text(encoding="utf-8") == '{"old": true}\n'
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out.json"]
 
@@ -386,14 +386,14 @@ def test_a_failure_while_writing_removes_the_temporary_file(tmp_path, monkeypatc
 
     monkeypatch.setattr(os, "replace", fail)
     with pytest.raises(OSError, match="disk full"):
-        cli._write_json(str(target), {"new": True})
+        outputs.write_json(str(target), {"new": True})
     assert target.read_text(encoding="utf-8") == '{"old": true}\n'
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out.json"]  # the temporary file is gone
 
 
 def test_a_successful_write_is_complete_and_leaves_no_temporary(tmp_path, capsys):
     target = tmp_path / "out.json"
-    cli._write_json(str(target), {"x": [1, 2, 3], "name": "Rø"})
+    outputs.write_json(str(target), {"x": [1, 2, 3], "name": "Rø"})
     assert json.loads(target.read_text(encoding="utf-8")) == {"x": [1, 2, 3], "name": "Rø"}
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out.json"]
     umask = os.umask(0)

@@ -51,6 +51,7 @@ import time
 from pathlib import Path
 
 import handeye.output.cli as cli
+import handeye.output.outputs as outputs
 from handeye.core.console import WIDTH, fit_width, progress_bar
 
 PYTHON = sys.executable
@@ -204,11 +205,11 @@ def _children_of(pid: int) -> list[int]:
 def test_staged_folder_leaves_nothing_on_failure_and_whole_files_on_success(tmp_path):
     target = tmp_path / "plots"
     with pytest.raises(KeyboardInterrupt):
-        with cli._staged_folder(str(target)) as staged:
+        with outputs.staged_folder(str(target)) as staged:
             (staged / "a.png").write_bytes(b"half")
             raise KeyboardInterrupt
     assert list(tmp_path.iterdir()) == []  # no empty `plots` left behind, and no temporary folder beside it
-    with cli._staged_folder(str(target)) as staged:
+    with outputs.staged_folder(str(target)) as staged:
         (staged / "a.png").write_bytes(b"whole")
     assert [p.name for p in tmp_path.iterdir()] == ["plots"]
     assert [p.name for p in target.iterdir()] == ["a.png"] and (target / "a.png").read_bytes() == b"whole"
@@ -224,17 +225,17 @@ def _umask() -> int:
 def test_staged_folder_creates_missing_parents_only_on_success(tmp_path):
     target = tmp_path / "a" / "b" / "plots"
     with pytest.raises(OSError):
-        with cli._staged_folder(str(target)) as staged:
+        with outputs.staged_folder(str(target)) as staged:
             (staged / "sub").mkdir()
             (staged / "sub" / "a.png").write_bytes(b"half")
             raise OSError(28, "No space left on device")
     assert list(tmp_path.iterdir()) == []
-    with cli._staged_folder(str(target)) as staged:
+    with outputs.staged_folder(str(target)) as staged:
         (staged / "sub").mkdir()
         (staged / "sub" / "a.png").write_bytes(b"whole")
     assert [p.relative_to(tmp_path).as_posix() for p in sorted(tmp_path.rglob("*"))] == [
         "a", "a/b", "a/b/plots", "a/b/plots/sub", "a/b/plots/sub/a.png"]
-    with cli._staged_folder(str(tmp_path / "x" / ".." / "c")) as staged:  # "x/../c" is "c": no "x" is created
+    with outputs.staged_folder(str(tmp_path / "x" / ".." / "c")) as staged:  # "x/../c" is "c": no "x" is created
         (staged / "a.png").write_bytes(b"whole")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a", "c"] and (tmp_path / "c" / "a.png").read_bytes() == b"whole"
 
@@ -245,11 +246,11 @@ def test_staged_folder_adds_to_an_existing_folder_file_by_file(tmp_path):
     (target / "keep.txt").write_text("mine")
     (target / "a.png").write_bytes(b"old")
     with pytest.raises(KeyboardInterrupt):
-        with cli._staged_folder(str(target)) as staged:
+        with outputs.staged_folder(str(target)) as staged:
             (staged / "a.png").write_bytes(b"half")
             raise KeyboardInterrupt
     assert sorted(p.name for p in target.iterdir()) == ["a.png", "keep.txt"] and (target / "a.png").read_bytes() == b"old"
-    with cli._staged_folder(str(target)) as staged:
+    with outputs.staged_folder(str(target)) as staged:
         (staged / "a.png").write_bytes(b"new")
     assert sorted(p.name for p in target.iterdir()) == ["a.png", "keep.txt"] and (target / "a.png").read_bytes() == b"new"
     assert list(tmp_path.iterdir()) == [target]
@@ -385,7 +386,7 @@ def test_not_writable_is_said_only_when_the_system_refuses_the_permission(tmp_pa
 
     monkeypatch.setattr(tempfile, "mkstemp", refused)
     with pytest.raises(ValueError) as exc:
-        cli._check_output_path(str(tmp_path / "x.json"))
+        outputs.check_output_path(str(tmp_path / "x.json"))
     message = str(exc.value)
     assert words.format(folder=str(tmp_path)) + os.strerror(code) + ")" in message
     assert ("not writable" in message) == (code != errno.ENOENT)
