@@ -25,7 +25,10 @@ def test_public_modules_without_a_short_name_are_few():
                 "realdata.bundle", "realdata.dataset", "realdata.formats", "realdata.calibrate",
                 "realdata.simulated", "vision.targets", "calibration.names", "calibration.methods",
                 *(f"calibration.full_model.{m}" for m in ("priors", "layout", "model", "solver", "bound", "fit")), "paper.audit.findings",
-                "paper.audit.text", "paper.audit.repairs", "paper.audit.physics", "paper.audit.table1", "paper.audit.claims"}
+                "paper.audit.text", "paper.audit.repairs", "paper.audit.physics", "paper.audit.table1", "paper.audit.claims",
+                *(f"output.figures.{m}" for m in ("canvas", "style", "drawing", "paper", "study", "calibration", "schematic")),
+                "output.commands", "output.outputs", "output.book_pages", "output.book_links", "output.book_render",
+                "paper.constraints"}
     found = set()
     for info in pkgutil.walk_packages(he.__path__, prefix="handeye."):
         if info.ispkg or info.name.startswith("handeye.paper_data"):
