@@ -18,7 +18,13 @@ from typing import Any
 
 
 def stderr_is_terminal() -> bool:
-    """Whether ``sys.stderr`` (as it is now, e.g. replaced by a test) is an interactive terminal."""
+    """Whether ``sys.stderr`` (as it is now, e.g. replaced by a test) is an interactive terminal.
+
+    Returns
+    -------
+    bool
+        True for a TTY; False for a file, a pipe or an object without ``isatty``.
+    """
     isatty = getattr(sys.stderr, "isatty", None)
     try:
         return bool(isatty and isatty())
@@ -70,6 +76,18 @@ def fit_width(text: str, width: int = WIDTH) -> str:
     A line's leading spaces (and a list marker such as ``"12. "`` or ``"- "``) set the continuation's indent;
     a single word longer than the width is left whole rather than cut, and a number stays on the line of its
     unit (``99.9 %``, ``3.2 mm``).
+
+    Parameters
+    ----------
+    text : str
+        One or more lines of a report.
+    width : int
+        Largest line length, characters (:data:`WIDTH`, 100).
+
+    Returns
+    -------
+    text : str
+        The wrapped text (lines within `width` unchanged).
     """
     out = []
     for line in text.split("\n"):

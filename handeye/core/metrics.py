@@ -24,14 +24,36 @@ from .validation import Array, check_array, check_transform
 
 
 def camera_motion_from_extrinsics(*, T_target2cam_before: ArrayLike, T_target2cam_after: ArrayLike) -> Array:
-    """Camera motion ``M_cam = T_cam_i2cam_j = T_target2cam_j · T_target2cam_i⁻¹`` (4, 4), i = before, j = after."""
+    """Camera motion ``M_cam = T_cam_i2cam_j = T_target2cam_j · T_target2cam_i⁻¹`` (4, 4), i = before, j = after.
+
+    Parameters
+    ----------
+    T_target2cam_before, T_target2cam_after : array_like, shape (4, 4)
+        The board's pose in the camera (target → camera, mm) before and after the arm's motion.
+
+    Returns
+    -------
+    M_cam : ndarray, shape (4, 4)
+        The camera's motion, camera frame at i → camera frame at j (the paper's A).
+    """
     before = check_transform(T_target2cam_before, "T_target2cam_before")
     after = check_transform(T_target2cam_after, "T_target2cam_after")
     return after @ invert_transform(before)
 
 
 def gripper_motion_from_poses(*, T_gripper2base_before: ArrayLike, T_gripper2base_after: ArrayLike) -> Array:
-    """Gripper motion ``M_gripper = T_gripper_i2gripper_j = T_gripper2base_j⁻¹ · T_gripper2base_i`` (4, 4), i = before, j = after."""
+    """Gripper motion ``M_gripper = T_gripper_i2gripper_j = T_gripper2base_j⁻¹ · T_gripper2base_i`` (4, 4), i = before, j = after.
+
+    Parameters
+    ----------
+    T_gripper2base_before, T_gripper2base_after : array_like, shape (4, 4)
+        The controller's pose (gripper → base, mm) before and after the motion.
+
+    Returns
+    -------
+    M_gripper : ndarray, shape (4, 4)
+        The gripper's motion, gripper frame at i → gripper frame at j (the paper's B).
+    """
     before = check_transform(T_gripper2base_before, "T_gripper2base_before")
     after = check_transform(T_gripper2base_after, "T_gripper2base_after")
     return invert_transform(after) @ before
@@ -42,6 +64,16 @@ def ax_xb_residual(*, AX: ArrayLike, XB: ArrayLike) -> Array:
 
     Takes the two products rather than A, X, B so that the paper's printed AX and XB (which
     are not exact rigid transforms) can be checked as printed.
+
+    Parameters
+    ----------
+    AX, XB : array_like, shape (4, 4)
+        The two sides of the hand-eye equation, ``M_cam·X`` and ``X·M_gripper`` (gripper → camera, mm).
+
+    Returns
+    -------
+    err : ndarray, shape (4, 4)
+        ``AX − XB``; its last column holds mm, its rotation block is dimensionless.
     """
     return check_array(AX, "AX", (4, 4)) - check_array(XB, "XB", (4, 4))
 
@@ -57,6 +89,11 @@ def products_from_motions(*, M_cam: ArrayLike, T_gripper2cam: ArrayLike, M_gripp
         X, the paper's hand-eye transform.
     M_gripper : array_like, shape (4, 4)
         ``T_gripper_i2gripper_j`` (see :func:`gripper_motion_from_poses`).
+
+    Returns
+    -------
+    AX, XB : ndarray, shape (4, 4)
+        ``M_cam·X`` and ``X·M_gripper``, both gripper at i → camera at j, mm.
     """
     M_cam = check_transform(M_cam, "M_cam")
     X = check_transform(T_gripper2cam, "T_gripper2cam")
@@ -71,6 +108,19 @@ def motions_from_products(*, AX: ArrayLike, XB: ArrayLike, T_gripper2cam: ArrayL
     paper's printed (not exactly rigid) matrices can be used; the rotation blocks are then
     projected to the nearest rotation.  This is how the motions behind Table 1, which the
     paper does not print, are read back.
+
+    Parameters
+    ----------
+    AX, XB : array_like, shape (4, 4)
+        The printed products ``M_cam·X`` and ``X·M_gripper`` (mm).
+    T_gripper2cam : array_like, shape (4, 4)
+        The X they were computed with (gripper → camera, mm; need not be exactly rigid).
+
+    Returns
+    -------
+    M_cam, M_gripper : ndarray, shape (4, 4)
+        Camera motion (camera at i → camera at j) and gripper motion (gripper at i → gripper at j), mm,
+        rotation blocks projected to the nearest rotation.
     """
     AX = check_array(AX, "AX", (4, 4))
     XB = check_array(XB, "XB", (4, 4))
@@ -90,6 +140,23 @@ def residual_angle_translation(*, AX: ArrayLike, XB: ArrayLike) -> tuple[float, 
 
     Rotation blocks that are not exact rotations (printed with 3 decimals) are first projected
     to the nearest rotation (polar decomposition), so the angle is defined.
+
+    Parameters
+    ----------
+    AX, XB : array_like, shape (4, 4)
+        The two sides ``M_cam·X`` and ``X·M_gripper`` of the hand-eye equation, mm.
+
+    Returns
+    -------
+    angle : float
+        Geodesic angle between the two rotation blocks, radians.
+    distance : float
+        ``|t_AX − t_XB|``, mm.
+
+    References
+    ----------
+    .. [1] Hartley, R., Trumpf, J., Dai, Y., Li, H. (2013). "Rotation averaging." International Journal of
+       Computer Vision 103(3), 267–305 (the geodesic, angular, distance on SO(3)).
     """
     AX = check_array(AX, "AX", (4, 4))
     XB = check_array(XB, "XB", (4, 4))
@@ -108,6 +175,20 @@ def residual_jacobian(*, M_cam: ArrayLike, T_gripper2cam: ArrayLike, M_gripper: 
     * translation block: ``(R_A − I)·δt − [δθ]×·R·t_B``.
 
     A perturbation in the null space of this matrix cannot be seen by the check.
+
+    Parameters
+    ----------
+    M_cam : array_like, shape (4, 4)
+        ``T_cam_i2cam_j``, the camera's motion (A), mm.
+    T_gripper2cam : array_like, shape (4, 4)
+        X at which the sensitivity is taken (gripper → camera, mm).
+    M_gripper : array_like, shape (4, 4)
+        ``T_gripper_i2gripper_j``, the gripper's motion (B), mm.
+
+    Returns
+    -------
+    J : ndarray, shape (12, 6)
+        ``∂ vec(AX − XB)[:3] / ∂(δθ [rad], δt [mm])``.
     """
     M_cam = check_transform(M_cam, "M_cam")
     X = check_transform(T_gripper2cam, "T_gripper2cam")
@@ -133,6 +214,11 @@ def undetectable_directions(jacobians: list[ArrayLike] | ArrayLike, *, rtol: flo
         From :func:`residual_jacobian`, one per motion pair of the check.
     rtol : float
         Singular values below ``rtol · max(1, largest)`` count as zero.
+
+    Returns
+    -------
+    basis : ndarray, shape (6, m)
+        Columns spanning the common null space (δθ in rad, δt in mm); m = 0 when every error is seen.
     """
     if isinstance(jacobians, np.ndarray) and jacobians.ndim == 2:
         jacobians = [jacobians]
@@ -157,6 +243,16 @@ def x_error(*, estimate: ArrayLike, truth: ArrayLike) -> Array:
     estimate, truth : array_like, shape (4, 4)
         Transforms between the same two frames (e.g. both ``T_gripper2cam``); both rotation blocks
         are projected to the nearest rotation.
+
+    Returns
+    -------
+    error : ndarray, shape (6,)
+        ``(δθx, δθy, δθz)`` in radians (destination frame's axes), then ``(δtx, δty, δtz)`` in mm.
+
+    References
+    ----------
+    .. [1] Hartley, R., Trumpf, J., Dai, Y., Li, H. (2013). "Rotation averaging." International Journal of
+       Computer Vision 103(3), 267–305 (the geodesic, angular, distance on SO(3)).
     """
     E = check_array(estimate, "estimate", (4, 4))
     T = check_array(truth, "truth", (4, 4))

@@ -17,8 +17,14 @@ def jacobian_from_differences(f: Callable[[Array], Array], x: Array, *, step: fl
     f : callable
         Maps a parameter vector (p,) to a residual vector (m,).
     x : ndarray, shape (p,)
+        Where the Jacobian is taken.
     step : float
         The difference step, in the units of `x` (truncation error O(step²), rounding O(ε/step)).
+
+    Returns
+    -------
+    J : ndarray, shape (m, p)
+        ``∂f/∂x``, column k from ``(f(x + step·e_k) − f(x − step·e_k)) / (2·step)``.
     """
     if not step > 0:
         raise ValueError(f"`step`: expected a positive number, got {step!r}")

@@ -134,6 +134,18 @@ SETUPS = (EYE_IN_HAND.name, EYE_TO_HAND.name)
 def setup_named(setup: str | Setup, argument: str = "setup") -> Setup:
     """The :class:`Setup` spelled `setup` (a :class:`Setup` passes through).
 
+    Parameters
+    ----------
+    setup : {"eye_in_hand", "eye_to_hand"} or Setup
+        The public spelling (``dataset.toml``, the command line, JSON) or a setup object.
+    argument : str
+        The name of the caller's argument, quoted in a refusal (``"--setup"``, ``"setup"``).
+
+    Returns
+    -------
+    Setup
+        :data:`EYE_IN_HAND` or :data:`EYE_TO_HAND`.
+
     Raises
     ------
     ValueError

@@ -20,6 +20,20 @@ def transform_from(*, R: ArrayLike, t: ArrayLike, check: bool = True) -> Array:
 
     With ``check=False`` the rotation block is only shape-checked: used to assemble the
     paper's matrices, which are printed with 3 decimals and are not exact rotations.
+
+    Parameters
+    ----------
+    R : array_like, shape (3, 3)
+        Rotation block of ``T_src2dst``: src axes → dst axes.
+    t : array_like, shape (3,)
+        Translation block: the src origin in dst coordinates, mm.
+    check : bool
+        Check that `R` is a rotation (:func:`~handeye.core.validation.check_rotation`); False: shape only.
+
+    Returns
+    -------
+    T : ndarray, shape (4, 4)
+        ``[[R, t], [0, 0, 0, 1]]``, float64.
     """
     R = check_rotation(R, "R") if check else check_array(R, "R", (3, 3))
     t = check_vector(t, "t")
@@ -36,6 +50,20 @@ def invert_transform(T: ArrayLike, *, check: bool = True, name: str = "T") -> Ar
     default tolerance), a refusal naming `name`.  With ``check=False`` (matrices that are only
     approximately rotations, e.g. the paper's printed ones) the general matrix inverse is used instead.
     For a transform already checked, inverted inside the package, use :func:`inverse_of_checked`.
+
+    Parameters
+    ----------
+    T : array_like, shape (4, 4)
+        A transform ``T_src2dst`` (translation in mm).
+    check : bool
+        Check `T` as a rigid transform first; False: any invertible 4 × 4 matrix (general inverse).
+    name : str
+        The argument's name as the caller's user knows it, quoted in a refusal.
+
+    Returns
+    -------
+    T_inv : ndarray, shape (4, 4)
+        ``T_dst2src``.
     """
     if not check:
         return np.linalg.inv(check_array(T, name, (4, 4)))
@@ -47,6 +75,16 @@ def inverse_of_checked(T: Array) -> Array:
 
     The arithmetic of :func:`invert_transform`, to the last bit; for arrays validated at the package's boundary
     (with :data:`~handeye.core.validation.POSE_ATOL`), which a second check with another tolerance must not refuse.
+
+    Parameters
+    ----------
+    T : ndarray, shape (4, 4)
+        A checked rigid transform ``T_src2dst`` (translation in mm).
+
+    Returns
+    -------
+    T_inv : ndarray, shape (4, 4)
+        ``T_dst2src``.
     """
     R, t = T[:3, :3], T[:3, 3]
     out = np.eye(4)
@@ -61,6 +99,22 @@ def invert_transforms(Ts: ArrayLike, *, check: bool = False, name: str = "Ts", a
     Exact for rotations.  By default the stack is trusted (``check=False``): for arrays the package has
     already checked at its boundary, which are not checked again with another tolerance.  With
     ``check=True`` it is checked first (:func:`check_transforms`, tolerance `atol`), a refusal naming `name`.
+
+    Parameters
+    ----------
+    Ts : array_like, shape (n, 4, 4)
+        Transforms ``Ts_src2dst`` (translations in mm).
+    check : bool
+        Check the stack first (False: trusted).
+    name : str
+        The argument's name quoted in a refusal.
+    atol : float
+        Tolerance of the check on ``|RᵀR − I|`` and ``det R − 1`` (:data:`~handeye.core.validation.POSE_ATOL`).
+
+    Returns
+    -------
+    Ts_inv : ndarray, shape (n, 4, 4)
+        ``Ts_dst2src``.
     """
     Ts = np.asarray(Ts, dtype=float)
     if check:
@@ -76,7 +130,20 @@ def invert_transforms(Ts: ArrayLike, *, check: bool = False, name: str = "Ts", a
 
 
 def apply_transform(T: ArrayLike, p: ArrayLike) -> Array:
-    """Map point `p` (3,) with `T` (4, 4): ``T[:3, :3] @ p + T[:3, 3]``."""
+    """Map point `p` (3,) with `T` (4, 4): ``T[:3, :3] @ p + T[:3, 3]``.
+
+    Parameters
+    ----------
+    T : array_like, shape (4, 4)
+        ``T_src2dst``.
+    p : array_like, shape (3,)
+        A point in src coordinates, mm.
+
+    Returns
+    -------
+    p_dst : ndarray, shape (3,)
+        The same point in dst coordinates, mm.
+    """
     T = check_array(T, "T", (4, 4))
     return T[:3, :3] @ check_vector(p, "p") + T[:3, 3]
 
@@ -84,10 +151,27 @@ def apply_transform(T: ArrayLike, p: ArrayLike) -> Array:
 def rotation_from_matrix(M: ArrayLike, *, name: str = "M") -> Array:
     """Nearest rotation to a 3 × 3 matrix in the Frobenius norm (polar decomposition, via SVD).
 
+    Parameters
+    ----------
+    M : array_like, shape (3, 3)
+        Any non-singular matrix, e.g. a printed rotation block rounded to 3 decimals.
+    name : str
+        The argument's name quoted in a refusal.
+
+    Returns
+    -------
+    R : ndarray, shape (3, 3)
+        ``U·diag(1, 1, det(U Vᵀ))·Vᵀ`` for ``M = U S Vᵀ``: a rotation (det = +1).
+
     Raises
     ------
     ValueError
         If `M` is singular to working precision (no unique nearest rotation).
+
+    References
+    ----------
+    .. [1] Higham, N. J. (1986). "Computing the polar decomposition — with applications."
+       SIAM J. Sci. Stat. Comput. 7(4), 1160–1174.
     """
     M = check_array(M, name, (3, 3))
     U, s, Vt = np.linalg.svd(M)
@@ -105,12 +189,36 @@ def _angle(R: Array) -> float:
 
 
 def rotation_angle(R: ArrayLike, *, name: str = "R") -> float:
-    """Rotation angle of `R` in radians, in [0, π] (robust near 0 and π)."""
+    """Rotation angle of `R` in radians, in [0, π] (robust near 0 and π).
+
+    Parameters
+    ----------
+    R : array_like, shape (3, 3)
+        A rotation matrix.
+    name : str
+        The argument's name quoted in a refusal.
+
+    Returns
+    -------
+    angle : float
+        The angle θ of the axis–angle form, radians.
+    """
     return _angle(check_rotation(R, name, atol=POSE_ATOL))
 
 
 def geodesic_angle(R_a: ArrayLike, R_b: ArrayLike) -> float:
-    """Geodesic distance on SO(3) between two rotations, in radians: angle of ``R_aᵀ R_b``."""
+    """Geodesic distance on SO(3) between two rotations, in radians: angle of ``R_aᵀ R_b``.
+
+    Parameters
+    ----------
+    R_a, R_b : array_like, shape (3, 3)
+        Two rotations between the same pair of frames (e.g. an estimate and the truth).
+
+    Returns
+    -------
+    angle : float
+        Radians, in [0, π].
+    """
     R_a = check_rotation(R_a, "R_a", atol=POSE_ATOL)
     R_b = check_rotation(R_b, "R_b", atol=POSE_ATOL)
     return _angle(R_a.T @ R_b)
@@ -121,6 +229,16 @@ def matrix_from_rotvec(rotvec: ArrayLike) -> Array:
 
     ``R = I + (sin θ / θ)·[w]× + ((1 − cos θ) / θ²)·[w]×²`` with ``1 − cos θ = 2 sin²(θ/2)``, which
     keeps full relative precision for small angles; exact at θ = 0 and accurate up to and beyond π.
+
+    Parameters
+    ----------
+    rotvec : array_like, shape (3,)
+        ``w = θ·axis``, radians.
+
+    Returns
+    -------
+    R : ndarray, shape (3, 3)
+        The rotation ``exp([w]×)``.
     """
     w = check_vector(rotvec, "rotvec")
     x, y, z = w.tolist()
@@ -193,13 +311,35 @@ def rotvec_from_matrix(R: ArrayLike) -> Array:
 
 
 def skew(w: ArrayLike) -> Array:
-    """Cross-product matrix ``[w]×`` with ``skew(w) @ v == cross(w, v)``."""
+    """Cross-product matrix ``[w]×`` with ``skew(w) @ v == cross(w, v)``.
+
+    Parameters
+    ----------
+    w : array_like, shape (3,)
+        Any vector (unit of the caller's).
+
+    Returns
+    -------
+    W : ndarray, shape (3, 3)
+        The antisymmetric matrix of `w`.
+    """
     x, y, z = check_vector(w, "w")
     return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
 
 
 def skews(ws: ArrayLike) -> Array:
-    """:func:`skew` of every vector of a stack: shape (..., 3) → (..., 3, 3), unchecked (for arrays the caller built)."""
+    """:func:`skew` of every vector of a stack: shape (..., 3) → (..., 3, 3), unchecked (for arrays the caller built).
+
+    Parameters
+    ----------
+    ws : array_like, shape (..., 3)
+        A stack of vectors.
+
+    Returns
+    -------
+    Ws : ndarray, shape (..., 3, 3)
+        ``[w]×`` of each.
+    """
     v = np.asarray(ws, dtype=float)
     if v.shape[-1:] != (3,):
         raise ValueError(f"`ws`: expected vectors of 3 along the last axis, got shape {v.shape}")

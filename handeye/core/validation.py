@@ -81,6 +81,20 @@ def check_array(x: ArrayLike, name: str, shape: tuple[int | None, ...]) -> Array
 
     Integers and floating-point numbers of any precision are accepted and cast to float64.
 
+    Parameters
+    ----------
+    x : array_like
+        The user's input.
+    name : str
+        Its argument name, quoted in a refusal (``"Ts_gripper2base"``).
+    shape : tuple of int or None
+        Expected shape; ``None`` in a position accepts any length there.
+
+    Returns
+    -------
+    x : ndarray
+        A float64 copy (or view) of `x`, of the given shape.
+
     Raises
     ------
     ValueError
@@ -100,7 +114,22 @@ def check_array(x: ArrayLike, name: str, shape: tuple[int | None, ...]) -> Array
 
 
 def check_vector(v: ArrayLike, name: str, *, nonzero: bool = False) -> Array:
-    """Return `v` as a finite 3-vector; with ``nonzero=True`` refuse a zero-length one."""
+    """Return `v` as a finite 3-vector; with ``nonzero=True`` refuse a zero-length one.
+
+    Parameters
+    ----------
+    v : array_like, shape (3,)
+        The user's vector (a point in mm, a direction, a rotation vector in rad).
+    name : str
+        Its argument name, quoted in a refusal.
+    nonzero : bool
+        Refuse the zero vector.
+
+    Returns
+    -------
+    v : ndarray, shape (3,)
+        float64.
+    """
     arr = check_array(v, name, (3,))
     if nonzero:
         scale = np.abs(arr).max()
@@ -110,14 +139,38 @@ def check_vector(v: ArrayLike, name: str, *, nonzero: bool = False) -> Array:
 
 
 def check_unit_vector(v: ArrayLike, name: str) -> Array:
-    """Return `v` scaled to unit length, refusing a zero-length vector (safe for huge components)."""
+    """Return `v` scaled to unit length, refusing a zero-length vector (safe for huge components).
+
+    Parameters
+    ----------
+    v : array_like, shape (3,)
+        A direction, any non-zero length.
+    name : str
+        Its argument name, quoted in a refusal.
+
+    Returns
+    -------
+    u : ndarray, shape (3,)
+        ``v / |v|``.
+    """
     arr = check_vector(v, name, nonzero=True)
     arr = arr / np.abs(arr).max()
     return arr / np.linalg.norm(arr)
 
 
 def orthonormality_error(M: ArrayLike) -> float:
-    """Largest entry of ``|MᵀM − I|`` for a 3 × 3 matrix (0 for an exact rotation)."""
+    """Largest entry of ``|MᵀM − I|`` for a 3 × 3 matrix (0 for an exact rotation).
+
+    Parameters
+    ----------
+    M : array_like, shape (3, 3)
+        A candidate rotation block.
+
+    Returns
+    -------
+    error : float
+        ``max |MᵀM − I|``, dimensionless.
+    """
     M = np.asarray(M, dtype=np.float64)
     return float(np.abs(M.T @ M - np.eye(3)).max())
 
@@ -133,6 +186,11 @@ def check_rotation(R: ArrayLike, name: str, *, atol: float = ROTATION_ATOL) -> A
         Argument name used in error messages, e.g. ``"R_gripper2cam"``.
     atol : float
         Allowed ``max |RᵀR − I|`` and ``|det R − 1|``.
+
+    Returns
+    -------
+    R : ndarray, shape (3, 3)
+        float64, unchanged (not re-orthonormalised).
 
     Raises
     ------
@@ -162,6 +220,20 @@ def check_rotation(R: ArrayLike, name: str, *, atol: float = ROTATION_ATOL) -> A
 def check_transform(T: ArrayLike, name: str, *, atol: float = ROTATION_ATOL) -> Array:
     """Return `T` as a float64 homogeneous rigid transform, shape (4, 4).
 
+    Parameters
+    ----------
+    T : array_like, shape (4, 4)
+        Candidate ``T_src2dst`` (translation in mm).
+    name : str
+        Argument name used in error messages, e.g. ``"T_cam2gripper"``.
+    atol : float
+        Tolerance of the rotation block's check (:func:`check_rotation`).
+
+    Returns
+    -------
+    T : ndarray, shape (4, 4)
+        float64, unchanged.
+
     Raises
     ------
     ValueError
@@ -176,7 +248,24 @@ def check_transform(T: ArrayLike, name: str, *, atol: float = ROTATION_ATOL) -> 
 
 
 def check_transforms(Ts: ArrayLike, name: str, *, n: int | None = None, atol: float = ROTATION_ATOL) -> Array:
-    """Return a stack of rigid transforms, shape (n, 4, 4), each checked by :func:`check_transform`."""
+    """Return a stack of rigid transforms, shape (n, 4, 4), each checked by :func:`check_transform`.
+
+    Parameters
+    ----------
+    Ts : array_like, shape (n, 4, 4)
+        Candidate stack ``Ts_src2dst`` (translations in mm).
+    name : str
+        Argument name used in error messages; a refusal names the entry (``"Ts_gripper2base[3]"``).
+    n : int, optional
+        Required number of transforms (any if None).
+    atol : float
+        Tolerance of each rotation block's check.
+
+    Returns
+    -------
+    Ts : ndarray, shape (n, 4, 4)
+        float64, unchanged.
+    """
     arr = check_array(Ts, name, (n, 4, 4))
     for i, T in enumerate(arr):
         check_transform(T, f"{name}[{i}]", atol=atol)
