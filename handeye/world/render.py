@@ -48,6 +48,22 @@ def board_coordinates(camera: PinholeCamera, T_target2cam: ArrayLike, roi: tuple
     A pixel's ray is ``s·(u, v, 1)`` in normalized undistorted coordinates; it meets the board
     plane ``n·(p − t) = 0`` (n the board normal, t its origin, camera frame) at
     ``s = n·t / n·(u, v, 1)``, and the board coordinates are ``R[:, :2]ᵀ (s·(u, v, 1) − t)``.
+
+    Parameters
+    ----------
+    camera : PinholeCamera
+        Intrinsics and distortion; one ray per pixel (:func:`pixel_rays`).
+    T_target2cam : array_like, shape (4, 4)
+        Board → camera pose (mm).
+    roi : (slice, slice), optional
+        Rows and columns of the image to compute (default: every pixel).
+
+    Returns
+    -------
+    x, y : ndarray, shape (h, w)
+        Board-frame coordinates of each ray's hit point, mm (0 where the ray misses).
+    hit : ndarray of bool, shape (h, w)
+        True where the ray meets the board's plane in front of the camera.
     """
     T = check_transform(T_target2cam, "T_target2cam")
     R, t = T[:3, :3], T[:3, 3]
@@ -81,10 +97,12 @@ def render_board(
 
     Parameters
     ----------
-    camera, board
-        The camera (intrinsics, distortion) and the board.
+    camera : PinholeCamera
+        The camera (intrinsics in px, distortion); the image is ``camera.height × camera.width``.
+    board : Checkerboard
+        The board (squares in mm, margins, inner-corner count).
     T_target2cam : array_like, shape (4, 4)
-        Board → camera pose (the paper's extrinsic matrix W).
+        Board → camera pose (the paper's extrinsic matrix W), mm.
     blur_px : float
         Standard deviation of a Gaussian defocus blur, pixels (0: none).
     noise_sigma : float
@@ -93,6 +111,11 @@ def render_board(
         Required when ``noise_sigma > 0``.
     require_full_view : bool
         Raise :class:`BoardOutOfViewError` if an inner corner leaves the image.
+
+    Returns
+    -------
+    image : ndarray of uint8, shape (height, width)
+        Gray levels 0–255, antialiased by the area of each pixel on the board's squares.
     """
     if require_full_view:
         project_points(camera, T_target2cam, board.corners)

@@ -105,7 +105,22 @@ NOMINAL_ARM = UR10
 
 
 def check_joints(arm: SerialArm, q: ArrayLike, name: str = "q") -> Array:
-    """Return joint vector `q` (n,), refusing a wrong length, NaN, or a value outside the joint limits."""
+    """Return joint vector `q` (n,), refusing a wrong length, NaN, or a value outside the joint limits.
+
+    Parameters
+    ----------
+    arm : SerialArm
+        The arm (its number of links and joint limits, rad).
+    q : array_like, shape (n,)
+        Joint angles, radians.
+    name : str
+        The argument's name, quoted in a refusal.
+
+    Returns
+    -------
+    q : ndarray, shape (n,)
+        float64 joint angles, radians.
+    """
     q = check_array(q, name, (arm.n_joints,))
     for i, (qi, link) in enumerate(zip(q, arm.links)):
         if not link.q_min_rad <= qi <= link.q_max_rad:
@@ -114,7 +129,25 @@ def check_joints(arm: SerialArm, q: ArrayLike, name: str = "q") -> Array:
 
 
 def link_frames(arm: SerialArm, q: ArrayLike) -> Array:
-    """Every link frame in the base frame, ``Ts_link2base`` of shape (n + 1, 4, 4); index 0 is the base."""
+    """Every link frame in the base frame, ``Ts_link2base`` of shape (n + 1, 4, 4); index 0 is the base.
+
+    Parameters
+    ----------
+    arm : SerialArm
+        Standard D-H links (lengths mm, angles rad).
+    q : array_like, shape (n,)
+        Joint angles, radians (checked by :func:`check_joints`).
+
+    Returns
+    -------
+    Ts_link2base : ndarray, shape (n + 1, 4, 4)
+        Link i → base, mm; the last is the flange (``T_gripper2base``).
+
+    References
+    ----------
+    .. [1] Denavit, J., Hartenberg, R. S. (1955). "A kinematic notation for lower-pair mechanisms based on
+       matrices." Journal of Applied Mechanics 22, 215–221.
+    """
     q = check_joints(arm, q)
     frames = [np.eye(4)]
     for qi, link in zip(q, arm.links):
@@ -123,7 +156,25 @@ def link_frames(arm: SerialArm, q: ArrayLike) -> Array:
 
 
 def forward_kinematics(arm: SerialArm, q: ArrayLike) -> Array:
-    """Flange (gripper) pose ``T_gripper2base`` for joint vector `q`, shape (4, 4)."""
+    """Flange (gripper) pose ``T_gripper2base`` for joint vector `q`, shape (4, 4).
+
+    Parameters
+    ----------
+    arm : SerialArm
+        Standard D-H links (lengths mm, angles rad).
+    q : array_like, shape (n,)
+        Joint angles, radians (checked by :func:`check_joints`).
+
+    Returns
+    -------
+    T_gripper2base : ndarray, shape (4, 4)
+        Gripper (flange) → base, mm.
+
+    References
+    ----------
+    .. [1] Denavit, J., Hartenberg, R. S. (1955). "A kinematic notation for lower-pair mechanisms based on
+       matrices." Journal of Applied Mechanics 22, 215–221.
+    """
     return link_frames(arm, q)[-1]
 
 
@@ -146,10 +197,33 @@ def inverse_kinematics(
     The result is checked by forward kinematics: position within `tol_mm` and orientation
     within `tol_mm`/1000 rad, and every joint within its limits.
 
+    Parameters
+    ----------
+    arm : SerialArm
+        The arm.
+    T_gripper2base : array_like, shape (4, 4)
+        The pose to reach, gripper → base, mm.
+    q_start : array_like, shape (n,)
+        Joint angles to start from (rad); the solution stays on this start's branch.
+    tol_mm : float
+        Position tolerance, mm (orientation: ``tol_mm / 1000`` rad).
+    max_iter : int
+        Largest number of damped Gauss–Newton steps.
+
+    Returns
+    -------
+    q : ndarray, shape (n,)
+        Joint angles, radians, within the arm's limits.
+
     Raises
     ------
     UnreachablePoseError
         If no such joint vector is found from `q_start` (out of reach or beyond the limits).
+
+    References
+    ----------
+    .. [1] Wampler, C. W. (1986). "Manipulator inverse kinematic solutions based on vector formulations and
+       damped least-squares methods." IEEE Transactions on Systems, Man, and Cybernetics 16(1), 93–101.
     """
     T_goal = check_transform(T_gripper2base, "T_gripper2base")
     q = check_joints(arm, q_start, "q_start").copy()
@@ -187,7 +261,21 @@ def inverse_kinematics(
 
 
 def geometric_jacobian(arm: SerialArm, q: Array) -> Array:
-    """Geometric Jacobian of the flange, shape (6, n): rows (v in mm/rad, ω in rad/rad), base frame."""
+    """Geometric Jacobian of the flange, shape (6, n): rows (v in mm/rad, ω in rad/rad), base frame.
+
+    Parameters
+    ----------
+    arm : SerialArm
+        The arm.
+    q : ndarray, shape (n,)
+        Joint angles, radians (not checked: the inner loop of :func:`inverse_kinematics`).
+
+    Returns
+    -------
+    J : ndarray, shape (6, n)
+        Column i: the flange's linear velocity (mm/rad) and angular velocity (rad/rad) in the base frame
+        per unit rate of joint i.
+    """
     frames = [np.eye(4)]
     for qi, link in zip(q, arm.links):
         frames.append(frames[-1] @ link.transform(qi))
@@ -201,7 +289,20 @@ def geometric_jacobian(arm: SerialArm, q: Array) -> Array:
 
 
 def forward_kinematics_unchecked(arm: SerialArm, q: Array) -> Array:
-    """Forward kinematics without validation (inner loop of :func:`inverse_kinematics`)."""
+    """Forward kinematics without validation (inner loop of :func:`inverse_kinematics`).
+
+    Parameters
+    ----------
+    arm : SerialArm
+        The arm.
+    q : ndarray, shape (n,)
+        Joint angles, radians, trusted.
+
+    Returns
+    -------
+    T_gripper2base : ndarray, shape (4, 4)
+        Gripper (flange) → base, mm.
+    """
     T = np.eye(4)
     for qi, link in zip(q, arm.links):
         T = T @ link.transform(qi)
@@ -213,6 +314,22 @@ def translate_gripper(arm: SerialArm, q: ArrayLike, *, d_base: ArrayLike, steps:
 
     Follows the straight line in `steps` increments (as a controller's linear move does), so
     the arm stays on one IK branch; the end pose is checked by forward kinematics.
+
+    Parameters
+    ----------
+    arm : SerialArm
+        The arm.
+    q : array_like, shape (n,)
+        Joint angles at the start, radians.
+    d_base : array_like, shape (3,)
+        The gripper's displacement, base frame, mm.
+    steps : int
+        Increments along the line.
+
+    Returns
+    -------
+    q_end : ndarray, shape (n,)
+        Joint angles after the move, radians.
 
     Raises
     ------

@@ -44,7 +44,21 @@ class Scene:
 
 
 def paper_scene(*, distortion: bool = False, arm: SerialArm = NOMINAL_ARM) -> Scene:
-    """The paper's set-up, reconstructed from its printed numbers (see the module docstring)."""
+    """The paper's set-up, reconstructed from its printed numbers (see the module docstring).
+
+    Parameters
+    ----------
+    distortion : bool
+        Give the camera a barrel distortion, k1 = −0.08 (:func:`~handeye.world.camera.paper_camera`; False: an ideal pinhole).
+    arm : SerialArm
+        The simulated arm (default the UR10, :data:`~handeye.world.robot.NOMINAL_ARM`).
+
+    Returns
+    -------
+    Scene
+        Arm, camera, board, the true X (``T_gripper2cam``), the board's pose in the base and the joints at
+        position A, lengths in mm.
+    """
     paper = load_paper()
     values = input_values(paper, corrections(paper))  # the audit's reading of W1's garbled entry
     rec = paper_procedure(values)
@@ -59,12 +73,47 @@ def paper_scene(*, distortion: bool = False, arm: SerialArm = NOMINAL_ARM) -> Sc
 
 
 def true_extrinsics(scene: Scene, T_gripper2base: Array) -> Array:
-    """``T_target2cam`` for the gripper at `T_gripper2base`: X · T_base2gripper · T_target2base."""
+    """``T_target2cam`` for the gripper at `T_gripper2base`: X · T_base2gripper · T_target2base.
+
+    Parameters
+    ----------
+    scene : Scene
+        Holds the true X (``T_gripper2cam``) and the board's pose ``T_target2base``.
+    T_gripper2base : ndarray, shape (4, 4)
+        The gripper's pose, gripper → base, mm.
+
+    Returns
+    -------
+    T_target2cam : ndarray, shape (4, 4)
+        The board in the camera (the paper's W), mm.
+    """
     return target2cam_from_poses(Ts_gripper2base=T_gripper2base, T_gripper2cam=scene.T_gripper2cam, T_target2base=scene.T_target2base)
 
 
 def random_calibration_views(scene: Scene, n: int, *, rng: np.random.Generator, max_tilt_deg: float = 35.0) -> list[Array]:
-    """`n` board → camera poses for Zhang calibration: tilted up to `max_tilt_deg`, 0.9–1.5 m away, in view."""
+    """`n` board → camera poses for Zhang calibration: tilted up to `max_tilt_deg`, 0.9–1.5 m away, in view.
+
+    Parameters
+    ----------
+    scene : Scene
+        Its camera and board (every inner corner must be in the image).
+    n : int
+        Number of views.
+    rng : numpy.random.Generator
+        Source of the random tilts, distances and positions.
+    max_tilt_deg : float
+        Largest tilt of the board away from facing the camera, degrees.
+
+    Returns
+    -------
+    Ts_target2cam : list of ndarray, each shape (4, 4)
+        Board → camera poses, mm.
+
+    References
+    ----------
+    .. [1] Zhang, Z. (2000). "A flexible new technique for camera calibration." IEEE Transactions on Pattern
+       Analysis and Machine Intelligence 22(11), 1330–1334.
+    """
     views = []
     centroid = scene.board.centroid
     tries = 0
@@ -86,5 +135,18 @@ def random_calibration_views(scene: Scene, n: int, *, rng: np.random.Generator, 
 
 
 def flipped_extrinsics(scene: Scene, T_target2cam: Array) -> Array:
-    """What an unresolved 180° flip of the detector's origin turns `T_target2cam` into."""
+    """What an unresolved 180° flip of the detector's origin turns `T_target2cam` into.
+
+    Parameters
+    ----------
+    scene : Scene
+        Its board knows the flip (``board.T_flipped2target``).
+    T_target2cam : ndarray, shape (4, 4)
+        The true board → camera pose, mm.
+
+    Returns
+    -------
+    T_flipped2cam : ndarray, shape (4, 4)
+        The pose a detector reports when it numbers the corners from the opposite end, mm.
+    """
     return np.asarray(T_target2cam) @ scene.board.T_flipped2target
