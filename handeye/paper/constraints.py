@@ -79,7 +79,23 @@ class ConstraintCheck:
 
 
 def board_side_check(out: dict[str, Array], values: dict[str, Array], touch_view: int) -> ConstraintCheck:
-    """The flange's signed distance from the board's plane, positive on the camera's side (camera frame)."""
+    """The flange's signed distance from the board's plane, positive on the camera's side (camera frame).
+
+    Parameters
+    ----------
+    out : dict of str to ndarray
+        The paper's procedure under this reading (:func:`handeye.paper.procedure.paper_procedure`): ``cP``, ``T``
+        (3,), camera frame, mm; ``eP`` (3,), gripper frame, mm.
+    values : dict of str to ndarray
+        The procedure's inputs (:func:`handeye.paper.procedure.input_values`); ``W1``–``W3`` (4, 4) board → camera.
+    touch_view : int
+        The view (0, 1, 2 for A, B, C) whose extrinsics give the board's plane.
+
+    Returns
+    -------
+    ConstraintCheck
+        ``camera_on_touched_side``: the flange's height above the board's plane (mm) must be > 0.
+    """
     W = values[("W1", "W2", "W3")[touch_view]]
     normal = rotation_from_matrix(W[:3, :3])[:, 2]  # the board's z axis in the camera (its plane's normal)
     cP, T = out["cP"], out["T"]
@@ -93,6 +109,21 @@ def board_side_check(out: dict[str, Array], values: dict[str, Array], touch_view
 
 
 def mount_size_check(camera_in_gripper: Array, out: dict[str, Array]) -> ConstraintCheck:
+    """The camera's distance from the flange against the flange's distance from the board it looks at.
+
+    Parameters
+    ----------
+    camera_in_gripper : ndarray, shape (3,)
+        The camera's position in the gripper frame, ``−R⁻¹·T``, mm.
+    out : dict of str to ndarray
+        The paper's procedure under this reading (:func:`handeye.paper.procedure.paper_procedure`): ``cP``, ``T``
+        (3,), camera frame, mm; ``eP`` (3,), gripper frame, mm.
+
+    Returns
+    -------
+    ConstraintCheck
+        ``mount_size``: ``|camera_in_gripper|`` (mm) must be < ``|eP|`` (mm).
+    """
     size, reach = float(np.linalg.norm(camera_in_gripper)), float(np.linalg.norm(out["eP"]))
     return ConstraintCheck(
         "mount_size", size, reach, "mm", "<",
@@ -111,6 +142,16 @@ def table1_translation_residuals(T_gripper2cam: Any, motions: list[tuple[Array, 
     reverse_gripper : bool
         Reverse the translation of every pure-translation ``M_gripper``, i.e. read the gripper
         side with the opposite convention (a tool motion paired with a camera-side point shift).
+
+    Returns
+    -------
+    residuals : ndarray, shape (n,)
+        One per pair, mm.
+
+    References
+    ----------
+    .. [1] Liu, J., He, J.-W., Ping, X.-L., Qi, F. "A hand-eye calibration method for 6 DOF robot."
+       International Journal of Engineering Sciences & Research Technology (IJESRT).
     """
     X = np.asarray(T_gripper2cam, dtype=float)
     out = []
@@ -130,12 +171,22 @@ def table1_translation_pairs(paper: Paper) -> tuple[list[tuple[Array, Array]], l
     erratum of the audit), and its residual then depends on T through ``(R_cam − I)·T`` rather
     than on the sign of R.
 
+    Parameters
+    ----------
+    paper : Paper
+        The printed numbers (Table 1's products and X).
+
     Returns
     -------
     motions : list of (M_cam, M_gripper)
         The usable pairs' motions, each (4, 4).
     used, excluded : list of str
         Table 1's row labels of the pairs kept and left out.
+
+    References
+    ----------
+    .. [1] Liu, J., He, J.-W., Ping, X.-L., Qi, F. "A hand-eye calibration method for 6 DOF robot."
+       International Journal of Engineering Sciences & Research Technology (IJESRT).
     """
     from . import audit
 
@@ -151,6 +202,23 @@ def table1_translation_pairs(paper: Paper) -> tuple[list[tuple[Array, Array]], l
 
 
 def table1_check(X: Array, motions: list[tuple[Array, Array]], used: list[str], excluded: list[str]) -> ConstraintCheck:
+    """Table 1's constraint on X: the largest residual of the usable pairs against half the shorter motion.
+
+    Parameters
+    ----------
+    X : ndarray, shape (4, 4)
+        The reading's X, gripper → camera, mm.
+    motions : list of (M_cam, M_gripper)
+        The usable pairs (:func:`table1_translation_pairs`), each (4, 4).
+    used, excluded : list of str
+        Table 1's row labels of the pairs kept and left out (named in the evidence).
+
+    Returns
+    -------
+    ConstraintCheck
+        ``table1``: the largest residual (mm) must be < :data:`TABLE1_FRACTION_OF_MOTION` × the shorter motion;
+        ``alternative`` holds the residual with the gripper side's sign reversed.  NaN if no pair is usable.
+    """
     if not motions:
         return ConstraintCheck("table1", float("nan"), float("nan"), "mm", "<", "no Table 1 pair has a camera motion without rotation")
     residuals = table1_translation_residuals(X, motions)

@@ -132,7 +132,13 @@ def _parse(name: str, spec: dict[str, Any]) -> PrintedQuantity:
 
 
 def default_paper_path() -> Path:
-    """Location of ``paper.toml``: shipped in the package as ``handeye.paper_data``."""
+    """Location of ``paper.toml``: shipped in the package as ``handeye.paper_data``.
+
+    Returns
+    -------
+    Path
+        The file's path in this installation (editable or wheel).
+    """
     return Path(str(importlib.resources.files("handeye.paper_data") / "paper.toml"))
 
 
@@ -140,6 +146,22 @@ def paper_from_dict(raw: dict[str, Any]) -> Paper:
     """Build a :class:`Paper` from the parsed TOML structure (``quantities``, ``hardware``, ``claims``).
 
     Lets an engineer audit their own readings, or a test build a variant of the paper.
+
+    Parameters
+    ----------
+    raw : dict
+        The TOML file as nested dicts (:func:`raw_paper_data`): each quantity's printed rows as text, its
+        source equation, role and rounding.
+
+    Returns
+    -------
+    Paper
+        The printed numbers, parsed but never corrected.
+
+    References
+    ----------
+    .. [1] Liu, J., He, J.-W., Ping, X.-L., Qi, F. "A hand-eye calibration method for 6 DOF robot."
+       International Journal of Engineering Sciences & Research Technology (IJESRT).
     """
     if "quantities" not in raw:
         raise ValueError("paper data: expected a [quantities] table, got keys " + repr(sorted(raw)))
@@ -151,7 +173,18 @@ def paper_from_dict(raw: dict[str, Any]) -> Paper:
 
 
 def raw_paper_data(path: str | Path | None = None) -> dict[str, Any]:
-    """The TOML file as nested dicts (a fresh copy each call)."""
+    """The TOML file as nested dicts (a fresh copy each call).
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        Another file of the same form (default :func:`default_paper_path`).
+
+    Returns
+    -------
+    dict
+        ``quantities``, ``hardware`` and ``claims`` tables, values as printed (text).
+    """
     with open(Path(path) if path is not None else default_paper_path(), "rb") as fh:
         return tomllib.load(fh)
 
@@ -168,6 +201,16 @@ def load_paper(path: str | Path | None = None) -> Paper:
     ----------
     path : str or Path, optional
         Another TOML file of the same form, e.g. an engineer's own readings.
+
+    Returns
+    -------
+    Paper
+        Every printed quantity (matrices in mm, as printed), the hardware and the claims.
+
+    References
+    ----------
+    .. [1] Liu, J., He, J.-W., Ping, X.-L., Qi, F. "A hand-eye calibration method for 6 DOF robot."
+       International Journal of Engineering Sciences & Research Technology (IJESRT).
     """
     return _load(str(Path(path) if path is not None else default_paper_path()))
 
@@ -178,5 +221,15 @@ def rounding_orthonormality_bound(half_unit: float) -> float:
     Each entry of ``MᵀM`` is a dot product of two columns: a change of at most h in each of
     the 6 entries changes it by at most ``h·(Σ|u_k| + Σ|v_k|) + 3h² ≤ 2√3·h + 3h²``.
     For 3 printed decimals (h = 5e-4) that is 1.73e-3.
+
+    Parameters
+    ----------
+    half_unit : float
+        Half the last printed digit's unit, h (5e-4 for 3 decimals), dimensionless.
+
+    Returns
+    -------
+    bound : float
+        ``2√3·h + 3h²``, dimensionless.
     """
     return 2.0 * np.sqrt(3.0) * half_unit + 3.0 * half_unit**2

@@ -53,6 +53,11 @@ def displacement_from_extrinsics(*, T_target2cam_before: ArrayLike, T_target2cam
     -------
     d_cam : ndarray, shape (3,)
         ``t_after − t_before`` in millimetres, camera frame.
+
+    References
+    ----------
+    .. [1] Liu, J., He, J.-W., Ping, X.-L., Qi, F. "A hand-eye calibration method for 6 DOF robot."
+       International Journal of Engineering Sciences & Research Technology (IJESRT).
     """
     before = check_array(T_target2cam_before, "T_target2cam_before", (4, 4))
     after = check_array(T_target2cam_after, "T_target2cam_after", (4, 4))
@@ -81,6 +86,11 @@ def basis_from_directions(u: ArrayLike, u2: ArrayLike, *, names: tuple[str, str]
         A zero-length direction.
     DegenerateMotionError
         Parallel directions, checked before any division.
+
+    References
+    ----------
+    .. [1] Liu, J., He, J.-W., Ping, X.-L., Qi, F. "A hand-eye calibration method for 6 DOF robot."
+       International Journal of Engineering Sciences & Research Technology (IJESRT).
     """
     check_not_parallel(u, u2, names)
     u = check_unit_vector(u, names[0])
@@ -132,6 +142,11 @@ def rotation_from_translations(
         Unknown `method`, or a zero or non-finite direction.
     DegenerateMotionError
         Parallel translations on either side, checked before solving.
+
+    References
+    ----------
+    .. [1] Liu, J., He, J.-W., Ping, X.-L., Qi, F. "A hand-eye calibration method for 6 DOF robot."
+       International Journal of Engineering Sciences & Research Technology (IJESRT).
     """
     if method not in ROTATION_METHODS:
         raise ValueError(f"`method`: expected one of {ROTATION_METHODS}, got {method!r}")
@@ -159,6 +174,16 @@ def gripper_direction_from_base_motion(*, R_base2gripper: ArrayLike, d_base: Arr
         Base → gripper rotation, constant during a pure translation.
     d_base : array_like, shape (3,)
         Gripper translation in the base frame (any non-zero length).
+
+    Returns
+    -------
+    u_gripper : ndarray, shape (3,)
+        Unit vector, gripper frame: the a of eq. 4.
+
+    References
+    ----------
+    .. [1] Liu, J., He, J.-W., Ping, X.-L., Qi, F. "A hand-eye calibration method for 6 DOF robot."
+       International Journal of Engineering Sciences & Research Technology (IJESRT).
     """
     R = check_rotation(R_base2gripper, "R_base2gripper", atol=POSE_ATOL)
     return -R @ check_unit_vector(d_base, "d_base")
@@ -180,6 +205,11 @@ def point_in_gripper_from_touch(*, T_base2gripper: ArrayLike, p_base: ArrayLike)
     -------
     p_gripper : ndarray, shape (3,)
         The board origin in the gripper frame (the paper's eP), mm.
+
+    References
+    ----------
+    .. [1] Liu, J., He, J.-W., Ping, X.-L., Qi, F. "A hand-eye calibration method for 6 DOF robot."
+       International Journal of Engineering Sciences & Research Technology (IJESRT).
     """
     T = check_transform(T_base2gripper, "T_base2gripper", atol=POSE_ATOL)
     return T[:3, :3] @ check_vector(p_base, "p_base") + T[:3, 3]  # eq. 13
@@ -200,11 +230,18 @@ def translation_from_touch(
         The same point in the camera frame (the paper's cP: 4th column of the extrinsics), mm.
     p_gripper : array_like, shape (3,)
         The point in the gripper frame (the paper's eP, from :func:`point_in_gripper_from_touch`), mm.
+    require_rotation : bool
+        Check `R_gripper2cam` as a rotation (False: any 3 × 3 matrix, as the paper propagates it).
 
     Returns
     -------
     t_gripper2cam : ndarray, shape (3,)
         The gripper origin in the camera frame (the paper's T), mm.
+
+    References
+    ----------
+    .. [1] Liu, J., He, J.-W., Ping, X.-L., Qi, F. "A hand-eye calibration method for 6 DOF robot."
+       International Journal of Engineering Sciences & Research Technology (IJESRT).
     """
     if require_rotation:
         R = check_rotation(R_gripper2cam, "R_gripper2cam")
@@ -275,6 +312,11 @@ def calibrate_translations_touch(
     Returns
     -------
     TranslationTouchCalibration
+
+    References
+    ----------
+    .. [1] Liu, J., He, J.-W., Ping, X.-L., Qi, F. "A hand-eye calibration method for 6 DOF robot."
+       International Journal of Engineering Sciences & Research Technology (IJESRT).
     """
     Ts = check_array(Ts_target2cam, "Ts_target2cam", (3, 4, 4))
     if isinstance(touch_view, bool) or not isinstance(touch_view, (int, np.integer)) or touch_view not in (0, 1, 2):

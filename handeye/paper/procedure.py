@@ -31,8 +31,22 @@ def paper_procedure(values: Mapping[str, Array], *, method: str = "paper", touch
     values : mapping
         ``W1, W2, W3`` (4, 4) board → camera at A, B, C; ``a, a2`` (3,); ``eR`` (3, 3) and
         ``eT`` (3,), base → gripper at A; ``bP`` (3,) the touched origin in the base frame.
-    method, touch_view
-        As in :func:`handeye.method.calibrate_translations_touch`.
+    method : str
+        Orthonormalisation of eq. 11 (:data:`handeye.paper.method.ROTATION_METHODS`; ``"paper"``: none).
+    touch_view : int
+        The view (0, 1, 2 for A, B, C) whose extrinsics give cP.
+
+    Returns
+    -------
+    dict of str to ndarray
+        ``A``, ``B`` (3, 3) the bases of eq. 10 (gripper, camera); ``R`` (3, 3) gripper → camera (eq. 11);
+        ``eP``, ``cP`` (3,) the touched point in the gripper and camera frames, mm; ``T`` (3,) (eq. 12), mm;
+        ``X`` (4, 4) gripper → camera.
+
+    References
+    ----------
+    .. [1] Liu, J., He, J.-W., Ping, X.-L., Qi, F. "A hand-eye calibration method for 6 DOF robot."
+       International Journal of Engineering Sciences & Research Technology (IJESRT).
     """
     cal = calibrate_translations_touch(
         Ts_target2cam=np.stack([values["W1"], values["W2"], values["W3"]]),
@@ -48,5 +62,18 @@ def paper_procedure(values: Mapping[str, Array], *, method: str = "paper", touch
 
 
 def input_values(paper: Paper, corrections: Mapping[str, Array]) -> dict[str, Array]:
-    """The procedure's inputs as printed, with the audit's single-entry corrections applied."""
+    """The procedure's inputs as printed, with the audit's single-entry corrections applied.
+
+    Parameters
+    ----------
+    paper : Paper
+        The printed numbers.
+    corrections : mapping of str to ndarray
+        Symbol → corrected value (:func:`handeye.paper.audit.corrections`); symbols not listed are taken as printed.
+
+    Returns
+    -------
+    dict of str to ndarray
+        Every input symbol (:data:`INPUTS`: W1–W3, a, a2, eR, eT, bP) as float64, mm.
+    """
     return {k: np.array(corrections.get(k, paper.value(k)), dtype=float) for k in INPUTS}

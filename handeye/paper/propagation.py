@@ -23,6 +23,13 @@ def first_order_bound(f: Callable[[dict[str, Array]], Array], values: Mapping[st
         Where to linearise.
     half_units : mapping of str to ndarray
         Rounding half-unit of each entry, for the keys that are rounded.
+    step : float
+        Central-difference step, in each entry's own unit.
+
+    Returns
+    -------
+    bound : ndarray
+        Shape of ``f(values)``: the largest change of each output entry, in its unit.
     """
     base = {k: np.array(v, dtype=float) for k, v in values.items()}
     out = np.zeros_like(np.asarray(f(base), dtype=float))

@@ -97,7 +97,17 @@ READINGS = (
 
 
 def reading_by_name(name: str) -> Reading:
-    """The :class:`Reading` called `name`; raises ValueError naming the valid ones."""
+    """The :class:`Reading` called `name`; raises ValueError naming the valid ones.
+
+    Parameters
+    ----------
+    name : str
+        One of the names of :data:`READINGS` (``"fixed_point_in_gripper"``, …).
+
+    Returns
+    -------
+    Reading
+    """
     for r in READINGS:
         if r.name == name:
             return r
@@ -133,6 +143,18 @@ def base_motion_from_u_gripper(u_gripper: Any, *, R_base2gripper: Any) -> Array:
 
     A fixed point's gripper coordinates move opposite to the gripper, so the gripper moves by
     ``−R_gripper2base·u`` (the inverse of :func:`handeye.paper.method.gripper_direction_from_base_motion`).
+
+    Parameters
+    ----------
+    u_gripper : array_like, shape (3,)
+        The shift of a scene-fixed point in the gripper frame (eq. 4's a), non-zero.
+    R_base2gripper : array_like, shape (3, 3)
+        Base → gripper rotation at position A (the paper's eR).
+
+    Returns
+    -------
+    d_base : ndarray, shape (3,)
+        The gripper's displacement direction, base frame (length of `u_gripper`).
     """
     R = check_rotation(R_base2gripper, "R_base2gripper")
     return -R.T @ check_vector(u_gripper, "u_gripper", nonzero=True)
@@ -230,6 +252,11 @@ def evaluate_readings(paper: Paper | None = None, *, method: str = "paper", touc
     -------
     list of ReadingResult
         In the order of :data:`READINGS`.
+
+    References
+    ----------
+    .. [1] Liu, J., He, J.-W., Ping, X.-L., Qi, F. "A hand-eye calibration method for 6 DOF robot."
+       International Journal of Engineering Sciences & Research Technology (IJESRT).
     """
     from . import audit  # the audit imports the procedure; imported here to keep the layers one-way
 
@@ -259,12 +286,36 @@ def evaluate_readings(paper: Paper | None = None, *, method: str = "paper", touc
 
 
 def surviving_readings(results: list[ReadingResult], *, with_table1: bool = True) -> list[str]:
-    """Names of the readings that pass every constraint (or every geometric one if not `with_table1`)."""
+    """Names of the readings that pass every constraint (or every geometric one if not `with_table1`).
+
+    Parameters
+    ----------
+    results : list of ReadingResult
+        From :func:`evaluate_readings`.
+    with_table1 : bool
+        Require Table 1's constraint too (False: :data:`GEOMETRIC_CONSTRAINTS` only).
+
+    Returns
+    -------
+    list of str
+        In the order of `results`.
+    """
     return [r.reading.name for r in results if (r.survives if with_table1 else r.survives_geometry)]
 
 
 def reading_verdict(results: list[ReadingResult]) -> str:
-    """One paragraph: which readings survive which constraints, and how far apart their X are."""
+    """One paragraph: which readings survive which constraints, and how far apart their X are.
+
+    Parameters
+    ----------
+    results : list of ReadingResult
+        From :func:`evaluate_readings`.
+
+    Returns
+    -------
+    str
+        The verdict in sentences (angles in degrees, lengths in mm).
+    """
     geometric = surviving_readings(results, with_table1=False)
     full = surviving_readings(results)
     text = (f"{len(geometric)} of {len(results)} readings of a, a′ survive the geometric constraints "

@@ -193,6 +193,22 @@ def build_report(paper: Paper | None = None) -> Report:
 
     The report behind ``python -m handeye reproduce``: one row per symbol of :data:`SYMBOLS`
     (inputs, the procedure's outputs, Table 1's residuals and products), then the errata.
+
+    Parameters
+    ----------
+    paper : Paper, optional
+        The printed numbers (default :func:`handeye.paper.load_paper`).
+
+    Returns
+    -------
+    Report
+        One :class:`QuantityReport` per symbol (printed, recomputed, tolerance from rounding, verdict) and
+        the audit's findings.
+
+    References
+    ----------
+    .. [1] Liu, J., He, J.-W., Ping, X.-L., Qi, F. "A hand-eye calibration method for 6 DOF robot."
+       International Journal of Engineering Sciences & Research Technology (IJESRT).
     """
     paper = paper or load_paper()
     corrections = audit.corrections(paper)
@@ -225,6 +241,16 @@ def format_report(report: Report) -> str:
     """Plain-text report: one block per quantity (printed | recomputed), then the errata.
 
     :data:`~handeye.core.console.WIDTH` columns wide: the notes and the errata's sentences wrap, never cut.
+
+    Parameters
+    ----------
+    report : Report
+        From :func:`build_report`.
+
+    Returns
+    -------
+    str
+        The text ``python -m handeye reproduce`` prints.
     """
     out = ["handeye — reproduction of 'A hand-eye calibration method for 6 DOF robot' (Liu, He, Ping, Qi)",
            "Every recomputed number comes from the printed inputs (paper_data/paper.toml) via handeye.method.", ""]

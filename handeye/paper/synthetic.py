@@ -19,17 +19,53 @@ from .method import gripper_direction_from_base_motion
 
 
 def random_rotation(rng: np.random.Generator) -> Array:
-    """Rotation matrix drawn uniformly from SO(3) (scipy's ``Rotation.random``)."""
+    """Rotation matrix drawn uniformly from SO(3) (scipy's ``Rotation.random``).
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        Source of randomness.
+
+    Returns
+    -------
+    R : ndarray, shape (3, 3)
+        A rotation, Haar-distributed.
+    """
     return Rotation.random(rng=rng).as_matrix()
 
 
 def random_transform(rng: np.random.Generator, *, scale_mm: float = 300.0) -> Array:
-    """Rigid transform with a uniform rotation and a normal translation of std `scale_mm`."""
+    """Rigid transform with a uniform rotation and a normal translation of std `scale_mm`.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        Source of randomness.
+    scale_mm : float
+        Standard deviation of each translation component, mm.
+
+    Returns
+    -------
+    T : ndarray, shape (4, 4)
+        A rigid transform (frames as the caller names them), mm.
+    """
     return transform_from(R=random_rotation(rng), t=scale_mm * rng.standard_normal(3))
 
 
 def perturb_rotation(R: ArrayLike, rotvec: ArrayLike) -> Array:
-    """``exp([rotvec]×) · R``: `R` rotated by a small rotation vector (radians), left side."""
+    """``exp([rotvec]×) · R``: `R` rotated by a small rotation vector (radians), left side.
+
+    Parameters
+    ----------
+    R : array_like, shape (3, 3)
+        A rotation src → dst.
+    rotvec : array_like, shape (3,)
+        The perturbation, dst axes, radians.
+
+    Returns
+    -------
+    R_perturbed : ndarray, shape (3, 3)
+    """
     return matrix_from_rotvec(rotvec) @ np.asarray(R, dtype=float)
 
 
@@ -79,6 +115,12 @@ def simulate_translation_protocol(
         Board pose, fixed.
     d_base, d2_base : array_like, shape (3,)
         The two gripper translations in the base frame, mm.
+
+    Returns
+    -------
+    TranslationProtocol
+        The extrinsics W1–W3 and gripper poses at A, B, C, the shift directions a, a′ in the gripper frame,
+        ``T_base2gripper`` at A and the touched board origin ``p_base`` (mm), all noise-free.
     """
     X = check_transform(T_gripper2cam, "T_gripper2cam")
     T_A = check_transform(T_gripper2base, "T_gripper2base")

@@ -52,6 +52,21 @@ def run_audit(paper: Paper) -> list[Finding]:
 
     The physics checks and the claims see the inputs with the single-entry repairs applied;
     Table 1 is audited as printed.
+
+    Parameters
+    ----------
+    paper : Paper
+        The printed numbers (:func:`handeye.paper.load_paper`).
+
+    Returns
+    -------
+    list of Finding
+        Garbled entries and their repairs, Table 1's consistency, the physics checks, then the text's claims.
+
+    References
+    ----------
+    .. [1] Liu, J., He, J.-W., Ping, X.-L., Qi, F. "A hand-eye calibration method for 6 DOF robot."
+       International Journal of Engineering Sciences & Research Technology (IJESRT).
     """
     entries = entry_findings(paper)
     values = input_values(paper, corrected_values(paper, entries))

@@ -59,7 +59,23 @@ class ClaimContext:
 
 
 def claim_context(paper: Paper, values: Mapping[str, Array], used: set[tuple[str, int]] | frozenset = frozenset()) -> ClaimContext:
-    """Run the procedure on `values` once per orthonormalisation, for the claims to compare with."""
+    """Run the procedure on `values` once per orthonormalisation, for the claims to compare with.
+
+    Parameters
+    ----------
+    paper : Paper
+        The printed numbers.
+    values : mapping of str to ndarray
+        The procedure's inputs with the audit's single-entry corrections (paper symbols; mm).
+    used : set of (str, int)
+        Entries of printed vectors that confirmed the reading of a garbled entry (left out by the
+        same-vector claims).
+
+    Returns
+    -------
+    ClaimContext
+        The inputs and the procedure's outputs (R, T, X; mm) under each orthonormalisation of eq. 11.
+    """
     by_method = {m: paper_procedure(values, method=m) for m in ROTATION_METHODS}
     recomputed = by_method["paper"]
     t_variants = {m: out["T"] for m, out in by_method.items()}
@@ -196,11 +212,18 @@ def text_claims(paper: Paper, values: Mapping[str, Array], *, used: set[tuple[st
 
     Parameters
     ----------
+    paper : Paper
+        The printed numbers and the text's claims.
     values : mapping
         The procedure's inputs with the audit's single-entry corrections (paper symbols).
     used : set of (str, int)
         Entries of printed vectors that confirmed the reading of a garbled entry, which the
         same-vector claims then leave out.
+
+    Returns
+    -------
+    list of Finding
+        One per claim that the numbers contradict (and the evidence of each).
 
     Raises
     ------
@@ -219,7 +242,15 @@ def text_claims(paper: Paper, values: Mapping[str, Array], *, used: set[tuple[st
 def claimed_table1_maxima(paper: Paper) -> dict[str, float]:
     """The maxima the text claims for Table 1's err, read from the claims (never typed in).
 
-    Returns ``{"max_rotation_entry": 0.104, "max_translation_mm": 1.873}`` for the paper: one
-    key per ``max_abs`` claim, by the block it is about.
+    Parameters
+    ----------
+    paper : Paper
+        The printed numbers and claims.
+
+    Returns
+    -------
+    dict of str to float
+        ``{"max_rotation_entry": 0.104, "max_translation_mm": 1.873}`` for the paper: one
+        key per ``max_abs`` claim, by the block it is about (rotation entries dimensionless, translations mm).
     """
     return {MAXIMA_KEYS[c["block"]]: float(c["value"]) for c in paper.claims if c["kind"] == "max_abs"}

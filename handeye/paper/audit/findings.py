@@ -99,7 +99,19 @@ def _rounded(x: Any) -> Any:
 
 
 def round_like_printed(x: float, decimals: int = 3) -> float:
-    """`x` rounded to `decimals` as a plain float (``-0.0`` made ``0.0``): an implied printed value."""
+    """`x` rounded to `decimals` as a plain float (``-0.0`` made ``0.0``): an implied printed value.
+
+    Parameters
+    ----------
+    x : float
+        The recomputed value.
+    decimals : int
+        Decimals the paper prints.
+
+    Returns
+    -------
+    float
+    """
     return float(np.round(x, decimals)) + 0.0
 
 
@@ -111,6 +123,16 @@ def cached_per_paper(fn: F) -> F:
 
     The cache keeps the paper alive, so an id is never reused for another paper.  Callers get
     a shallow copy of a cached list or dict, so appending to it does not change the cache.
+
+    Parameters
+    ----------
+    fn : callable
+        A function of one argument, a :class:`~handeye.paper.data.Paper`.
+
+    Returns
+    -------
+    callable
+        `fn` with the cache, same signature.
     """
     cache: dict[int, tuple[Paper, Any]] = {}
 

@@ -36,6 +36,18 @@ def fixed_camera_rotation(paper: Paper, values: dict[str, Array]) -> list[Findin
     Numbers (degrees): `measured` is the rotation between the two views, `expected` 0,
     `tolerance` rounding plus margin; ``numbers`` holds every consecutive pair's angle
     (``"W1 → W2"``, …), ``rounding`` and ``flipped`` (the angle allowing the board's symmetry).
+
+    Parameters
+    ----------
+    paper : Paper
+        The printed numbers (their rounding half-units).
+    values : dict of str to ndarray
+        The procedure's inputs with the audit's single-entry corrections (paper symbols; mm).
+
+    Returns
+    -------
+    list of Finding
+        One finding per violation (empty if the data pass).
     """
     Rs_target2cam = {v: values.get(v, paper.value(v))[:3, :3] for v in VIEWS}
     pairs = list(zip(VIEWS[:-1], VIEWS[1:]))
@@ -89,6 +101,18 @@ def perpendicular_shifts(paper: Paper, values: dict[str, Array]) -> list[Finding
     Numbers: `measured` is ∠(b, b'), `expected` ∠(a, a'), `tolerance` rounding plus margin
     (degrees); ``numbers`` holds ``rounding`` (deg), ``norm_d_cam``, ``norm_d2_cam`` (|b|, |b'|,
     mm) and ``det_basis_cam`` (det B).
+
+    Parameters
+    ----------
+    paper : Paper
+        The printed numbers (their rounding half-units).
+    values : dict of str to ndarray
+        The procedure's inputs with the audit's single-entry corrections (paper symbols; mm).
+
+    Returns
+    -------
+    list of Finding
+        One finding per violation (empty if the data pass).
     """
     Ts_target2cam = {v: values.get(v, paper.value(v)) for v in VIEWS}
     d_cam, d2_cam = _shifts_cam(Ts_target2cam)

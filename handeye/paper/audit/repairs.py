@@ -74,6 +74,19 @@ def single_entry_corrections(paper: Paper, *, corrected: dict[str, Array] | None
     Numbers: `measured` is max |MᵀM − I| as printed, `expected` 0, `tolerance` the rounding
     bound; ``numbers`` holds ``det`` and, for a repair, ``restoring_range``, ``error_after``
     and ``det_after``.
+
+    Parameters
+    ----------
+    paper : Paper
+        The printed numbers.
+    corrected : dict of str to ndarray, optional
+        Values already corrected (garbled digits), used instead of the printed ones.
+
+    Returns
+    -------
+    list of Finding
+        One per rotation block beyond the rounding bound: a ``sign`` or ``digits`` repair of one entry, or
+        ``arithmetic`` when no single entry explains it.
     """
     findings = []
     for name in ROTATION_BLOCKS:
@@ -120,6 +133,18 @@ def corrected_values(paper: Paper, findings: list[Finding]) -> dict[str, Array]:
 
     Returns only the quantities that change, each a corrected copy of the printed value.
     Findings about whole quantities, or of other kinds, are evidence, not corrections.
+
+    Parameters
+    ----------
+    paper : Paper
+        The printed numbers.
+    findings : list of Finding
+        Findings of the audit; those with an entry index and an implied value are applied.
+
+    Returns
+    -------
+    dict of str to ndarray
+        Paper symbol → corrected copy (the printed shape, mm where the quantity has a unit).
     """
     out: dict[str, Array] = {}
     for f in findings:
@@ -136,16 +161,48 @@ def entry_findings(paper: Paper) -> list[Finding]:
 
     Cached per paper object (the repairs search a 9 × 2401 grid), so the scene, the figures and the
     study can use the corrections without running the report.
+
+    Parameters
+    ----------
+    paper : Paper
+        The printed numbers.
+
+    Returns
+    -------
+    list of Finding
+        :func:`~handeye.paper.audit.text.garbled_view_entries`, then :func:`single_entry_corrections`.
     """
     found = garbled_view_entries(paper)
     return found + single_entry_corrections(paper, corrected=corrected_values(paper, found))
 
 
 def corrections(paper: Paper) -> dict[str, Array]:
-    """The printed inputs the audit corrects (paper symbol → corrected value): see :func:`entry_findings`."""
+    """The printed inputs the audit corrects (paper symbol → corrected value): see :func:`entry_findings`.
+
+    Parameters
+    ----------
+    paper : Paper
+        The printed numbers.
+
+    Returns
+    -------
+    dict of str to ndarray
+        E.g. ``W1`` and ``W2`` (4, 4), each with one entry corrected; symbols not listed are taken as printed.
+    """
     return corrected_values(paper, entry_findings(paper))
 
 
 def confirming_entries(findings: list[Finding]) -> set[tuple[str, int]]:
-    """(quantity, entry) pairs of printed vectors that confirmed the reading of a garbled entry."""
+    """(quantity, entry) pairs of printed vectors that confirmed the reading of a garbled entry.
+
+    Parameters
+    ----------
+    findings : list of Finding
+        The audit's findings (their ``confirmed_by`` lists).
+
+    Returns
+    -------
+    set of (str, int)
+        Paper symbol and flat entry index of each confirming entry.
+    """
     return {(src, i) for f in findings for src, i in (f.confirmed_by or [])}

@@ -40,6 +40,13 @@ def _check_pair(pair: str) -> str:
 def table1_residual(paper: Paper, pair: str) -> tuple[Array, Array]:
     """AX − XB recomputed from the printed row `pair` of Table 1, and its rounding tolerance.
 
+    Parameters
+    ----------
+    paper : Paper
+        The printed numbers (Table 1's rows and X).
+    pair : str
+        Table 1's row label (one of :data:`PAIRS`).
+
     Returns
     -------
     residual : ndarray, shape (4, 4)
@@ -140,6 +147,21 @@ def table1_consistency(paper: Paper) -> list[Finding]:
     entry), so XB = X·B keeps R as its rotation block; an entry that differs is a misprint.  For
     each pair, in order: XB's misprints (and the err entries computed from them), the camera's
     rotation during the arm's translation, then err against AX − XB.
+
+    Parameters
+    ----------
+    paper : Paper
+        The printed numbers.
+
+    Returns
+    -------
+    list of Finding
+        Misprints and inconsistencies of Table 1, pair by pair.
+
+    References
+    ----------
+    .. [1] Liu, J., He, J.-W., Ping, X.-L., Qi, F. "A hand-eye calibration method for 6 DOF robot."
+       International Journal of Engineering Sciences & Research Technology (IJESRT).
     """
     findings: list[Finding] = []
     for k in PAIRS:
@@ -150,7 +172,18 @@ def table1_consistency(paper: Paper) -> list[Finding]:
 
 
 def table1_corrections(paper: Paper) -> dict[str, Array]:
-    """Table 1's printed products and err entries the audit corrects (symbol → corrected copy)."""
+    """Table 1's printed products and err entries the audit corrects (symbol → corrected copy).
+
+    Parameters
+    ----------
+    paper : Paper
+        The printed numbers.
+
+    Returns
+    -------
+    dict of str to ndarray
+        E.g. ``XB1`` (4, 4) with its entry [0, 0] corrected.
+    """
     return corrected_values(paper, table1_consistency(paper))
 
 
@@ -159,6 +192,20 @@ def table1_products(paper: Paper, pair: str, *, corrected: bool = True) -> tuple
 
     The correction that matters is XB1[0, 0] = 0.622 (printed 0.682): the misprint alone fakes
     an arm rotation of several degrees.
+
+    Parameters
+    ----------
+    paper : Paper
+        The printed numbers (Table 1's rows and X).
+    pair : str
+        Table 1's row label (one of :data:`PAIRS`).
+    corrected : bool
+        Apply :func:`table1_corrections` (False: as printed).
+
+    Returns
+    -------
+    AX, XB : ndarray, shape (4, 4)
+        ``M_cam·X`` and ``X·M_gripper`` as printed (mm).
     """
     k = _check_pair(pair)
     fixed = table1_corrections(paper) if corrected else {}
@@ -171,6 +218,20 @@ def table1_motions(paper: Paper, pair: str, *, corrected: bool = True) -> tuple[
     ``M_cam = AX·X⁻¹`` (camera i → camera j) and ``M_gripper = X⁻¹·XB``
     (gripper i → gripper j), each shape (4, 4), rotation blocks projected to SO(3)
     (:func:`handeye.metrics.motions_from_products`).
+
+    Parameters
+    ----------
+    paper : Paper
+        The printed numbers (Table 1's rows and X).
+    pair : str
+        Table 1's row label (one of :data:`PAIRS`).
+    corrected : bool
+        Read them from the corrected products (False: as printed).
+
+    Returns
+    -------
+    M_cam, M_gripper : ndarray, shape (4, 4)
+        Camera motion and gripper motion, mm.
     """
     AX, XB = table1_products(paper, pair, corrected=corrected)
     return motions_from_products(AX=AX, XB=XB, T_gripper2cam=paper.value("X"))
@@ -180,5 +241,15 @@ def table1_gripper_moves(paper: Paper) -> list[Array]:
     """The arm's translations behind Table 1 (one per pair), each shape (3,), mm, gripper frame.
 
     The translation of ``M_gripper = X⁻¹·XB`` with the audit's corrections applied.
+
+    Parameters
+    ----------
+    paper : Paper
+        The printed numbers.
+
+    Returns
+    -------
+    list of ndarray, each shape (3,)
+        In the order of :data:`PAIRS`, mm.
     """
     return [table1_motions(paper, k)[1][:3, 3].copy() for k in PAIRS]

@@ -51,6 +51,19 @@ def classify_discrepancy(printed_text: str, implied: float, decimals: int) -> st
     included, is one character away from the implied value's text, or shows the same digits with
     the decimal point moved; arithmetic: anything else (a sign and a digit change together count
     here, as no single slip explains them).
+
+    Parameters
+    ----------
+    printed_text : str
+        The entry as printed (``"-0.682"``).
+    implied : float
+        The value the other numbers imply for it.
+    decimals : int
+        Decimals the paper prints for this entry.
+
+    Returns
+    -------
+    {"sign", "digits", "arithmetic"}
     """
     printed = float(printed_text)
     if printed != 0 and abs(printed + implied) <= 0.5 * 10.0**-decimals + 1e-12:
@@ -64,7 +77,18 @@ def classify_discrepancy(printed_text: str, implied: float, decimals: int) -> st
 
 
 def describe_edit(printed: str, implied: str) -> str:
-    """Words for a one-character edit turning `printed` into `implied`, e.g. "'.' printed as '0'"."""
+    """Words for a one-character edit turning `printed` into `implied`, e.g. "'.' printed as '0'".
+
+    Parameters
+    ----------
+    printed, implied : str
+        The printed text and the implied value's text, one character edit apart.
+
+    Returns
+    -------
+    str
+        The edit in words, with the character's position (1-based).
+    """
     if len(printed) == len(implied):
         i = next(k for k, (x, y) in enumerate(zip(printed, implied)) if x != y)
         return f"'{implied[i]}' printed as '{printed[i]}' (character {i + 1})"
@@ -76,7 +100,18 @@ def describe_edit(printed: str, implied: str) -> str:
 
 
 def single_character_edits(text: str) -> set[str]:
-    """Every number one character edit (from :data:`NUMBER_ALPHABET`) away from `text`, `text` excluded."""
+    """Every number one character edit (from :data:`NUMBER_ALPHABET`) away from `text`, `text` excluded.
+
+    Parameters
+    ----------
+    text : str
+        A printed number.
+
+    Returns
+    -------
+    set of str
+        Insertions, deletions and substitutions of one character (not all of them parse as numbers).
+    """
     out = set()
     for i in range(len(text) + 1):
         for c in NUMBER_ALPHABET:
@@ -107,6 +142,16 @@ def garbled_view_entries(paper: Paper) -> list[Finding]:
     Numbers: `measured` is the entry's distance (mm) from the other views' median; ``numbers``
     holds ``others_mm`` (that entry in the other views) and ``readings_mm`` (the plausible
     readings, nearest first).
+
+    Parameters
+    ----------
+    paper : Paper
+        The printed numbers.
+
+    Returns
+    -------
+    list of Finding
+        One per garbled entry, with its most plausible reading.
     """
     findings = []
     printed_elsewhere = {(q.name, i): t for q in paper.quantities.values() if not q.is_matrix for i, t in enumerate(q.text)}
