@@ -44,7 +44,18 @@ MARKER = ".handeye-book"
 
 
 def mathjax_source_dir() -> Path:
-    """The MathJax 2.7 files shipped by the PyPI package ``jupyter-server-mathjax``."""
+    """The MathJax 2.7 files shipped by the PyPI package ``jupyter-server-mathjax``.
+
+    Returns
+    -------
+    Path
+        The package's ``static`` folder, holding ``MathJax.js``.
+
+    Raises
+    ------
+    ModuleNotFoundError
+        If jupyter-server-mathjax is missing.
+    """
     try:
         import jupyter_server_mathjax
     except ImportError as exc:  # pragma: no cover - depends on the installation
@@ -57,6 +68,15 @@ def mathjax_source_dir() -> Path:
 
 def check_book_dir(outdir: str | Path) -> Path:
     """`outdir` as a Path if a book may be written there: missing, empty, or a book built earlier.
+
+    Parameters
+    ----------
+    outdir : str or Path
+        The book's folder.
+
+    Returns
+    -------
+    Path
 
     Raises
     ------
@@ -74,7 +94,22 @@ def check_book_dir(outdir: str | Path) -> Path:
 
 
 def check_source_dir(source: str | Path) -> Path:
-    """`source` as a Path if it is a checkout of the project (``README.md`` and ``notebooks/*.ipynb``)."""
+    """`source` as a Path if it is a checkout of the project (``README.md`` and ``notebooks/*.ipynb``).
+
+    Parameters
+    ----------
+    source : str or Path
+        The project's folder.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    ValueError
+        Naming ``--source``, if the folder holds no notebooks or no README.
+    """
     p = Path(source)
     if not (p / "notebooks").is_dir() or not any((p / "notebooks").glob("*.ipynb")):
         raise ValueError(f"`--source`: expected the project's folder, holding notebooks/*.ipynb, got {str(source)!r}, "
@@ -85,7 +120,12 @@ def check_source_dir(source: str | Path) -> Path:
 
 
 def default_source_dir() -> Path:
-    """The checkout this package was installed from (editable install): the folder above ``handeye/``."""
+    """The checkout this package was installed from (editable install): the folder above ``handeye/``.
+
+    Returns
+    -------
+    Path
+    """
     return Path(__file__).resolve().parents[2]
 
 

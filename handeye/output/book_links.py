@@ -14,13 +14,41 @@ from .book_pages import Page
 
 
 def relative_href(target: str, *, page: str) -> str:
-    """`target` (a path inside the book) as a link from `page` (another path inside the book)."""
+    """`target` (a path inside the book) as a link from `page` (another path inside the book).
+
+    Parameters
+    ----------
+    target : str
+        Path inside the book, forward slashes.
+    page : str
+        The page that links to it.
+
+    Returns
+    -------
+    str
+        ``../`` once per folder of `page`, then `target`.
+    """
     depth = page.count("/")
     return "../" * depth + target
 
 
 def nav_html(*, page: str, prev: Page | None, next: Page | None, extra: list[tuple[str, str]] = ()) -> str:
-    """The navigation bar of `page`: previous, contents, next, then `extra` (label, href) links."""
+    """The navigation bar of `page`: previous, contents, next, then `extra` (label, href) links.
+
+    Parameters
+    ----------
+    page : str
+        Path of the page inside the book.
+    prev, next : Page or None
+        The pages before and after it in reading order.
+    extra : list of (str, str)
+        More links: label and path inside the book.
+
+    Returns
+    -------
+    str
+        A ``<nav class="book-nav">`` element.
+    """
     links = []
     if prev is not None and prev.href != "index.html":  # the contents have their own link
         links.append(f'<a class="book-nav-link" rel="prev" href="{relative_href(prev.href, page=page)}">'
@@ -51,6 +79,8 @@ def links_resolved(page_html: str, *, page: str, book_files: set[str], notebook_
 
     Parameters
     ----------
+    page_html : str
+        The rendered page.
     page : str
         Path of the page inside the book.
     book_files : set of str
@@ -62,6 +92,11 @@ def links_resolved(page_html: str, *, page: str, book_files: set[str], notebook_
         read from that file's folder, as a reader of the file itself follows them. Default: from the page's folder.
     source_pages : dict, optional
         Project file (``"docs/commands.md"``) → its page inside the book; a link to such a file goes to its page.
+
+    Returns
+    -------
+    str
+        The page with its links rewritten.
     """
     where = source if source is not None else page
     base = where.rsplit("/", 1)[0] + "/" if "/" in where else ""
@@ -95,7 +130,17 @@ def links_resolved(page_html: str, *, page: str, book_files: set[str], notebook_
 
 
 def github_anchor_from_heading(text: str) -> str:
-    """The anchor GitHub gives a heading of plain text `text`: lower case, punctuation dropped, spaces → ``-``."""
+    """The anchor GitHub gives a heading of plain text `text`: lower case, punctuation dropped, spaces → ``-``.
+
+    Parameters
+    ----------
+    text : str
+        The heading's plain text.
+
+    Returns
+    -------
+    str
+    """
     return re.sub(r"[^\w\- ]", "", text.strip().lower()).replace(" ", "-")
 
 
@@ -104,7 +149,17 @@ _HEADING = re.compile(r'<(h[1-6]) id="([^"]*)">(.*?)<a class="anchor-link" href=
 
 def github_anchors_in_html(page_html: str) -> str:
     """`page_html` with each heading's id (nbconvert's ``What-is-achievable``) replaced by GitHub's
-    (``what-is-achievable``; repeated headings numbered ``-1``, ``-2``), so links written for GitHub resolve."""
+    (``what-is-achievable``; repeated headings numbered ``-1``, ``-2``), so links written for GitHub resolve.
+
+    Parameters
+    ----------
+    page_html : str
+        A page rendered by nbconvert.
+
+    Returns
+    -------
+    str
+    """
     seen: dict[str, int] = {}
 
     def fix(m: re.Match) -> str:
@@ -128,5 +183,16 @@ _EXTERNAL_RESOURCE = re.compile(
 
 def external_resources_from_html(page_html: str) -> list[str]:
     """Every URL from elsewhere that `page_html` would load: scripts, images, frames, style sheets, ``@import`` and
-    CSS ``url(…)`` with a scheme or ``//`` (links a reader may follow are not resources and are not listed)."""
+    CSS ``url(…)`` with a scheme or ``//`` (links a reader may follow are not resources and are not listed).
+
+    Parameters
+    ----------
+    page_html : str
+        A rendered page.
+
+    Returns
+    -------
+    list of str
+        The URLs, in the order they appear (empty for a page that needs no network).
+    """
     return [next(g for g in m.groups() if g) for m in _EXTERNAL_RESOURCE.finditer(page_html)]

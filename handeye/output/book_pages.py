@@ -40,7 +40,18 @@ def _markdown_sources(nb) -> list[str]:
 
 
 def plain_heading(markdown: str) -> str:
-    """A one-line heading without markdown emphasis or code marks."""
+    """A one-line heading without markdown emphasis or code marks.
+
+    Parameters
+    ----------
+    markdown : str
+        A heading's text (without its ``#``), possibly over several lines.
+
+    Returns
+    -------
+    str
+        On one line, without ``*``, ``_`` and backquotes.
+    """
     return re.sub(r"[*_`]", "", " ".join(markdown.split())).strip()
 
 
@@ -50,6 +61,15 @@ def first_sentence_from_markdown(text: str) -> str:
     A sentence ends at ``.``, ``?`` or ``!`` followed by a space and a capital letter or the end of the
     paragraph, outside ``$…$`` mathematics and ``…`` code — so "eq. 4" or "$a.b$" do not end it. Headings,
     lists, fences and tables are not paragraphs.
+
+    Parameters
+    ----------
+    text : str
+        Markdown.
+
+    Returns
+    -------
+    str
     """
     paragraph: list[str] = []
     for line in text.splitlines():
@@ -86,6 +106,12 @@ def title_and_summary_from_notebook(nb, fallback: str) -> tuple[str, str]:
         The notebook.
     fallback : str
         The title when no markdown cell holds a heading (the file name's stem).
+
+    Returns
+    -------
+    title : str
+    summary : str
+        "" when no markdown cell holds a sentence.
     """
     title, summary = fallback, ""
     for source in _markdown_sources(nb):
@@ -108,13 +134,34 @@ def title_and_summary_from_notebook(nb, fallback: str) -> tuple[str, str]:
 
 
 def read_notebook(path: Path):
+    """A notebook file, as nbformat version 4 (its stored outputs included).
+
+    Parameters
+    ----------
+    path : Path
+        The ``.ipynb`` file.
+
+    Returns
+    -------
+    nbformat.NotebookNode
+    """
     import nbformat
 
     return nbformat.read(path, as_version=4)
 
 
 def chapters_from_notebooks(notebooks_dir: Path) -> tuple[list[Page], list[Page]]:
-    """The chapter pages (``notebooks/*.ipynb``) and the solutions pages (``notebooks/solutions/*.ipynb``), in file-name order."""
+    """The chapter pages (``notebooks/*.ipynb``) and the solutions pages (``notebooks/solutions/*.ipynb``), in file-name order.
+
+    Parameters
+    ----------
+    notebooks_dir : Path
+        The project's ``notebooks/`` folder.
+
+    Returns
+    -------
+    chapters, solutions : list of Page
+    """
     chapters = []
     for path in sorted(Path(notebooks_dir).glob("*.ipynb")):
         title, summary = title_and_summary_from_notebook(read_notebook(path), path.stem)
@@ -127,11 +174,36 @@ def chapters_from_notebooks(notebooks_dir: Path) -> tuple[list[Page], list[Page]
 
 
 def title_and_summary_from_markdown(text: str, fallback: str) -> tuple[str, str]:
-    """A Markdown file's first heading (plain text) and the first sentence after it (markdown)."""
+    """A Markdown file's first heading (plain text) and the first sentence after it (markdown).
+
+    Parameters
+    ----------
+    text : str
+        The file's Markdown.
+    fallback : str
+        The title when the file has no heading (its stem).
+
+    Returns
+    -------
+    title, summary : str
+    """
     return title_and_summary_from_notebook(notebook_from_markdown(text), fallback)
 
 
 def notebook_from_markdown(markdown: str):
+    """A one-cell notebook holding `markdown`, so a Markdown file renders like a notebook page.
+
+    The cell's id is fixed (``"page"``): the same bytes every build.
+
+    Parameters
+    ----------
+    markdown : str
+        The page's Markdown.
+
+    Returns
+    -------
+    nbformat.NotebookNode
+    """
     import nbformat
 
     nb = nbformat.v4.new_notebook()
@@ -151,6 +223,15 @@ CONTRIBUTING_HREF = f"{DOCS_DIR}/contributing.html"
 def doc_pages_from_source(source: Path) -> list[Page]:
     """The documentation pages of the project in `source`: ``docs/README.md`` first (as ``docs/index.html``), the
     other ``docs/*.md`` in file-name order, then ``CONTRIBUTING.md``; those that exist.
+
+    Parameters
+    ----------
+    source : Path
+        The project's folder.
+
+    Returns
+    -------
+    list of Page
 
     Raises
     ------
@@ -180,6 +261,16 @@ def unexecuted_notebooks(notebooks_dir: Path) -> list[tuple[Path, int]]:
     """Notebooks (chapters and solutions) with code cells that were never executed, and how many.
 
     The book shows stored outputs only, so such a page shows code without its results; the command says so.
+
+    Parameters
+    ----------
+    notebooks_dir : Path
+        The project's ``notebooks/`` folder.
+
+    Returns
+    -------
+    list of (Path, int)
+        Each such notebook and its count of never-executed, non-empty code cells.
     """
     found = []
     for path in sorted(Path(notebooks_dir).glob("*.ipynb")) + sorted((Path(notebooks_dir) / "solutions").glob("*.ipynb")):
@@ -190,7 +281,20 @@ def unexecuted_notebooks(notebooks_dir: Path) -> list[tuple[Path, int]]:
 
 
 def solutions_href_for(chapter: Page, solutions: list[Page]) -> str | None:
-    """The solutions page of `chapter` (``<stem>_solutions``), or None."""
+    """The solutions page of `chapter` (``<stem>_solutions``), or None.
+
+    Parameters
+    ----------
+    chapter : Page
+        A chapter page.
+    solutions : list of Page
+        Every solutions page.
+
+    Returns
+    -------
+    str or None
+        The solutions page's path inside the book.
+    """
     stem = chapter.href.removesuffix(".html")
     for page in solutions:
         if page.href == f"solutions/{stem}_solutions.html":
@@ -199,7 +303,20 @@ def solutions_href_for(chapter: Page, solutions: list[Page]) -> str | None:
 
 
 def chapter_href_for(solution: Page, chapters: list[Page]) -> str | None:
-    """The chapter whose worked solutions `solution` holds, or None."""
+    """The chapter whose worked solutions `solution` holds, or None.
+
+    Parameters
+    ----------
+    solution : Page
+        A solutions page.
+    chapters : list of Page
+        Every chapter page.
+
+    Returns
+    -------
+    str or None
+        The chapter's path inside the book.
+    """
     stem = solution.href.removeprefix("solutions/").removesuffix("_solutions.html")
     for page in chapters:
         if page.href == f"{stem}.html":

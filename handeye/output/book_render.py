@@ -81,6 +81,17 @@ _TEMPLATE = (
 
 
 def html_exporter():
+    """nbconvert's HTML exporter with the book's template (JupyterLab look, light theme, images embedded).
+
+    Returns
+    -------
+    nbconvert.HTMLExporter
+
+    Raises
+    ------
+    ModuleNotFoundError
+        If nbconvert or jinja2 is missing (the message says which extra to install).
+    """
     try:
         import jinja2
         from nbconvert import HTMLExporter
@@ -96,12 +107,23 @@ def html_from_notebook(nb, *, page: str, title: str, nav: str, source_dir: Path,
 
     Parameters
     ----------
+    nb : nbformat.NotebookNode
+        The notebook (or a Markdown page made one, :func:`~.book_pages.notebook_from_markdown`).
     page : str
         Path of the page inside the book (sets the relative path of MathJax).
     title : str
         The page's ``<title>`` (the site's name is appended).
+    nav : str
+        The navigation bar (:func:`~.book_links.nav_html`).
     source_dir : Path
         The folder that relative image paths in the markdown are read from (they are embedded).
+    exporter : nbconvert.HTMLExporter, optional
+        One made by :func:`html_exporter`, reused across pages (a new one if None).
+
+    Returns
+    -------
+    str
+        The page's HTML.
     """
     exporter = exporter or html_exporter()
     nb = nb.copy()
@@ -126,7 +148,20 @@ def _escape_link_text(text: str) -> str:
 def index_markdown(*, intro: str, chapters: list[Page], solutions: list[Page], extras: list[Page],
                    docs: list[Page] = ()) -> str:
     """The contents page: `intro`, then one line per chapter (title linked, first sentence), the solutions, the
-    documentation pages `docs` and `extras`."""
+    documentation pages `docs` and `extras`.
+
+    Parameters
+    ----------
+    intro : str
+        Markdown: the README's first paragraph.
+    chapters, solutions, extras, docs : list of Page
+        The book's pages by section.
+
+    Returns
+    -------
+    str
+        The page's Markdown.
+    """
     lines = [f"# {SITE_TITLE}", "", intro, "", "## Chapters", ""]
     lines += [f"- [{_escape_link_text(p.title)}]({p.href})" + (f" — {p.summary}" if p.summary else "") for p in chapters]
     if solutions:
@@ -153,7 +188,20 @@ def _figure_captions(figures_readme: str) -> dict[str, str]:
 
 
 def figures_markdown(figures_readme: str, pngs: list[str]) -> str:
-    """The figures page: ``figures/README.md`` and every PNG with its caption from that README's table."""
+    """The figures page: ``figures/README.md`` and every PNG with its caption from that README's table.
+
+    Parameters
+    ----------
+    figures_readme : str
+        The text of ``figures/README.md``.
+    pngs : list of str
+        The PNG file names in ``figures/``, in the order shown.
+
+    Returns
+    -------
+    str
+        The page's Markdown (figures as HTML ``<figure>`` elements).
+    """
     captions = _figure_captions(figures_readme)
     parts = [figures_readme.rstrip(), "", "## The figures", ""]
     for name in pngs:

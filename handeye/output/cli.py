@@ -29,12 +29,32 @@ __all__ = ["EXIT_BROKEN_PIPE", "OUTPUT_OPTIONS", "build_parser", "check_outputs"
 
 
 def prog_from_argv0(argv0: str) -> str:
-    """How the user called the program: ``python -m handeye`` (``__main__.py``) or ``handeye`` (the console script)."""
+    """How the user called the program: ``python -m handeye`` (``__main__.py``) or ``handeye`` (the console script).
+
+    Parameters
+    ----------
+    argv0 : str
+        ``sys.argv[0]``.
+
+    Returns
+    -------
+    str
+        The program's name as usage lines and hints print it.
+    """
     return "python -m handeye" if Path(argv0).name == "__main__.py" else "handeye"
 
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The command line's parser: one sub-parser per command, each bound to its function in :mod:`.commands`.
+
+    Imports only what the help texts need (the noise defaults, the setups, the paper's moves): no optimiser,
+    no OpenCV, no matplotlib.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+    """
     from .. import __version__
     from ..experiments.noise import NOMINAL
     from ..core.setups import SETUPS
@@ -158,6 +178,16 @@ def main(argv: list[str] | None = None) -> int:
     status 2; any other ``OSError`` (a disk full, a folder that became read-only) with one line and status 1;
     Ctrl-C with one line and status 130; stdout's reader gone (``| head``) silently with status 141 (what
     the Python documentation recommends, "Note on SIGPIPE").  None of them prints a traceback.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after the program's name (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit status.
     """
     prog = prog_from_argv0(sys.argv[0])  # known before the parser is built: Ctrl-C may come during its imports
     command = None

@@ -22,6 +22,18 @@ def _print(text: str = "") -> None:
 
 
 def reproduce_command(args: argparse.Namespace) -> int:
+    """``reproduce``: recompute every number the paper prints, audit its errata, print the report (and ``--json``).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of the command (:func:`handeye.output.cli.build_parser`), outputs already checked.
+
+    Returns
+    -------
+    int
+        The exit status, 0 (failures raise: :func:`handeye.output.cli.main` turns them into one line).
+    """
     from ..paper.data import load_paper
     from ..paper.reproduce import build_report, format_report
 
@@ -72,6 +84,18 @@ def _save_dataset(args: argparse.Namespace) -> int:
 
 
 def calibrate_command(args: argparse.Namespace) -> int:
+    """``calibrate DIR``: calibrate a data set folder, print the result, write ``--json`` and the ``--plots``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of the command (:func:`handeye.output.cli.build_parser`), outputs already checked.
+
+    Returns
+    -------
+    int
+        The exit status, 0 (failures raise: :func:`handeye.output.cli.main` turns them into one line).
+    """
     import numpy as np
 
     from ..core.console import progress_bar
@@ -96,6 +120,18 @@ def calibrate_command(args: argparse.Namespace) -> int:
 
 
 def simulate_command(args: argparse.Namespace) -> int:
+    """``simulate``: the paper's protocol in the simulated scene, X estimated against the truth (or ``--save-dataset``).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of the command (:func:`handeye.output.cli.build_parser`), outputs already checked.
+
+    Returns
+    -------
+    int
+        The exit status, 0 (failures raise: :func:`handeye.output.cli.main` turns them into one line).
+    """
     import numpy as np
 
     if args.save_dataset:
@@ -133,6 +169,18 @@ def simulate_command(args: argparse.Namespace) -> int:
 
 
 def compare_command(args: argparse.Namespace) -> int:
+    """``compare``: every method on common simulated data, Monte Carlo errors against the truth and the CRB.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of the command (:func:`handeye.output.cli.build_parser`), outputs already checked.
+
+    Returns
+    -------
+    int
+        The exit status, 0 (failures raise: :func:`handeye.output.cli.main` turns them into one line).
+    """
     from ..experiments.compare import compare, format_table
 
     noise = _noise_from_args(args)
@@ -149,6 +197,18 @@ def compare_command(args: argparse.Namespace) -> int:
 
 
 def study_command(args: argparse.Namespace) -> int:
+    """``study``: the accuracy study's sweeps (``--quick`` or ``--full``), and its results file (``--save-results``).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of the command (:func:`handeye.output.cli.build_parser`), outputs already checked.
+
+    Returns
+    -------
+    int
+        The exit status, 0 (failures raise: :func:`handeye.output.cli.main` turns them into one line).
+    """
     from ..experiments.study import format_study, results_text, run_study
 
     result = run_study("full" if args.full else "quick", seed=args.seed, workers=args.workers, progress=not args.quiet, trials=args.trials)
@@ -162,6 +222,18 @@ def study_command(args: argparse.Namespace) -> int:
 
 
 def achievable_command(args: argparse.Namespace) -> int:
+    """``achievable``: the full-model bound of each design and how close each estimator gets.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of the command (:func:`handeye.output.cli.build_parser`), outputs already checked.
+
+    Returns
+    -------
+    int
+        The exit status, 0 (failures raise: :func:`handeye.output.cli.main` turns them into one line).
+    """
     from ..experiments.planning import achievable_table, format_achievable
 
     result = achievable_table(trials=args.trials, seed=args.seed, workers=args.workers, progress=not args.quiet)
@@ -171,6 +243,18 @@ def achievable_command(args: argparse.Namespace) -> int:
 
 
 def figures_command(args: argparse.Namespace) -> int:
+    """``figures``: every figure into ``--outdir`` (Figures 5–6 from the study's results), each file whole.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of the command (:func:`handeye.output.cli.build_parser`), outputs already checked.
+
+    Returns
+    -------
+    int
+        The exit status, 0 (failures raise: :func:`handeye.output.cli.main` turns them into one line).
+    """
     from ..experiments.study import load_results
     from .figures import STUDY_FIGURES, figure_study, save_figure, write_figures
 
@@ -191,6 +275,18 @@ def figures_command(args: argparse.Namespace) -> int:
 
 
 def book_command(args: argparse.Namespace) -> int:
+    """``book DIR``: the offline HTML book of the executed notebooks, and a note per never-executed notebook.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of the command (:func:`handeye.output.cli.build_parser`), outputs already checked.
+
+    Returns
+    -------
+    int
+        The exit status, 0 (failures raise: :func:`handeye.output.cli.main` turns them into one line).
+    """
     from .book import build_book, default_source_dir, unexecuted_notebooks
 
     if args.source is None and not (default_source_dir() / "notebooks").is_dir():

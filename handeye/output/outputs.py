@@ -24,7 +24,18 @@ OUTPUT_OPTIONS = {"json": ("--json", "file"), "save_results": ("--save-results",
 
 
 def nearest_existing(p: Path) -> Path:
-    """`p`, or its nearest ancestor that exists (a file or a folder; the root at the last)."""
+    """`p`, or its nearest ancestor that exists (a file or a folder; the root at the last).
+
+    Parameters
+    ----------
+    p : Path
+        Any path.
+
+    Returns
+    -------
+    Path
+        `p` itself if it exists, else the first of its parents that does.
+    """
     while not p.exists() and p != p.parent:
         p = p.parent
     return p
@@ -35,6 +46,15 @@ def probe_writable(folder: Path, option: str, path: str) -> None:
 
     "Not writable" is said only when the system refuses the permission (``EACCES``, ``EPERM``, ``EROFS``); any other
     refusal (``/proc``: "No such file or directory") is quoted as the system's words.
+
+    Parameters
+    ----------
+    folder : Path
+        An existing folder.
+    option : str
+        The option as the user spells it (``"--json"``, ``"--plots"``), named in a refusal.
+    path : str
+        The path the user gave, quoted in a refusal.
     """
     import tempfile
 
@@ -51,7 +71,21 @@ def probe_writable(folder: Path, option: str, path: str) -> None:
 
 
 def check_output_path(path: str, option: str = "--json") -> Path:
-    """`path` as a Path if a file can be written there, else ``ValueError`` naming the option (:func:`main`: exit 2)."""
+    """`path` as a Path if a file can be written there, else ``ValueError`` naming the option.
+
+    The command line turns the refusal into one line and exit status 2 (:func:`handeye.output.cli.main`).
+
+    Parameters
+    ----------
+    path : str
+        The file the user asked for; its folder must exist.
+    option : str
+        The option as the user spells it (``"--json"``, ``"--plots"``), named in a refusal.
+
+    Returns
+    -------
+    Path
+    """
     p = Path(path)
     if p.is_dir():
         raise ValueError(f"`{option}`: expected a file path, got {path!r}, which is a folder")
@@ -65,7 +99,19 @@ def check_output_path(path: str, option: str = "--json") -> Path:
 
 
 def check_output_dir(path: str, option: str) -> Path:
-    """`path` as a Path if it is (or can be created as) a writable folder, else ``ValueError`` naming the option."""
+    """`path` as a Path if it is (or can be created as) a writable folder, else ``ValueError`` naming the option.
+
+    Parameters
+    ----------
+    path : str
+        The folder the user asked for (created later, with its missing parents, if missing).
+    option : str
+        The option as the user spells it (``"--json"``, ``"--plots"``), named in a refusal.
+
+    Returns
+    -------
+    Path
+    """
     p = Path(path)
     if p.exists() and not p.is_dir():
         raise ValueError(f"`{option}`: expected a folder (it is created if missing), got {path!r}, which is a file")
@@ -77,7 +123,13 @@ def check_output_dir(path: str, option: str) -> Path:
 
 
 def check_outputs(args: argparse.Namespace) -> None:
-    """Check every output path of `args` (:data:`OUTPUT_OPTIONS`) before any work: a long run must not fail at its end."""
+    """Check every output path of `args` (:data:`OUTPUT_OPTIONS`) before any work: a long run must not fail at its end.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line; attributes of :data:`OUTPUT_OPTIONS` that are set are checked.
+    """
     for attr, (option, kind) in OUTPUT_OPTIONS.items():
         value = getattr(args, attr, None)
         if value:
@@ -88,6 +140,15 @@ def write_text_atomic(path: str, text: str, option: str = "--json") -> None:
     """Write `text` to `path` all or nothing: a temporary file in the same folder, then ``os.replace``.
 
     On any error the temporary file is removed and an existing `path` is left as it was.
+
+    Parameters
+    ----------
+    path : str
+        The file to write (checked first, :func:`check_output_path`).
+    text : str
+        Its whole content (UTF-8).
+    option : str
+        The option as the user spells it (``"--json"``, ``"--plots"``), named in a refusal.
     """
     import tempfile
 
@@ -110,7 +171,15 @@ def write_text_atomic(path: str, text: str, option: str = "--json") -> None:
 
 
 def move_files_into(src: Path, dst: Path) -> None:
-    """Rename every file below `src` to the same place below the existing folder `dst` (sub-folders created)."""
+    """Rename every file below `src` to the same place below the existing folder `dst` (sub-folders created).
+
+    Parameters
+    ----------
+    src : Path
+        The staging folder.
+    dst : Path
+        An existing folder on the same file system.
+    """
     for f in sorted(src.rglob("*")):
         target = dst / f.relative_to(src)
         if f.is_dir():
@@ -128,6 +197,16 @@ def staged_folder(folder: str) -> Iterator[Path]:
     receives its files one by one.  Each file appears whole or not at all (``os.replace`` within one file system);
     on any error, Ctrl-C included, the temporary folder is removed: `folder` keeps what it held, and a folder
     that did not exist is not created.
+
+    Parameters
+    ----------
+    folder : str
+        The output folder the user asked for (checked by :func:`check_outputs` before).
+
+    Yields
+    ------
+    staged : Path
+        The folder to write into; its files appear in `folder` when the ``with`` block ends without error.
     """
     import shutil
     import tempfile
@@ -158,7 +237,22 @@ def staged_folder(folder: str) -> Iterator[Path]:
 
 
 def paths_in_folder(paths: list[Path], staged: Path, folder: str) -> list[Path]:
-    """The final paths in `folder` of files written into the `staged` folder."""
+    """The final paths in `folder` of files written into the `staged` folder.
+
+    Parameters
+    ----------
+    paths : list of Path
+        Files written below `staged`.
+    staged : Path
+        The staging folder (:func:`staged_folder`).
+    folder : str
+        The output folder the files end up in.
+
+    Returns
+    -------
+    list of Path
+        The same files below `folder`, in the same order.
+    """
     return [Path(folder) / Path(p).relative_to(staged) for p in paths]
 
 
@@ -167,6 +261,13 @@ def write_json(path: str | None, data: object) -> None:
     """Write `data` as indented JSON to `path` (if given), atomically, and say so.
 
     The JSON is serialised before the disk is touched; a missing folder is refused (``ValueError``, exit status 2).
+
+    Parameters
+    ----------
+    path : str or None
+        The ``--json`` file (nothing is written if None or empty).
+    data : object
+        JSON-serialisable (dicts, lists, numbers, strings).
     """
     if path:
         import json
