@@ -18,7 +18,20 @@ from ..core.validation import Array
 
 
 def show(M: ArrayLike, decimals: int = 4) -> Array:
-    """`M` rounded for display, with ``-0.0`` turned into ``0.0``."""
+    """`M` rounded for display, with ``-0.0`` turned into ``0.0``.
+
+    Parameters
+    ----------
+    M : array_like
+        Any array (a transform, a vector), in its own unit.
+    decimals : int
+        Decimals kept.
+
+    Returns
+    -------
+    ndarray
+        Same shape, rounded.
+    """
     return np.round(np.asarray(M, dtype=float), decimals) + 0.0
 
 
@@ -42,7 +55,14 @@ def decimals_for(sensitivity_per_px: float, *, corner_px: float = CROSS_MACHINE_
         Units of the quantity per pixel of corner error (e.g. mm/px), > 0; measured by moving every corner by
         1e-5 px (``HANDEYE_EMULATE_CORNER_JITTER_PX``) and dividing the largest change by 1e-5.
     corner_px : float
-        The cross-machine corner difference allowed for.
+        The cross-machine corner difference allowed for, px.
+    most : int
+        The most decimals ever shown.
+
+    Returns
+    -------
+    int
+        Decimals d ≥ 0.
 
     Examples
     --------
@@ -60,6 +80,18 @@ def fixed(M: ArrayLike, decimals: int | list[int]) -> str:
 
     Unlike numpy's printing, the number of decimals does not depend on the values (numpy drops trailing zeros), so
     the same quantity prints in the same format on every machine.  Columns are right-aligned.
+
+    Parameters
+    ----------
+    M : array_like, shape (n,) or (n, m)
+        The numbers, in their own unit.
+    decimals : int or list of int
+        Decimals for every entry, or one per column.
+
+    Returns
+    -------
+    str
+        One line per row.
     """
     A = np.atleast_2d(np.asarray(M, dtype=float))
     d = [int(decimals)] * A.shape[1] if np.ndim(decimals) == 0 else [int(x) for x in decimals]  # type: ignore[union-attr]
@@ -74,7 +106,19 @@ def fixed(M: ArrayLike, decimals: int | list[int]) -> str:
 
 
 def png_bytes(fig, *, dpi: int = 100) -> bytes:
-    """A matplotlib figure as PNG bytes (no software or date metadata: the same bytes every run)."""
+    """A matplotlib figure as PNG bytes (no software or date metadata: the same bytes every run).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    dpi : int
+        Resolution, dots per inch.
+
+    Returns
+    -------
+    bytes
+    """
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi, metadata={"Software": None})
     return buf.getvalue()
@@ -98,5 +142,20 @@ class FigureImage:
 
 
 def show_figure(fig, *, dpi: int = 100, alt: str | None = None) -> FigureImage:
-    """Return `fig` as an inline image for a notebook cell (its text form names the figure)."""
+    """Return `fig` as an inline image for a notebook cell (its text form names the figure).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure to show.
+    dpi : int
+        Resolution of the PNG, dots per inch.
+    alt : str, optional
+        The text form (default the figure's title): what a notebook stores beside the PNG and nbval compares.
+
+    Returns
+    -------
+    FigureImage
+        Shown inline by Jupyter; its ``repr`` is ``[figure: <alt>]``.
+    """
     return FigureImage(fig, dpi=dpi, alt=alt)

@@ -74,7 +74,24 @@ def check(
 
 
 def check_choice(answer: object, *, expected: object, name: str = "answer", hint: str = "") -> bool:
-    """Print whether a categorical `answer` (a method name, a sign, True/False) equals `expected`."""
+    """Print whether a categorical `answer` (a method name, a sign, True/False) equals `expected`.
+
+    Parameters
+    ----------
+    answer : object
+        The reader's answer; ``...`` (not answered yet) is said so, not marked wrong.
+    expected : object
+        The right answer.
+    name : str
+        What the answer is called in the printed line.
+    hint : str
+        Added to the line when the answer is wrong.
+
+    Returns
+    -------
+    bool
+        Whether the answer is right.
+    """
     if any(answer is u for u in _UNANSWERED):
         print(f"{name}: not answered yet (replace the ... with your choice)")
         return False

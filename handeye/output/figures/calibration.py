@@ -17,7 +17,17 @@ from .style import method_style
 
 
 def figure_calibration_residuals(result):
-    """Per view: the PnP reprojection RMS and the recommended method's held-out reprojection RMS (px)."""
+    """Per view: the PnP reprojection RMS and the recommended method's held-out reprojection RMS (px).
+
+    Parameters
+    ----------
+    result : CalibrationResult
+        What :func:`handeye.realdata.calibrate.calibrate_dataset` returns (its views, methods, data set and
+        recommended method).
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    """
     used = [v for v in result.views if v.used]
     best = result.best
     fig = new_figure(figsize=(max(6.0, 0.45 * len(used) + 2), 3.8), layout="constrained")
@@ -42,7 +52,20 @@ def figure_calibration_residuals(result):
 
 
 def figure_calibration_consistency(result):
-    """The board's origin in its fixed frame, one point per view, for every method that ran (mm from the mean)."""
+    """The board's origin in its fixed frame, one point per view, for every method that ran (mm from the mean).
+
+    The fixed frame is the setup's holder (the base for eye-in-hand, the gripper for eye-to-hand); consistent
+    data and a right X put every view's point on one spot.
+
+    Parameters
+    ----------
+    result : CalibrationResult
+        What :func:`handeye.realdata.calibrate.calibrate_dataset` returns (its views, methods, data set and
+        recommended method).
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    """
     from ...realdata.calibrate import target_poses_in_holder
 
     used = [v for v in result.views if v.used]
@@ -74,7 +97,17 @@ def figure_calibration_consistency(result):
 
 
 def figure_calibration_frames(result):
-    """3D view: base, the gripper at every used view, the camera (recommended X) and the board's mean pose."""
+    """3D view: base, the gripper at every used view, the camera (recommended X) and the board's mean pose.
+
+    Parameters
+    ----------
+    result : CalibrationResult
+        What :func:`handeye.realdata.calibrate.calibrate_dataset` returns (its views, methods, data set and
+        recommended method).
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    """
     from ...realdata.calibrate import target_poses_in_holder, mean_transform
 
     used_idx = [k for k, v in enumerate(result.views) if v.used]
@@ -107,7 +140,21 @@ def figure_calibration_frames(result):
 
 
 def write_calibration_plots(result, outdir: str | Path) -> list[Path]:
-    """``calibrate --plots DIR``: the residuals, the board-in-fixed-frame scatter and the frames, as PNG."""
+    """``calibrate --plots DIR``: the residuals, the board-in-fixed-frame scatter and the frames, as PNG.
+
+    Parameters
+    ----------
+    result : CalibrationResult
+        What :func:`handeye.realdata.calibrate.calibrate_dataset` returns (its views, methods, data set and
+        recommended method).
+    outdir : str or Path
+        The folder (created if missing).
+
+    Returns
+    -------
+    list of Path
+        ``calibration_residuals.png``, ``calibration_consistency.png``, ``calibration_frames.png`` in `outdir`.
+    """
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     paths = []

@@ -18,9 +18,25 @@ _AXIS_COLOURS = ("tab:red", "tab:green", "tab:blue")
 
 
 def plot_frame(T_frame2world: Array, label: str, *, ax=None, length: float = 100.0):
-    """Draw a frame's x, y, z axes (red, green, blue) at its origin, with a label, on `ax` (a new 3D axes if None); returns `ax`.
+    """Draw a frame's x, y, z axes (red, green, blue) at its origin, with a label.
 
-    An empty `label` draws no text (the figures place their labels apart with :func:`label_points`).
+    An empty `label` draws no text (the figures place their labels apart with :func:`~.canvas.label_points`).
+
+    Parameters
+    ----------
+    T_frame2world : ndarray, shape (4, 4)
+        The frame's pose in the axes' frame ("world": the base in the paper's figures), mm.
+    label : str
+        Text at the origin ("" for none).
+    ax : mpl_toolkits.mplot3d.Axes3D, optional
+        The 3D axes to draw on (a new figure's if None).
+    length : float
+        Length of each drawn axis, mm.
+
+    Returns
+    -------
+    ax
+        The axes drawn on.
     """
     ax = ax if ax is not None else new_axes3d(new_figure(), 1, 1, 1)
     o = T_frame2world[:3, 3]
@@ -33,7 +49,28 @@ def plot_frame(T_frame2world: Array, label: str, *, ax=None, length: float = 100
 
 
 def plot_board(T_target2world: Array, board: Checkerboard, *, ax=None, color: str = "k", label: str | None = None, linestyle: str = "-"):
-    """Draw the board's squares area as an outline and mark its origin, on `ax` (a new 3D axes if None); returns `ax`."""
+    """Draw the board's squares area as an outline and mark its origin.
+
+    Parameters
+    ----------
+    T_target2world : ndarray, shape (4, 4)
+        The board's pose in the axes' frame, mm.
+    board : Checkerboard
+        Its squares' extent (mm).
+    ax : mpl_toolkits.mplot3d.Axes3D, optional
+        The 3D axes to draw on (a new figure's if None).
+    color : str
+        Line and marker colour.
+    label : str, optional
+        Legend label of the outline.
+    linestyle : str
+        matplotlib line style.
+
+    Returns
+    -------
+    ax
+        The axes drawn on.
+    """
     ax = ax if ax is not None else new_axes3d(new_figure(), 1, 1, 1)
     x0, x1, y0, y1 = board.checker_extent
     outline = np.array([[x0, y0, 0], [x1, y0, 0], [x1, y1, 0], [x0, y1, 0], [x0, y0, 0]], dtype=float)
@@ -45,7 +82,26 @@ def plot_board(T_target2world: Array, board: Checkerboard, *, ax=None, color: st
 
 
 def plot_arm(scene: Scene, q: Array, *, ax=None, frames: bool = False, length: float = 60.0):
-    """Draw the arm's links through its D-H frame origins (and the frames themselves, unlabelled), on `ax` (a new 3D axes if None); returns `ax`."""
+    """Draw the arm's links through its D-H frame origins (and the frames themselves, unlabelled).
+
+    Parameters
+    ----------
+    scene : Scene
+        Holds the arm (standard D-H links, mm).
+    q : array_like, shape (n,)
+        Joint angles, radians.
+    ax : mpl_toolkits.mplot3d.Axes3D, optional
+        The 3D axes to draw on (a new figure's if None).
+    frames : bool
+        Also draw each link frame's axes.
+    length : float
+        Length of those axes, mm.
+
+    Returns
+    -------
+    ax
+        The axes drawn on.
+    """
     ax = ax if ax is not None else new_axes3d(new_figure(), 1, 1, 1)
     Ts = link_frames(scene.arm, q)
     p = Ts[:, :3, 3]
@@ -57,7 +113,28 @@ def plot_arm(scene: Scene, q: Array, *, ax=None, frames: bool = False, length: f
 
 
 def plot_board_in_image(camera, T_target2cam: Array, board: Checkerboard, *, ax=None, color: str = "k", label: str | None = None):
-    """Draw the board's outline and origin as the camera sees them (pixel coordinates), on `ax` (new axes if None); returns `ax`."""
+    """Draw the board's outline and origin as the camera sees them (pixel coordinates, distortion applied).
+
+    Parameters
+    ----------
+    camera : PinholeCamera
+        Intrinsics (px) and distortion.
+    T_target2cam : ndarray, shape (4, 4)
+        Board → camera pose, mm.
+    board : Checkerboard
+        Its squares' extent (mm).
+    ax : matplotlib.axes.Axes, optional
+        A 2D axes in pixel coordinates (a new figure's if None).
+    color : str
+        Line and marker colour.
+    label : str, optional
+        Legend label of the outline.
+
+    Returns
+    -------
+    ax
+        The axes drawn on.
+    """
     ax = ax if ax is not None else new_figure().add_subplot(1, 1, 1)
     from ...world.camera import distort_normalized
 

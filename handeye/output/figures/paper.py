@@ -29,7 +29,21 @@ _LINK_STYLES = ("tab:purple", "tab:orange", "tab:cyan", "tab:olive")
 
 
 def figure_frames(scene: Scene):
-    """Figure 1: base, gripper, camera and board frames at position A, and the transforms between them."""
+    """Figure 1: base, gripper, camera and board frames at position A, and the transforms between them.
+
+    Parameters
+    ----------
+    scene : Scene
+        The simulated scene (:func:`handeye.world.scene.paper_scene`): arm, camera, board, X, position A.
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+
+    References
+    ----------
+    .. [1] Liu, J., He, J.-W., Ping, X.-L., Qi, F. "A hand-eye calibration method for 6 DOF robot."
+       International Journal of Engineering Sciences & Research Technology (IJESRT).
+    """
     fig = new_figure(figsize=(7.5, 7.0))
     ax = new_axes3d(fig, 1, 1, 1)
     fig.subplots_adjust(left=0.02, right=0.95, top=0.95, bottom=0.17)
@@ -62,7 +76,21 @@ def figure_frames(scene: Scene):
 
 
 def figure_arm(scene: Scene):
-    """Figure 2: the arm's kinematic model, its D-H link frames at position A."""
+    """Figure 2: the arm's kinematic model, its D-H link frames at position A.
+
+    Parameters
+    ----------
+    scene : Scene
+        The simulated scene (:func:`handeye.world.scene.paper_scene`): arm, camera, board, X, position A.
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+
+    References
+    ----------
+    .. [1] Liu, J., He, J.-W., Ping, X.-L., Qi, F. "A hand-eye calibration method for 6 DOF robot."
+       International Journal of Engineering Sciences & Research Technology (IJESRT).
+    """
     fig = new_figure(figsize=(7.5, 6.5))
     ax = new_axes3d(fig, 1, 1, 1)
     fig.subplots_adjust(left=0.02, right=0.95, top=0.95, bottom=0.05)
@@ -78,7 +106,24 @@ def figure_arm(scene: Scene):
 
 
 def figure_scene(scene: Scene, *, rng: np.random.Generator):
-    """Figure 3: the simulated camera's view at position A, and the arm, camera and board in the scene."""
+    """Figure 3: the simulated camera's view at position A, and the arm, camera and board in the scene.
+
+    Parameters
+    ----------
+    scene : Scene
+        The simulated scene (:func:`handeye.world.scene.paper_scene`): arm, camera, board, X, position A.
+    rng : numpy.random.Generator
+        Source of the simulated noise (the rendered image's sensor noise).
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+
+    References
+    ----------
+    .. [1] Liu, J., He, J.-W., Ping, X.-L., Qi, F. "A hand-eye calibration method for 6 DOF robot."
+       International Journal of Engineering Sciences & Research Technology (IJESRT).
+    """
     from ...world.render import render_board
 
     fig = new_figure(figsize=(12, 5))
@@ -117,6 +162,22 @@ def figure_extrinsics(scene: Scene, *, rng: np.random.Generator):
     camera would image it.  Printed: eq. 14–16 with the audit's single-entry corrections and the
     rotation blocks projected to the nearest rotation.  The image frame is drawn in grey; parts of
     an outline beyond it are outside the camera's view.
+
+    Parameters
+    ----------
+    scene : Scene
+        The simulated scene (:func:`handeye.world.scene.paper_scene`): arm, camera, board, X, position A.
+    rng : numpy.random.Generator
+        Source of the simulated noise (the simulated protocol: rendering, detection, Zhang calibration).
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+
+    References
+    ----------
+    .. [1] Liu, J., He, J.-W., Ping, X.-L., Qi, F. "A hand-eye calibration method for 6 DOF robot."
+       International Journal of Engineering Sciences & Research Technology (IJESRT).
     """
     from ...paper.data import load_paper
     from ...paper.audit import corrections
@@ -149,7 +210,19 @@ def figure_extrinsics(scene: Scene, *, rng: np.random.Generator):
 
 
 def figure_images(images: list[np.ndarray], titles: list[str]):
-    """Rendered images side by side (8-bit grayscale, shown without interpolation; the titles give the size in px)."""
+    """Rendered images side by side (8-bit grayscale, shown without interpolation; the titles give the size in px).
+
+    Parameters
+    ----------
+    images : list of ndarray of uint8, each shape (h, w)
+        The images, all of the first one's aspect.
+    titles : list of str
+        One title per image.
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    """
     h, w = images[0].shape[:2]
     fig = new_figure(figsize=(3.9 * len(images), 3.9 * h / w + 0.5), layout="constrained")
     for k, (img, title) in enumerate(zip(images, titles)):
@@ -174,6 +247,20 @@ def write_figures(outdir: str | Path = "figures", *, seed: int = FIGURE_SEED, st
     :func:`handeye.experiments.study.run_study` returns and ``study.load_results`` reads; the
     ``figures`` command passes the committed results), a preset name to run now (``"quick"``,
     ~1.5 min on 2 cores, or ``"full"``), or None to skip them.
+
+    Parameters
+    ----------
+    outdir : str or Path
+        The folder (created if missing).
+    seed : int
+        Seed of the simulated data of Figures 3–4 (figure k draws from ``default_rng([seed, k])``).
+    study : str, dict or None
+        See above.
+
+    Returns
+    -------
+    list of Path
+        Each figure's PNG then SVG, in :data:`FIGURES` order, then :data:`STUDY_FIGURES`.
     """
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)

@@ -119,7 +119,12 @@ def plot_frames_schematic(setup: str = "eye_in_hand", *, ax=None):
 
 
 def figure_frames_schematic():
-    """Both set-ups side by side, with a one-line key; returns the matplotlib Figure."""
+    """Both set-ups side by side, with a one-line key.
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    """
     fig = new_figure(figsize=(13.0, 5.0), layout="constrained")
     axes = fig.subplots(1, 2)
     for ax, setup in zip(axes, SCHEMATIC_SETUPS):

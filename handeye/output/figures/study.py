@@ -36,8 +36,25 @@ def figure_study(result: dict, *, quantity: str = "rotation_deg"):
     """Error against each factor of the study, per method, with bootstrap 95 % bands (RMS).
 
     One panel per factor (others at their nominal value, dotted line); each method in its
-    :func:`method_style`, the legend in an empty panel (or below); sweep points the study skipped
+    :func:`~.style.method_style`, the legend in an empty panel (or below); sweep points the study skipped
     are marked on the axis with the reason.
+
+    Parameters
+    ----------
+    result : dict
+        A study result (:func:`handeye.experiments.study.run_study`, or ``study.load_results``): ``sweeps``
+        (factor, value, method, RMS and its interval), ``nominal``, ``skipped``, ``trials``, ``preset``.
+    quantity : {"rotation_deg", "translation_mm", "task_mm"}
+        What is plotted: the rotation error of X (deg), its translation error (mm) or the task error (mm).
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+
+    References
+    ----------
+    .. [1] Efron, B. (1979). "Bootstrap methods: another look at the jackknife." The Annals of Statistics 7(1),
+       1–26.
     """
     factors = list(dict.fromkeys(r["factor"] for r in result["sweeps"]))
     methods = list(dict.fromkeys(r["method"] for r in result["sweeps"]))
