@@ -99,11 +99,12 @@ def check_source_dir(source: str | Path) -> Path:
     Parameters
     ----------
     source : str or Path
-        The project's folder.
+        The project's folder (``--source``, or the checkout installed from).
 
     Returns
     -------
     Path
+        `source`, checked.
 
     Raises
     ------

@@ -156,7 +156,7 @@ def chapters_from_notebooks(notebooks_dir: Path) -> tuple[list[Page], list[Page]
     Parameters
     ----------
     notebooks_dir : Path
-        The project's ``notebooks/`` folder.
+        The project's ``notebooks/`` folder; its ``solutions/`` sub-folder holds the worked solutions.
 
     Returns
     -------
@@ -286,14 +286,14 @@ def solutions_href_for(chapter: Page, solutions: list[Page]) -> str | None:
     Parameters
     ----------
     chapter : Page
-        A chapter page.
+        A chapter page (``<stem>.html``).
     solutions : list of Page
         Every solutions page.
 
     Returns
     -------
     str or None
-        The solutions page's path inside the book.
+        ``solutions/<stem>_solutions.html`` if the book holds it.
     """
     stem = chapter.href.removesuffix(".html")
     for page in solutions:

@@ -27,12 +27,12 @@ def reproduce_command(args: argparse.Namespace) -> int:
     Parameters
     ----------
     args : argparse.Namespace
-        The parsed options of the command (:func:`handeye.output.cli.build_parser`), outputs already checked.
+        ``paper`` (another paper_data TOML, or None) and ``json``.
 
     Returns
     -------
     int
-        The exit status, 0 (failures raise: :func:`handeye.output.cli.main` turns them into one line).
+        0 once the report is printed; a missing ``--paper`` file raises ValueError.
     """
     from ..paper.data import load_paper
     from ..paper.reproduce import build_report, format_report
@@ -89,12 +89,12 @@ def calibrate_command(args: argparse.Namespace) -> int:
     Parameters
     ----------
     args : argparse.Namespace
-        The parsed options of the command (:func:`handeye.output.cli.build_parser`), outputs already checked.
+        ``folder``, ``method``, ``rank_by``, ``force``, ``seed``, ``bootstrap``, ``json``, ``plots``.
 
     Returns
     -------
     int
-        The exit status, 0 (failures raise: :func:`handeye.output.cli.main` turns them into one line).
+        0 once the result is printed and its files written; a refused data set raises ValueError.
     """
     import numpy as np
 
@@ -125,12 +125,12 @@ def simulate_command(args: argparse.Namespace) -> int:
     Parameters
     ----------
     args : argparse.Namespace
-        The parsed options of the command (:func:`handeye.output.cli.build_parser`), outputs already checked.
+        The noise options, ``corners``, ``intrinsics``, ``orthonormalisation``, ``save_images``, ``json``, and the ``--save-dataset`` group.
 
     Returns
     -------
     int
-        The exit status, 0 (failures raise: :func:`handeye.output.cli.main` turns them into one line).
+        0 once X and its errors (deg, mm) are printed.
     """
     import numpy as np
 
@@ -174,12 +174,12 @@ def compare_command(args: argparse.Namespace) -> int:
     Parameters
     ----------
     args : argparse.Namespace
-        The parsed options of the command (:func:`handeye.output.cli.build_parser`), outputs already checked.
+        ``trials``, ``images``, ``seed``, ``workers``, ``quiet``, ``json`` and the noise options.
 
     Returns
     -------
     int
-        The exit status, 0 (failures raise: :func:`handeye.output.cli.main` turns them into one line).
+        0 once the table of errors is printed.
     """
     from ..experiments.compare import compare, format_table
 
@@ -202,12 +202,12 @@ def study_command(args: argparse.Namespace) -> int:
     Parameters
     ----------
     args : argparse.Namespace
-        The parsed options of the command (:func:`handeye.output.cli.build_parser`), outputs already checked.
+        ``full``, ``trials``, ``seed``, ``workers``, ``quiet``, ``json``, ``save_results``.
 
     Returns
     -------
     int
-        The exit status, 0 (failures raise: :func:`handeye.output.cli.main` turns them into one line).
+        0 once the study's summary is printed and its files written.
     """
     from ..experiments.study import format_study, results_text, run_study
 
@@ -227,12 +227,12 @@ def achievable_command(args: argparse.Namespace) -> int:
     Parameters
     ----------
     args : argparse.Namespace
-        The parsed options of the command (:func:`handeye.output.cli.build_parser`), outputs already checked.
+        ``trials``, ``seed``, ``workers``, ``quiet``, ``json``.
 
     Returns
     -------
     int
-        The exit status, 0 (failures raise: :func:`handeye.output.cli.main` turns them into one line).
+        0 once the table is printed.
     """
     from ..experiments.planning import achievable_table, format_achievable
 
@@ -245,15 +245,17 @@ def achievable_command(args: argparse.Namespace) -> int:
 def figures_command(args: argparse.Namespace) -> int:
     """``figures``: every figure into ``--outdir`` (Figures 5–6 from the study's results), each file whole.
 
+    Figures 1–4 are drawn from the simulated scene; no study is run.
+
     Parameters
     ----------
     args : argparse.Namespace
-        The parsed options of the command (:func:`handeye.output.cli.build_parser`), outputs already checked.
+        ``outdir`` and ``results`` (a study results file, default the committed full study).
 
     Returns
     -------
     int
-        The exit status, 0 (failures raise: :func:`handeye.output.cli.main` turns them into one line).
+        0 once every figure is written (their paths printed, one a line).
     """
     from ..experiments.study import load_results
     from .figures import STUDY_FIGURES, figure_study, save_figure, write_figures
@@ -280,12 +282,12 @@ def book_command(args: argparse.Namespace) -> int:
     Parameters
     ----------
     args : argparse.Namespace
-        The parsed options of the command (:func:`handeye.output.cli.build_parser`), outputs already checked.
+        ``dir`` (the book's folder) and ``source`` (the project's checkout, default the one installed from).
 
     Returns
     -------
     int
-        The exit status, 0 (failures raise: :func:`handeye.output.cli.main` turns them into one line).
+        0 once the book is built; an installed package without notebooks raises ValueError.
     """
     from .book import build_book, default_source_dir, unexecuted_notebooks
 

@@ -111,6 +111,7 @@ def check_output_dir(path: str, option: str) -> Path:
     Returns
     -------
     Path
+        `path`; the nearest existing folder above it took a probe file.
     """
     p = Path(path)
     if p.exists() and not p.is_dir():

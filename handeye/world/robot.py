@@ -161,7 +161,7 @@ def forward_kinematics(arm: SerialArm, q: ArrayLike) -> Array:
     Parameters
     ----------
     arm : SerialArm
-        Standard D-H links (lengths mm, angles rad).
+        The arm: standard D-H links (lengths mm, angles rad), the flange last.
     q : array_like, shape (n,)
         Joint angles, radians (checked by :func:`check_joints`).
 
@@ -294,9 +294,9 @@ def forward_kinematics_unchecked(arm: SerialArm, q: Array) -> Array:
     Parameters
     ----------
     arm : SerialArm
-        The arm.
+        The arm's standard D-H links.
     q : ndarray, shape (n,)
-        Joint angles, radians, trusted.
+        Joint angles, radians, trusted (not checked against the limits).
 
     Returns
     -------

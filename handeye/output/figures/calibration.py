@@ -22,11 +22,13 @@ def figure_calibration_residuals(result):
     Parameters
     ----------
     result : CalibrationResult
-        What :func:`handeye.realdata.calibrate.calibrate_dataset` returns (its views, methods, data set and
-        recommended method).
+        What :func:`handeye.realdata.calibrate.calibrate_dataset` returns: its used views' PnP RMS (px) and
+        the recommended method's held-out RMS per view (px).
+
     Returns
     -------
     fig : matplotlib.figure.Figure
+        One bar pair per used view, outliers marked.
     """
     used = [v for v in result.views if v.used]
     best = result.best
@@ -60,11 +62,13 @@ def figure_calibration_consistency(result):
     Parameters
     ----------
     result : CalibrationResult
-        What :func:`handeye.realdata.calibrate.calibrate_dataset` returns (its views, methods, data set and
-        recommended method).
+        What :func:`handeye.realdata.calibrate.calibrate_dataset` returns: every method's X, the views'
+        extrinsics and robot poses (mm), the setup.
+
     Returns
     -------
     fig : matplotlib.figure.Figure
+        Two panels (x–y and x–z, mm), one colour and marker per method.
     """
     from ...realdata.calibrate import target_poses_in_holder
 
@@ -102,11 +106,13 @@ def figure_calibration_frames(result):
     Parameters
     ----------
     result : CalibrationResult
-        What :func:`handeye.realdata.calibrate.calibrate_dataset` returns (its views, methods, data set and
-        recommended method).
+        What :func:`handeye.realdata.calibrate.calibrate_dataset` returns: the recommended X, the used views'
+        robot poses and extrinsics (mm), the setup.
+
     Returns
     -------
     fig : matplotlib.figure.Figure
+        One 3D axes, mm; the camera drawn at every view for eye-in-hand, once for eye-to-hand.
     """
     from ...realdata.calibrate import target_poses_in_holder, mean_transform
 
@@ -145,8 +151,7 @@ def write_calibration_plots(result, outdir: str | Path) -> list[Path]:
     Parameters
     ----------
     result : CalibrationResult
-        What :func:`handeye.realdata.calibrate.calibrate_dataset` returns (its views, methods, data set and
-        recommended method).
+        What :func:`handeye.realdata.calibrate.calibrate_dataset` returns (views, methods, data set, setup).
     outdir : str or Path
         The folder (created if missing).
 

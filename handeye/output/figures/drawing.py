@@ -60,11 +60,11 @@ def plot_board(T_target2world: Array, board: Checkerboard, *, ax=None, color: st
     ax : mpl_toolkits.mplot3d.Axes3D, optional
         The 3D axes to draw on (a new figure's if None).
     color : str
-        Line and marker colour.
+        Colour of the outline and of the origin's dot.
     label : str, optional
-        Legend label of the outline.
+        The outline's entry in a legend (none if None).
     linestyle : str
-        matplotlib line style.
+        matplotlib line style of the outline.
 
     Returns
     -------

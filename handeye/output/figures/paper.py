@@ -34,10 +34,12 @@ def figure_frames(scene: Scene):
     Parameters
     ----------
     scene : Scene
-        The simulated scene (:func:`handeye.world.scene.paper_scene`): arm, camera, board, X, position A.
+        The simulated scene (:func:`handeye.world.scene.paper_scene`): its frames at position A and X.
+
     Returns
     -------
     fig : matplotlib.figure.Figure
+        7.5 × 7 in, one 3D axes, the legend below it.
 
     References
     ----------
@@ -81,15 +83,12 @@ def figure_arm(scene: Scene):
     Parameters
     ----------
     scene : Scene
-        The simulated scene (:func:`handeye.world.scene.paper_scene`): arm, camera, board, X, position A.
+        The simulated scene (:func:`handeye.world.scene.paper_scene`): its arm and the joints at position A.
+
     Returns
     -------
     fig : matplotlib.figure.Figure
-
-    References
-    ----------
-    .. [1] Liu, J., He, J.-W., Ping, X.-L., Qi, F. "A hand-eye calibration method for 6 DOF robot."
-       International Journal of Engineering Sciences & Research Technology (IJESRT).
+        7.5 × 6.5 in, one 3D axes, the frames numbered 0–6.
     """
     fig = new_figure(figsize=(7.5, 6.5))
     ax = new_axes3d(fig, 1, 1, 1)
@@ -111,18 +110,15 @@ def figure_scene(scene: Scene, *, rng: np.random.Generator):
     Parameters
     ----------
     scene : Scene
-        The simulated scene (:func:`handeye.world.scene.paper_scene`): arm, camera, board, X, position A.
+        The simulated scene (:func:`handeye.world.scene.paper_scene`): arm, camera and board at position A.
     rng : numpy.random.Generator
-        Source of the simulated noise (the rendered image's sensor noise).
+        Source of the simulated noise. (the rendered image's sensor noise)
+
 
     Returns
     -------
     fig : matplotlib.figure.Figure
-
-    References
-    ----------
-    .. [1] Liu, J., He, J.-W., Ping, X.-L., Qi, F. "A hand-eye calibration method for 6 DOF robot."
-       International Journal of Engineering Sciences & Research Technology (IJESRT).
+        12 × 5 in: the image (px) and a 3D axes (mm).
     """
     from ...world.render import render_board
 
@@ -166,13 +162,15 @@ def figure_extrinsics(scene: Scene, *, rng: np.random.Generator):
     Parameters
     ----------
     scene : Scene
-        The simulated scene (:func:`handeye.world.scene.paper_scene`): arm, camera, board, X, position A.
+        The simulated scene (:func:`handeye.world.scene.paper_scene`): its camera (px) and board, for both panels.
     rng : numpy.random.Generator
-        Source of the simulated noise (the simulated protocol: rendering, detection, Zhang calibration).
+        Source of the simulated noise. (the simulated protocol: rendering, detection, Zhang calibration)
+
 
     Returns
     -------
     fig : matplotlib.figure.Figure
+        12 × 5 in: two image-plane panels (px), one legend below both.
 
     References
     ----------
@@ -219,9 +217,11 @@ def figure_images(images: list[np.ndarray], titles: list[str]):
     titles : list of str
         One title per image.
 
+
     Returns
     -------
     fig : matplotlib.figure.Figure
+        One panel per image, no axes ticks.
     """
     h, w = images[0].shape[:2]
     fig = new_figure(figsize=(3.9 * len(images), 3.9 * h / w + 0.5), layout="constrained")

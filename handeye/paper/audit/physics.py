@@ -47,7 +47,7 @@ def fixed_camera_rotation(paper: Paper, values: dict[str, Array]) -> list[Findin
     Returns
     -------
     list of Finding
-        One finding per violation (empty if the data pass).
+        One finding per pair of consecutive views whose rotation exceeds the tolerance.
     """
     Rs_target2cam = {v: values.get(v, paper.value(v))[:3, :3] for v in VIEWS}
     pairs = list(zip(VIEWS[:-1], VIEWS[1:]))
@@ -105,14 +105,14 @@ def perpendicular_shifts(paper: Paper, values: dict[str, Array]) -> list[Finding
     Parameters
     ----------
     paper : Paper
-        The printed numbers (their rounding half-units).
+        The printed numbers (the half-units of W1–W3 and a, a′).
     values : dict of str to ndarray
         The procedure's inputs with the audit's single-entry corrections (paper symbols; mm).
 
     Returns
     -------
     list of Finding
-        One finding per violation (empty if the data pass).
+        One finding if ∠(b, b′) misses ∠(a, a′) by more than the tolerance, else none.
     """
     Ts_target2cam = {v: values.get(v, paper.value(v)) for v in VIEWS}
     d_cam, d2_cam = _shifts_cam(Ts_target2cam)

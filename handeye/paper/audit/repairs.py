@@ -165,7 +165,7 @@ def entry_findings(paper: Paper) -> list[Finding]:
     Parameters
     ----------
     paper : Paper
-        The printed numbers.
+        The printed numbers (the findings are cached per paper object).
 
     Returns
     -------
@@ -182,7 +182,7 @@ def corrections(paper: Paper) -> dict[str, Array]:
     Parameters
     ----------
     paper : Paper
-        The printed numbers.
+        The printed numbers: the inputs W1–W3, eR and the vectors that confirm a garbled entry.
 
     Returns
     -------

@@ -151,7 +151,7 @@ def table1_consistency(paper: Paper) -> list[Finding]:
     Parameters
     ----------
     paper : Paper
-        The printed numbers.
+        The printed numbers: Table 1 and the X it was computed with.
 
     Returns
     -------
@@ -177,7 +177,7 @@ def table1_corrections(paper: Paper) -> dict[str, Array]:
     Parameters
     ----------
     paper : Paper
-        The printed numbers.
+        The printed numbers: Table 1's AX, XB and err of each pair.
 
     Returns
     -------
@@ -198,7 +198,7 @@ def table1_products(paper: Paper, pair: str, *, corrected: bool = True) -> tuple
     paper : Paper
         The printed numbers (Table 1's rows and X).
     pair : str
-        Table 1's row label (one of :data:`PAIRS`).
+        Table 1's row label (one of :data:`PAIRS`), whose printed products are returned.
     corrected : bool
         Apply :func:`table1_corrections` (False: as printed).
 
@@ -222,9 +222,9 @@ def table1_motions(paper: Paper, pair: str, *, corrected: bool = True) -> tuple[
     Parameters
     ----------
     paper : Paper
-        The printed numbers (Table 1's rows and X).
+        The printed numbers: Table 1's AX and XB, and the X they were computed with.
     pair : str
-        Table 1's row label (one of :data:`PAIRS`).
+        The row whose motions are read back (:data:`PAIRS`).
     corrected : bool
         Read them from the corrected products (False: as printed).
 
@@ -245,7 +245,7 @@ def table1_gripper_moves(paper: Paper) -> list[Array]:
     Parameters
     ----------
     paper : Paper
-        The printed numbers.
+        The printed numbers: Table 1's XB of each pair and the printed X.
 
     Returns
     -------

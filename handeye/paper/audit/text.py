@@ -146,7 +146,7 @@ def garbled_view_entries(paper: Paper) -> list[Finding]:
     Parameters
     ----------
     paper : Paper
-        The printed numbers.
+        The printed numbers: W1–W3 as printed text, and every other printed number (for verbatim matches).
 
     Returns
     -------
