@@ -18,9 +18,9 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.spatial.transform import Rotation
 
 from ..core.setups import Setup
+from ..core.transforms import mean_transform
 from ..core.validation import Array, DegenerateMotionError
 from ..world.camera import PinholeCamera
 
@@ -224,12 +224,8 @@ def board_from_views(problem: Problem, T_cam2mount: ArrayLike) -> Array:
         ``T_target2holder``: the mean translation and scipy's mean rotation (chordal L2) of the views'
         ``T_mount2holder_i · T_cam2mount · T_target2cam_i``.
     """
-    Ts = problem.setup.targets_in_holder(Ts_gripper2base=problem.Ts_gripper2base, T_cam2mount=T_cam2mount,
-                                         Ts_target2cam=problem.Ts_target2cam)
-    out = np.eye(4)
-    out[:3, :3] = Rotation.from_matrix(Ts[:, :3, :3]).mean().as_matrix()
-    out[:3, 3] = Ts[:, :3, 3].mean(axis=0)
-    return out
+    return mean_transform(problem.setup.targets_in_holder(Ts_gripper2base=problem.Ts_gripper2base, T_cam2mount=T_cam2mount,
+                                                          Ts_target2cam=problem.Ts_target2cam))
 
 
 __all__ = ["Fit", "Problem", "TargetPoints", "board_from_views", "target_points_for"]

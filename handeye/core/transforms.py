@@ -347,3 +347,31 @@ def skews(ws: ArrayLike) -> Array:
     out[..., 0, 1], out[..., 0, 2], out[..., 1, 2] = -v[..., 2], v[..., 1], -v[..., 0]
     out[..., 1, 0], out[..., 2, 0], out[..., 2, 1] = v[..., 2], -v[..., 1], v[..., 0]
     return out
+
+
+def mean_transform(Ts: ArrayLike) -> Array:
+    """The mean of a stack of rigid transforms: the mean translation and scipy's mean rotation (chordal L2).
+
+    Parameters
+    ----------
+    Ts : array_like, shape (n, 4, 4)
+        Rigid transforms between the same two frames (e.g. the target in its holder frame, one per view), mm.
+
+    Returns
+    -------
+    ndarray, shape (4, 4)
+        The transform whose rotation minimises the summed squared chordal distances to the rotations
+        (``scipy.spatial.transform.Rotation.mean``) and whose translation is the mean translation.
+
+    References
+    ----------
+    .. [1] R. Hartley, J. Trumpf, Y. Dai and H. Li, "Rotation averaging", Int. J. Computer Vision 103(3),
+       267–305, 2013 (the chordal L2 mean).
+    """
+    from scipy.spatial.transform import Rotation
+
+    Ts = np.asarray(Ts, dtype=float)
+    out = np.eye(4)
+    out[:3, :3] = Rotation.from_matrix(Ts[:, :3, :3]).mean().as_matrix()
+    out[:3, 3] = Ts[:, :3, 3].mean(axis=0)
+    return out

@@ -83,7 +83,7 @@ def _raises(exc):
 
 @pytest.mark.parametrize("defect", [ValueError("a bug inside the method"), ZeroDivisionError("division by zero"), IndexError("index 3")])
 def test_evaluate_lets_a_defect_inside_a_method_through(rotations, monkeypatch, defect):
-    monkeypatch.setattr(fitting, "solve", _raises(defect))
+    monkeypatch.setattr(fitting, "fit_method", _raises(defect))
     with pytest.raises(type(defect), match=str(defect)):
         calibrate.evaluate("park", setup="eye_in_hand", Ts_gripper2base=rotations.Ts_gripper2base, views=_views(rotations),
                            camera=rotations.camera)
@@ -100,29 +100,29 @@ def test_evaluate_shows_a_real_refusal_as_refused(translations):
 
 
 def test_evaluate_counts_a_refused_refit_as_missing_and_raises_on_a_defective_one(rotations, monkeypatch):
-    real = calibrate.solve
+    real = fitting.fit_method
     calls = []
 
-    def refit_refused(name, **kw):
-        calls.append(len(kw["views"]))
+    def refit_refused(name, problem, start=None):
+        calls.append(problem.n_views)
         if len(calls) == 2:  # the first held-out refit
             raise DegenerateMotionError("refused on this subset")
-        return real(name, **kw)
+        return real(name, problem, start)
 
-    monkeypatch.setattr(fitting, "solve", refit_refused)
+    monkeypatch.setattr(fitting, "fit_method", refit_refused)
     out = calibrate.evaluate("park", setup="eye_in_hand", Ts_gripper2base=rotations.Ts_gripper2base, views=_views(rotations),
                              camera=rotations.camera)
     assert out.refused is None and np.isnan(out.holdout_per_view_px[0]) and np.isfinite(out.holdout_per_view_px[1:]).all()
 
     calls.clear()
 
-    def refit_defective(name, **kw):
+    def refit_defective(name, problem, start=None):
         calls.append(1)
         if len(calls) == 2:
             raise ValueError("a bug in a refit")
-        return real(name, **kw)
+        return real(name, problem, start)
 
-    monkeypatch.setattr(fitting, "solve", refit_defective)
+    monkeypatch.setattr(fitting, "fit_method", refit_defective)
     with pytest.raises(ValueError, match="a bug in a refit"):
         calibrate.evaluate("park", setup="eye_in_hand", Ts_gripper2base=rotations.Ts_gripper2base, views=_views(rotations),
                            camera=rotations.camera)
@@ -221,7 +221,7 @@ def test_one_ba_reprojection_solve_checks_the_poses_and_makes_the_observability_
         checked.append(name)
         return real_check(Ts, name, **kw)
 
-    for module in (solvers, consistency, fits, fitting):  # fitting: where calibrate.solve looks its helpers up
+    for module in (solvers, consistency, fits):  # fits: where every method of the registry looks its helpers up
         monkeypatch.setattr(module, "observability_report", spy)
     for module in (solvers, fits, estimators, observability):
         monkeypatch.setattr(module, "check_transforms", check_spy)

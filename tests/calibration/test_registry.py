@@ -226,3 +226,18 @@ def test_fit_method_is_calibrates_solve_to_the_bit_in_both_setups(kind, setup):
     assert ran >= (9 if kind == "rotations" else 5)
     *_, full = calibrate.solve_full_model(setup=setup, Ts_gripper2base=Gs, views=views, camera=d.camera, priors=priors, p_touch_base_mm=touch)
     assert np.array_equal(registry.fit_method("ba_full", problem).detail.Ts_gripper2base, full.Ts_gripper2base)
+
+
+def test_a_registered_method_runs_in_calibrate(tmp_path):
+    """calibrate on a data set: the toy runs after the built-ins, cross-validated like Park."""
+    from handeye.realdata.dataset import load_dataset
+    from handeye.realdata.simulated import write_simulated_dataset
+
+    folder = write_simulated_dataset(tmp_path / "sim", rng=np.random.default_rng(5), n_views=5)
+    with registry.registered(_toy()):
+        res = calibrate.calibrate_dataset(load_dataset(folder), method="auto", rng=np.random.default_rng(0), bootstrap=3)
+    by_name = {m.name: m for m in res.methods}
+    assert list(by_name)[-1] == "toy_park"
+    assert by_name["toy_park"].holdout_translation_mm == by_name["park"].holdout_translation_mm
+    np.testing.assert_array_equal(by_name["toy_park"].T_cam2mount, by_name["park"].T_cam2mount)
+    assert "toy_park" not in registry.method_names()

@@ -9,7 +9,6 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from handeye.calibration.names import METHODS
 from handeye.output import figures
 from handeye.output.figures import FIGURES, METHOD_COLOURS, METHOD_MARKERS, STUDY_FIGURES, method_style
 from handeye.paper.synthetic import random_transform
@@ -183,7 +182,10 @@ def _assert_legends_hide_no_data(fig, renderer, where):
 
 # ------------------------------------------------------------------ one colour per method
 def test_every_method_has_its_own_colour_and_a_marker():
-    names = list(dict.fromkeys([*METHODS, "ba_full"]))
+    """Every registered method (a new one: its entry in the registry plus its colour and marker here)."""
+    from handeye.calibration.registry import method_names
+
+    names = list(method_names())
     assert set(names) <= set(METHOD_COLOURS) and set(names) <= set(METHOD_MARKERS)
     colours = [METHOD_COLOURS[n] for n in names]
     assert len(set(colours)) == len(colours), "two methods share a colour"

@@ -9,12 +9,12 @@ from __future__ import annotations
 import numpy as np
 
 from ...calibration.full_model import FullModelPriors
-from ...calibration.names import TRANSLATION_METHODS
+from ...calibration.registry import method_spec
 from ...core.metrics import x_error
 from ...core.validation import Array, MethodRefused
 from ...world.camera import PinholeCamera
 from ..dataset import Dataset
-from .fitting import FULL_BA, ROBUST_BA, solve
+from .fitting import solve
 from .records import View, WarningRecord
 from .uncertainty import Sigma, sigma_multiplier
 
@@ -56,7 +56,7 @@ def uncertainty_from_bootstrap(name: str, *, setup: str, Ts_gripper2base: Array,
                                board_ref: Array | None = None, priors: FullModelPriors | None = None) -> Sigma:
     """1σ of ``T_cam2mount`` per axis from refitting `name` on views resampled with replacement.
 
-    For the paper's methods (:data:`~handeye.calibration.names.TRANSLATION_METHODS`), which take the
+    For the paper's methods (those that need the touch, ``needs_touch`` in the registry), which take the
     translation from the touched origin, each resample also redraws the touch, ``p_touch_base_mm + σ·N(0, I₃)``
     with σ = `touch_sigma_mm` (``[touch] sigma_mm``): resampling views alone keeps the one touch, and its error,
     in every resample, so the spread would leave out the error that dominates the translation.  Without a
@@ -101,17 +101,18 @@ def uncertainty_from_bootstrap(name: str, *, setup: str, Ts_gripper2base: Array,
         ``k_sigma``; no σ when fewer than 2 refits succeeded.
     """
     n, errs, failed = len(views), [], 0
-    uses_touch = name in TRANSLATION_METHODS and p_touch_base_mm is not None
+    spec = method_spec(name)
+    uses_touch = spec.needs_touch and p_touch_base_mm is not None
     redraw = uses_touch and touch_sigma_mm is not None and touch_sigma_mm > 0
     for _ in range(resamples):
         pick = np.sort(rng.integers(0, n, n))
-        if name in TRANSLATION_METHODS:
+        if spec.family == "translation":
             pick = np.unique(pick)  # a repeated view is a zero-length move, which the paper's methods cannot use
         touch = p_touch_base_mm + touch_sigma_mm * rng.standard_normal(3) if redraw else p_touch_base_mm
         try:
             T, _ = solve(name, setup=setup, Ts_gripper2base=Ts_gripper2base[pick], views=[views[i] for i in pick], camera=camera,
                          p_touch_base_mm=touch, priors=priors,
-                         init=(T_ref, board_ref) if name in (ROBUST_BA, FULL_BA) and board_ref is not None else None)
+                         init=(T_ref, board_ref) if spec.takes_start and board_ref is not None else None)
         except (MethodRefused, np.linalg.LinAlgError):  # a resample the method declines, or a singular one; a defect propagates
             failed += 1
             continue
@@ -144,7 +145,7 @@ def touch_warning(recommended: str, dataset: Dataset) -> WarningRecord | None:
     WarningRecord or None
         Code ``touch-sigma-missing``.
     """
-    if recommended not in TRANSLATION_METHODS or dataset.touch_sigma_mm is not None:
+    if not method_spec(recommended).needs_touch or dataset.touch_sigma_mm is not None:
         return None
     return WarningRecord("touch-sigma-missing", f"uncertainty: {recommended} takes X's translation from the touched origin, whose error is "
                          "not in the bootstrap: declare it as [touch] sigma_mm (1σ per axis, mm)", {"method": recommended})

@@ -1,29 +1,28 @@
-"""The methods on a data set's views: one method solved (`solve`, `solve_full_model`), and one method
-cross-validated (`evaluate`: all views, the board-in-holder consistency, leave-one-view-out refits).
+"""The methods on a data set's views, through the method registry: one method solved (:func:`solve`), and one
+method cross-validated (:func:`evaluate`: all views, the board-in-holder consistency, leave-one-view-out refits).
 
-This block is moved verbatim from ``handeye/realdata/calibrate.py`` (only its imports changed) so that the method
-registry (issue 18 item 2) can replace its dispatch in one place.  Frames: the *mount* (the frame the camera is
-fixed in) and the *holder* (the frame the target is fixed in), :mod:`handeye.realdata.calibrate`; mm and radians.
+Every method runs as :func:`handeye.calibration.registry.fit_method` runs it, on a
+:class:`~handeye.calibration.problem.Problem` made from the views (:func:`problem_from_views`); which methods take
+a start (the bundle adjustments, refitted from the all-views answer) is the registry's ``takes_start``.  Frames:
+the *mount* (the frame the camera is fixed in) and the *holder* (the frame the target is fixed in),
+:mod:`handeye.realdata.calibrate`; mm and radians.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
-from scipy.spatial.transform import Rotation
 
-from ...calibration.full_model import FullModelFit, FullModelPriors, ba_full, eye_to_hand_lever_arms, is_pure_translation
-from ...calibration.names import SOLVERS, TRANSLATION_METHODS
-from ...calibration.observability import observability_report
-from ...calibration.solvers import calibrate_opencv, check_solved, pose_spread
+from ...calibration.full_model import FullModelFit, FullModelPriors
+from ...calibration.problem import Fit, Problem, TargetPoints, board_from_views
+from ...calibration.problem import target_points_for as _target_points_for_problem
+from ...calibration.registry import fit_method, method_spec
+from ...calibration.solvers import pose_spread
 from ...core.metrics import x_error
 from ...core.setups import setup_named
-from ...core.transforms import invert_transform
-from ...core.validation import Array, DegenerateMotionError, MethodRefused
+from ...core.transforms import invert_transform, mean_transform
+from ...core.validation import Array, MethodRefused
 from ...vision import opencv
 from ...world.camera import PinholeCamera
-from ..bundle import ba_reprojection_stacked
 from .records import MethodResult, View
 
 #: The robust bundle adjustment's name among the methods.
@@ -35,70 +34,37 @@ ROBUST_SCALE_PX = 1.0
 FULL_BA = "ba_full"
 
 
-# ------------------------------------------------------------------ poses in the holder frame
-def mean_transform(Ts: Array) -> Array:
-    """The mean of rigid transforms (n, 4, 4): mean translation and scipy's mean rotation (chordal L2)."""
-    out = np.eye(4)
-    out[:3, :3] = Rotation.from_matrix(Ts[:, :3, :3]).mean().as_matrix()
-    out[:3, 3] = Ts[:, :3, 3].mean(axis=0)
-    return out
+def problem_from_views(*, setup: str, Ts_gripper2base: Array, views: list[View], camera: PinholeCamera | None = None,
+                       p_touch_base_mm: Array | None = None, priors: FullModelPriors | None = None) -> Problem:
+    """The registry's :class:`~handeye.calibration.problem.Problem` for a data set's used views.
 
+    Parameters
+    ----------
+    setup : {"eye_in_hand", "eye_to_hand"}
+        Where the camera is mounted.
+    Ts_gripper2base : ndarray, shape (n, 4, 4)
+        The robot poses of the views, gripper → base, mm (checked by the loader).
+    views : list of View
+        The n used views: their image and target points and PnP poses ``T_target2cam``.
+    camera : PinholeCamera, optional
+        The intrinsics the bundle adjustments reproject with.
+    p_touch_base_mm : ndarray, shape (3,), optional
+        The touched target origin in the base frame, mm (the paper's protocol).
+    priors : FullModelPriors, optional
+        The full model's σ of every error source (``ba_full``).
 
-def target_poses_in_holder(*, setup: str, Ts_gripper2base: Array, T_cam2mount: Array, Ts_target2cam: Array) -> Array:
-    """The board in the frame where it is fixed, one per view: base (eye-in-hand) or gripper (eye-to-hand).
-
-    Eye-in-hand: ``T_target2base_i = T_gripper2base_i · T_cam2gripper · T_target2cam_i``; eye-to-hand:
-    ``T_target2gripper_i = T_gripper2base_i⁻¹ · T_cam2base · T_target2cam_i``.
+    Returns
+    -------
+    Problem
+        With calibrate's protocol for real views: the robust scale :data:`ROBUST_SCALE_PX` and the view names.
     """
-    return setup_named(setup).targets_in_holder(Ts_gripper2base=Ts_gripper2base, T_cam2mount=T_cam2mount, Ts_target2cam=Ts_target2cam)
+    return Problem(setup=setup_named(setup), Ts_gripper2base=Ts_gripper2base, Ts_target2cam=np.stack([v.T_target2cam for v in views]),
+                   image_points=[v.image_points for v in views], object_points=[v.object_points for v in views], camera=camera,
+                   p_base_touched=p_touch_base_mm, priors=priors, robust_scale_px=ROBUST_SCALE_PX, view_names=tuple(v.image for v in views))
 
 
-def predicted_target2cam(*, setup: str, T_gripper2base: Array, T_cam2mount: Array, T_target2holder: Array) -> Array:
-    """The board → camera pose a calibration predicts for a view from its robot pose alone."""
-    return setup_named(setup).predicted_target2cam(Ts_gripper2base=np.asarray(T_gripper2base)[None], T_cam2mount=T_cam2mount,
-                                                   T_target2holder=T_target2holder)[0]
-
-
-# ------------------------------------------------------------------ methods
-def solve_full_model(*, setup: str, Ts_gripper2base: Array, views: list[View], camera: PinholeCamera, priors: FullModelPriors,
-                     p_touch_base_mm: Array | None = None, init: tuple[Array, Array] | None = None) -> tuple[Array, Array, FullModelFit]:
-    """``ba_full`` on the views: ``(T_cam2mount, T_target2holder, fit)``.
-
-    The full model's chain is ``T_target2cam_i = X · C_i⁻¹ · B`` with the carrier ``C_i`` corrected to
-    ``[R_i·exp([δω_i]×), t_i + δp_i]``.  Eye-in-hand, ``C_i = T_gripper2base_i`` and X = ``T_gripper2cam``
-    (the paper's X, the inverse of the ``T_cam2gripper`` returned): δp is the TCP's position error in the
-    base frame and δω its orientation error on the gripper side, as the priors mean them.  Eye-to-hand, the
-    carrier is the inverted pose ``T_base2gripper`` (as :meth:`~handeye.core.setups.Setup.carriers` gives every method) and X =
-    ``T_base2cam``: a correction (δp, δω) of the carrier moves the TCP by ``−R_Cᵀ·δp − δω × t_G`` in the base frame,
-    so the position correction is tied to the orientation one through the lever arm
-    (:func:`~handeye.calibration.full_model.eye_to_hand_lever_arms`) and the TCP's position and orientation errors
-    get the arm's independent priors, as eye-in-hand.  (Without it the lever-arm term σ_jit·|t_G| — 0.09 mm for
-    0.005° at 1 m — made the TCP's position prior 2–3.6 times the declared repeatability.)  The intrinsics are held at the given ones (no
-    calibration covariance is declared); the touch is used eye-in-hand when declared (its σ in `priors`).
-    Without `init` it starts from OpenCV's Park, or on pure translations with the touch (the paper's protocol,
-    which Park cannot solve) from the ``centroid`` estimator, as :func:`handeye.calibration.methods.estimate_x` does.
-    """
-    carriers = setup_named(setup).carriers(Ts_gripper2base)
-    touch = p_touch_base_mm if (setup_named(setup).touch_possible and priors.touch_used) else None
-    report = None
-    if touch is None:
-        report = observability_report(Ts_gripper2base=carriers)
-        if not (report.rotation_determined and report.translation_determined):
-            raise DegenerateMotionError(f"{FULL_BA}: {report.summary}")
-    Ws = np.stack([v.T_target2cam for v in views])
-    if init is None and touch is not None and is_pure_translation(carriers):  # Park cannot start it: the paper's protocol can
-        T0, board0 = solve("centroid", setup=setup, Ts_gripper2base=Ts_gripper2base, views=views, camera=camera, p_touch_base_mm=touch)
-    elif init is None:
-        T0 = check_solved(f"{FULL_BA}: its start, park,", calibrate_opencv(
-            Ts_gripper2base=Ts_gripper2base, Ts_target2cam=Ws, method="park", setup=setup, diagnose=False, report=report).T_cam2mount)
-        board0 = mean_transform(target_poses_in_holder(setup=setup, Ts_gripper2base=Ts_gripper2base, T_cam2mount=T0, Ts_target2cam=Ws))
-    else:
-        T0, board0 = init
-    fit = ba_full(corners=[v.image_points for v in views], object_points=[v.object_points for v in views], board=None, camera=camera,
-                  Ts_gripper2base=carriers, priors=priors, T_gripper2cam_init=invert_transform(T0), T_target2base_init=board0,
-                  p_base_touched=touch, estimate_intrinsics=False,
-                  lever_arms=None if setup_named(setup).camera_on_gripper else eye_to_hand_lever_arms(Ts_gripper2base))
-    return invert_transform(fit.T_gripper2cam), fit.T_target2base, fit
+def _start(init: tuple[Array, Array] | None) -> Fit | None:
+    return None if init is None else Fit(init[0], invert_transform(init[0]), init[1])
 
 
 def solve(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View], camera: PinholeCamera,
@@ -106,135 +72,168 @@ def solve(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View], c
           priors: FullModelPriors | None = None) -> tuple[Array, Array]:
     """One method on the given views: ``(T_cam2mount, T_target2holder)`` (the board in its holder frame).
 
-    `init` (the bundle adjustments only): a starting ``(T_cam2mount, T_target2holder)``, e.g. the all-views
-    solution when refitting without one view (otherwise OpenCV's Park starts it).  `priors`: the full model's
-    (``ba_full`` only, :func:`full_model_priors`).
-    Raises DegenerateMotionError (with the reason) when the views cannot determine X for this method.
-    """
-    Ws = np.stack([v.T_target2cam for v in views])
-    if name == FULL_BA:
-        if priors is None:
-            raise ValueError(f"`priors`: {FULL_BA} needs the full model's priors (full_model_priors), got None")
-        T, board, _ = solve_full_model(setup=setup, Ts_gripper2base=Ts_gripper2base, views=views, camera=camera, priors=priors,
-                                       p_touch_base_mm=p_touch_base_mm, init=init)
-        return T, board
-    if name in SOLVERS:
-        # consistency is measured by the caller, for every method alike: no diagnosis here
-        T = calibrate_opencv(Ts_gripper2base=Ts_gripper2base, Ts_target2cam=Ws, method=name, setup=setup, diagnose=False).T_cam2mount
-    elif name in TRANSLATION_METHODS:
-        from ...calibration.methods import estimate_x
-
-        if not setup_named(setup).touch_possible or p_touch_base_mm is None:
-            raise DegenerateMotionError(f"{name}: the paper's protocol needs an eye-in-hand camera and a touched board origin ([touch])")
-        board_points, corners = target_points_for(views)
-        X = estimate_x(name, Ts_gripper2base=Ts_gripper2base, Ts_target2cam=Ws, p_base_touched=p_touch_base_mm,
-                       corners=corners, board=board_points, camera=camera)
-        T = invert_transform(X, check=name != "paper")
-    elif name == ROBUST_BA:
-        carriers = setup_named(setup).carriers(Ts_gripper2base)
-        report = observability_report(Ts_gripper2base=carriers)
-        if not (report.rotation_determined and report.translation_determined):
-            raise DegenerateMotionError(f"{name}: {report.summary}")
-        if init is None:  # Park's start, on the report just made (not made twice)
-            T0 = check_solved(f"{name}: its start, park,", calibrate_opencv(
-                Ts_gripper2base=Ts_gripper2base, Ts_target2cam=Ws, method="park", setup=setup, diagnose=False, report=report).T_cam2mount)
-            board0 = mean_transform(target_poses_in_holder(setup=setup, Ts_gripper2base=Ts_gripper2base, T_cam2mount=T0, Ts_target2cam=Ws))
-        else:
-            T0, board0 = init
-        T_mount2cam_0 = invert_transform(T0)
-        # the BA's model T_target2cam_i = X · carrier_i⁻¹ · board with X = T_fixed-side → cam
-        X, board, _ = ba_reprojection_stacked(image_points=[v.image_points for v in views], object_points=[v.object_points for v in views],
-                                             camera=camera, Ts_gripper2base=carriers, T_gripper2cam_init=T_mount2cam_0,
-                                             T_target2base_init=board0, loss="soft_l1", f_scale_px=ROBUST_SCALE_PX)
-        return invert_transform(X), board
-    else:
-        raise ValueError(f"`name`: expected one of {', '.join(SOLVERS + TRANSLATION_METHODS + (ROBUST_BA, FULL_BA))}, got {name!r}")
-    check_solved(name, T)
-    board = mean_transform(target_poses_in_holder(setup=setup, Ts_gripper2base=Ts_gripper2base, T_cam2mount=T, Ts_target2cam=Ws))
-    return T, board
-
-
-@dataclass(frozen=True)
-class TargetPoints:
-    """A target's points in one fixed order, in the shape the paper's translation estimators read a board.
-
-    :func:`handeye.calibration.methods.estimate_x` reads two attributes of its ``board`` (a
-    :class:`~handeye.world.camera.Checkerboard` in the simulations): ``corners``, the points every view's
-    ``corners`` list in that order, and ``centroid``, their mean (the ``centroid`` estimator's point).  A real
-    data set's target may be a circle grid, and each view's points come in the order its symmetry resolution
-    left them: :func:`target_points_for` puts every view in this one order first.
-
-    Attributes
+    Parameters
     ----------
-    corners : ndarray, shape (m, 3)
-        Target points in the target frame, mm.
+    name : str
+        A registered method (:func:`handeye.calibration.registry.method_names`).
+    setup, Ts_gripper2base, views, camera, p_touch_base_mm, priors
+        As :func:`problem_from_views`.
+    init : tuple of (ndarray (4, 4), ndarray (4, 4)), optional
+        A start ``(T_cam2mount, T_target2holder)`` for the methods that take one, e.g. the all-views answer when
+        refitting without one view (otherwise they start from OpenCV's Park, or the ``centroid`` estimator on the
+        paper's protocol).
+
+    Returns
+    -------
+    T_cam2mount : ndarray, shape (4, 4)
+        Camera → mount: ``T_cam2gripper`` eye-in-hand, ``T_cam2base`` eye-to-hand, mm.
+    T_target2holder : ndarray, shape (4, 4)
+        The board in its holder frame: estimated by the bundle adjustments, averaged over the views otherwise.
+
+    Raises
+    ------
+    MethodRefused
+        The method declines the views (:class:`~handeye.core.validation.DegenerateMotionError`, with the reason,
+        when they cannot determine X for it).
     """
+    problem = problem_from_views(setup=setup, Ts_gripper2base=Ts_gripper2base, views=views, camera=camera,
+                                 p_touch_base_mm=p_touch_base_mm, priors=priors)
+    fit = fit_method(name, problem, _start(init))
+    return fit.T_cam2mount, fit.T_target2holder
 
-    corners: Array
 
-    @property
-    def centroid(self) -> Array:
-        """Mean of the points, target frame, shape (3,), mm."""
-        return self.corners.mean(axis=0)
+def solve_full_model(*, setup: str, Ts_gripper2base: Array, views: list[View], camera: PinholeCamera, priors: FullModelPriors,
+                     p_touch_base_mm: Array | None = None, init: tuple[Array, Array] | None = None) -> tuple[Array, Array, FullModelFit]:
+    """``ba_full`` on the views, with its fit (:func:`handeye.calibration.fits.fit_ba_full` says the model and its frames).
+
+    Parameters
+    ----------
+    setup, Ts_gripper2base, views, camera, priors, p_touch_base_mm, init
+        As :func:`solve`; `priors` needed.
+
+    Returns
+    -------
+    T_cam2mount : ndarray, shape (4, 4)
+        Camera → mount, mm.
+    T_target2holder : ndarray, shape (4, 4)
+        The board in its holder frame, as the full model estimates it.
+    fit : FullModelFit
+        Every parameter, the per-view robot-pose corrections and the posterior.
+    """
+    problem = problem_from_views(setup=setup, Ts_gripper2base=Ts_gripper2base, views=views, camera=camera,
+                                 p_touch_base_mm=p_touch_base_mm, priors=priors)
+    fit = fit_method(FULL_BA, problem, _start(init))
+    return fit.T_cam2mount, fit.T_target2holder, fit.detail
 
 
 def target_points_for(views: list[View]) -> tuple[TargetPoints, list[Array]]:
     """The target's points in the first view's order, and every view's image points (m, 2) in that order.
 
-    Raises
-    ------
-    DegenerateMotionError
-        A view does not see the same points as the first (the translation estimators need every point in
-        every view).
+    Parameters
+    ----------
+    views : list of View
+        Views with their image and target points.
+
+    Returns
+    -------
+    target : TargetPoints
+        The first view's target points, mm.
+    image_points : list of ndarray, shape (m, 2)
+        Every view's image points, px, in `target`'s order.
     """
-    ref = np.asarray(views[0].object_points, dtype=float)
-    key = {tuple(np.round(p, 6)): k for k, p in enumerate(ref)}
-    image_points = []
-    for v in views:
-        order = [key.get(tuple(np.round(p, 6)), -1) for p in np.asarray(v.object_points, dtype=float)]
-        if len(order) != len(ref) or sorted(order) != list(range(len(ref))):
-            raise DegenerateMotionError(f"view {v.image}: sees {len(order)} target points, not the {len(ref)} of view {views[0].image}: "
-                                        "the paper's protocol needs every point in every view")
-        uv = np.empty((len(ref), 2))
-        uv[order] = v.image_points
-        image_points.append(uv)
-    return TargetPoints(ref), image_points
+    n = len(views)
+    problem = Problem(setup=setup_named("eye_in_hand"), Ts_gripper2base=np.tile(np.eye(4), (n, 1, 1)), Ts_target2cam=np.tile(np.eye(4), (n, 1, 1)),
+                      image_points=[v.image_points for v in views], object_points=[v.object_points for v in views],
+                      view_names=tuple(v.image for v in views))
+    return _target_points_for_problem(problem)
+
+
+def target_poses_in_holder(*, setup: str, Ts_gripper2base: Array, T_cam2mount: Array, Ts_target2cam: Array) -> Array:
+    """The board in the frame where it is fixed, one per view: base (eye-in-hand) or gripper (eye-to-hand).
+
+    Parameters
+    ----------
+    setup : {"eye_in_hand", "eye_to_hand"}
+        Where the camera is mounted.
+    Ts_gripper2base : ndarray, shape (n, 4, 4)
+        The robot poses, gripper → base, mm.
+    T_cam2mount : ndarray, shape (4, 4)
+        The calibration: ``T_cam2gripper`` eye-in-hand, ``T_cam2base`` eye-to-hand, mm.
+    Ts_target2cam : ndarray, shape (n, 4, 4)
+        The board in the camera at each view (PnP), mm.
+
+    Returns
+    -------
+    ndarray, shape (n, 4, 4)
+        Eye-in-hand ``T_target2base_i = T_gripper2base_i · T_cam2gripper · T_target2cam_i``; eye-to-hand
+        ``T_target2gripper_i = T_gripper2base_i⁻¹ · T_cam2base · T_target2cam_i``.
+    """
+    return setup_named(setup).targets_in_holder(Ts_gripper2base=Ts_gripper2base, T_cam2mount=T_cam2mount, Ts_target2cam=Ts_target2cam)
+
+
+def predicted_target2cam(*, setup: str, T_gripper2base: Array, T_cam2mount: Array, T_target2holder: Array) -> Array:
+    """The board → camera pose a calibration predicts for a view from its robot pose alone.
+
+    Parameters
+    ----------
+    setup : {"eye_in_hand", "eye_to_hand"}
+        Where the camera is mounted.
+    T_gripper2base : ndarray, shape (4, 4)
+        The view's robot pose, gripper → base, mm.
+    T_cam2mount, T_target2holder : ndarray, shape (4, 4)
+        The calibration: camera → mount and the board in its holder frame, mm.
+
+    Returns
+    -------
+    ndarray, shape (4, 4)
+        The predicted ``T_target2cam``, mm.
+    """
+    return setup_named(setup).predicted_target2cam(Ts_gripper2base=np.asarray(T_gripper2base)[None], T_cam2mount=T_cam2mount,
+                                                   T_target2holder=T_target2holder)[0]
 
 
 def evaluate(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View], camera: PinholeCamera,
              p_touch_base_mm: Array | None = None, priors: FullModelPriors | None = None) -> MethodResult:
     """A method on all views, its board-in-fixed-frame consistency, and its leave-one-view-out errors.
 
-    ``ba_full`` (with `priors`) also keeps its all-views fit in ``fit`` (the per-view robot-pose corrections).
-    A method that declines the views (:class:`~handeye.core.validation.MethodRefused`, its subclass
-    :class:`~handeye.core.validation.DegenerateMotionError` included) is returned with ``refused`` set, and a
-    held-out refit it declines counts as missing; any other exception is a defect and propagates.
+    Parameters
+    ----------
+    name : str
+        A registered method.
+    setup, Ts_gripper2base, views, camera, p_touch_base_mm, priors
+        As :func:`problem_from_views`.
+
+    Returns
+    -------
+    MethodResult
+        The all-views answer, its board-in-holder spread (mm, °) and the held-out errors (px, mm, °; RMS and per
+        view).  A method whose fit carries a detail (``ba_full``'s per-view robot-pose corrections) keeps it in
+        ``fit``.  A method that declines the views (:class:`~handeye.core.validation.MethodRefused`) is returned with
+        ``refused`` set, and a held-out refit it declines counts as missing; any other exception is a defect and
+        propagates.
     """
     out = MethodResult(name)
-    kw = dict(setup=setup, camera=camera, p_touch_base_mm=p_touch_base_mm, priors=priors)
+    problem = problem_from_views(setup=setup, Ts_gripper2base=Ts_gripper2base, views=views, camera=camera,
+                                 p_touch_base_mm=p_touch_base_mm, priors=priors)
     try:
-        if name == FULL_BA:
-            T, board_all, out.fit = solve_full_model(setup=setup, Ts_gripper2base=Ts_gripper2base, views=views, camera=camera,
-                                                     priors=priors, p_touch_base_mm=p_touch_base_mm)
-        else:
-            T, board_all = solve(name, Ts_gripper2base=Ts_gripper2base, views=views, **kw)
+        fit = fit_method(name, problem)
     except MethodRefused as exc:
         out.refused = str(exc)
         return out
-    kw["init"] = (T, board_all) if name in (ROBUST_BA, FULL_BA) else None
-    out.T_cam2mount, out.T_target2holder = T, board_all
-    Ws = np.stack([v.T_target2cam for v in views])
-    out.consistency_translation_mm, out.consistency_rotation_deg = pose_spread(
-        target_poses_in_holder(setup=setup, Ts_gripper2base=Ts_gripper2base, T_cam2mount=T, Ts_target2cam=Ws))
+    out.fit = fit.detail
+    start = fit if method_spec(name).takes_start else None
+    out.T_cam2mount, out.T_target2holder = fit.T_cam2mount, fit.T_target2holder
+    out.consistency_translation_mm, out.consistency_rotation_deg = pose_spread(problem.setup.targets_in_holder(
+        Ts_gripper2base=Ts_gripper2base, T_cam2mount=fit.T_cam2mount, Ts_target2cam=problem.Ts_target2cam))
     px, mm, deg = [], [], []
     for j in range(len(views)):
-        keep = [i for i in range(len(views)) if i != j]
         try:
-            Tj, board = solve(name, Ts_gripper2base=Ts_gripper2base[keep], views=[views[i] for i in keep], **kw)
+            held = fit_method(name, problem.subset([i for i in range(len(views)) if i != j]), start)
         except MethodRefused:
             px.append(np.nan), mm.append(np.nan), deg.append(np.nan)
             continue
-        W_pred = predicted_target2cam(setup=setup, T_gripper2base=Ts_gripper2base[j], T_cam2mount=Tj, T_target2holder=board)
+        W_pred = predicted_target2cam(setup=setup, T_gripper2base=Ts_gripper2base[j], T_cam2mount=held.T_cam2mount,
+                                      T_target2holder=held.T_target2holder)
         px.append(opencv.reprojection_rms(views[j].image_points, views[j].object_points, camera, W_pred))
         e = x_error(estimate=W_pred, truth=views[j].T_target2cam)
         deg.append(float(np.degrees(np.linalg.norm(e[:3]))))
@@ -245,5 +244,5 @@ def evaluate(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View]
     return out
 
 
-__all__ = ["FULL_BA", "ROBUST_BA", "ROBUST_SCALE_PX", "TargetPoints", "evaluate", "mean_transform", "predicted_target2cam", "solve",
-           "solve_full_model", "target_points_for", "target_poses_in_holder"]
+__all__ = ["FULL_BA", "ROBUST_BA", "ROBUST_SCALE_PX", "TargetPoints", "board_from_views", "evaluate", "predicted_target2cam",
+           "mean_transform", "problem_from_views", "solve", "solve_full_model", "target_points_for", "target_poses_in_holder"]

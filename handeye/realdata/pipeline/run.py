@@ -12,7 +12,9 @@ from typing import Any
 
 import numpy as np
 
-from ...calibration.names import SOLVERS, TRANSLATION_METHODS
+from ...calibration.names import METHODS, SOLVERS, TRANSLATION_METHODS
+from ...calibration.registry import method_names as registered_methods
+from ...calibration.registry import method_spec
 from ...calibration.observability import observability_report
 from ...core.console import progress_bar
 from ...core.setups import setup_named
@@ -78,7 +80,8 @@ def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = F
 
 
 def method_names(dataset: Dataset) -> list[str]:
-    """The methods ``calibrate`` runs on `dataset`: the paper's three with a touch (eye-in-hand), OpenCV's seven, the two BAs.
+    """The methods ``calibrate`` runs on `dataset`: the paper's three with a touch (eye-in-hand), OpenCV's seven, the two BAs,
+    then any method registered beyond the built-ins (:func:`handeye.calibration.registry.register`).
 
     Parameters
     ----------
@@ -90,10 +93,10 @@ def method_names(dataset: Dataset) -> list[str]:
     list of str
         The methods, in the order they run (a tie in the recommendation goes to the first).
     """
-    names = list(SOLVERS) + [ROBUST_BA, FULL_BA]
-    if dataset.p_touch_base_mm is not None and setup_named(dataset.setup).touch_possible:
-        names = list(TRANSLATION_METHODS[:3]) + names
-    return names
+    touched = dataset.p_touch_base_mm is not None and setup_named(dataset.setup).touch_possible
+    names = (list(TRANSLATION_METHODS[:3]) if touched else []) + list(SOLVERS) + [ROBUST_BA, FULL_BA]
+    # a method registered beyond the built-ins runs too, after them, where it can
+    return names + [m for m in registered_methods() if m not in METHODS and (touched or not method_spec(m).needs_touch)]
 
 
 def _stage_reporter(bar: Any) -> Callable[[str | None], None]:
