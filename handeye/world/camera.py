@@ -3,7 +3,11 @@
 Hardware (``paper_data`` and ``../shared/REFERENCE.md``): DFK 23GV024, 752 × 480 pixels of 6.0 µm;
 Computar M0814-MP2, 8 mm, distortion < 1 %; board of 9 × 7 squares of 30 mm, so 8 × 6 inner corners.
 Distortion follows OpenCV's model (k1, k2, p1, p2, k3) so that OpenCV's calibration estimates the
-same parameters.
+same parameters; the projection and its Jacobian, shared by every user, are :mod:`handeye.world.projection`.
+
+References
+----------
+.. [1] D. C. Brown, "Decentering distortion of lenses", *Photogrammetric Engineering* 32(3), 444–462, 1966.
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..core.validation import Array, check_array, check_transform
+from .projection import distorted_from_normalized, projection_from_camera_points
 
 #: Pixel pitch of the DFK 23GV024's MT9V024 sensor, mm.
 PIXEL_PITCH_MM = 0.006
@@ -107,8 +112,16 @@ class PinholeCamera:
 def paper_camera(*, distortion: bool = False) -> PinholeCamera:
     """The paper's camera: f = 8 mm / 6 µm ≈ 1333 px, principal point at the image centre.
 
-    With ``distortion=True``, a barrel distortion k1 = −0.08 that displaces the image corners by
-    ≈ 0.9 % of their radius (the lens's "< 1 %").
+    Parameters
+    ----------
+    distortion : bool
+        Add a barrel distortion k1 = −0.08 that displaces the image corners by ≈ 0.9 % of their
+        radius (the lens's "< 1 %"); default none.
+
+    Returns
+    -------
+    PinholeCamera
+        752 × 480 px, fx = fy = 1333.3 px, (cx, cy) = (375.5, 239.5) px.
     """
     f = 8.0 / PIXEL_PITCH_MM
     dist = (-0.08, 0.0, 0.0, 0.0, 0.0) if distortion else (0.0, 0.0, 0.0, 0.0, 0.0)
@@ -116,19 +129,43 @@ def paper_camera(*, distortion: bool = False) -> PinholeCamera:
 
 
 def distort_normalized(camera: PinholeCamera, xy: ArrayLike) -> Array:
-    """Apply the distortion model to normalized image coordinates, shape (n, 2)."""
-    xy = np.asarray(xy, dtype=float)
-    k1, k2, p1, p2, k3 = camera.dist
-    x, y = xy[..., 0], xy[..., 1]
-    r2 = x * x + y * y
-    radial = 1 + k1 * r2 + k2 * r2**2 + k3 * r2**3
-    xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x)
-    yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y
-    return np.stack([xd, yd], axis=-1)
+    """Apply `camera`'s distortion to normalized image coordinates (:func:`~handeye.world.projection.distorted_from_normalized`).
+
+    Parameters
+    ----------
+    camera : PinholeCamera
+        Its ``dist`` (k1, k2, p1, p2, k3) is used.
+    xy : array_like, shape (..., 2)
+        Undistorted normalized coordinates ``(X/Z, Y/Z)`` (camera frame, dimensionless).
+
+    Returns
+    -------
+    ndarray, shape (..., 2)
+        The distorted normalized coordinates.
+
+    References
+    ----------
+    .. [1] D. C. Brown, "Decentering distortion of lenses", *Photogrammetric Engineering* 32(3), 1966.
+    """
+    return distorted_from_normalized(xy, camera.dist)
 
 
 def undistort_normalized(camera: PinholeCamera, xy_d: ArrayLike, *, iterations: int = 20) -> Array:
-    """Invert :func:`distort_normalized` by fixed-point iteration (as OpenCV's ``undistortPoints``)."""
+    """Invert :func:`distort_normalized` by fixed-point iteration (as OpenCV's ``undistortPoints``).
+
+    Parameters
+    ----------
+    camera : PinholeCamera
+    xy_d : array_like, shape (..., 2)
+        Distorted normalized coordinates (dimensionless).
+    iterations : int
+        Fixed-point steps ``xy ← xy − (distort(xy) − xy_d)``.
+
+    Returns
+    -------
+    ndarray, shape (..., 2)
+        The undistorted normalized coordinates (a copy of `xy_d` without distortion).
+    """
     xy_d = np.asarray(xy_d, dtype=float)
     if not any(camera.dist):
         return xy_d.copy()
@@ -140,19 +177,34 @@ def undistort_normalized(camera: PinholeCamera, xy_d: ArrayLike, *, iterations: 
 
 
 def project_points(camera: PinholeCamera, T_target2cam: ArrayLike, points_target: ArrayLike, *, check_view: bool = True) -> Array:
-    """Pixel coordinates (n, 2) of board points (n, 3) seen with board → camera pose `T_target2cam`.
+    """Pixel coordinates of board points seen with board → camera pose `T_target2cam` (the simulator's camera).
+
+    Parameters
+    ----------
+    camera : PinholeCamera
+    T_target2cam : array_like, shape (4, 4)
+        Target frame → camera frame, mm.
+    points_target : array_like, shape (n, 3)
+        Points in the target frame, mm.
+    check_view : bool
+        Refuse points outside the image (default); points behind the camera are refused either way.
+
+    Returns
+    -------
+    ndarray, shape (n, 2)
+        Pixels (:func:`~handeye.world.projection.projection_from_camera_points`).
 
     Raises
     ------
     BoardOutOfViewError
-        With ``check_view`` (default), if a point is behind the camera or outside the image.
+        A point behind the camera, or (with ``check_view``) outside the image.
     """
     T = check_transform(T_target2cam, "T_target2cam")
     P = check_array(points_target, "points_target", (None, 3))
     pc = P @ T[:3, :3].T + T[:3, 3]
     if np.any(pc[:, 2] <= 1e-6):
         raise BoardOutOfViewError(f"`T_target2cam`: {int(np.sum(pc[:, 2] <= 1e-6))} board point(s) are behind the camera")
-    uv = distort_normalized(camera, pc[:, :2] / pc[:, 2:3]) * [camera.fx, camera.fy] + [camera.cx, camera.cy]
+    uv = projection_from_camera_points(pc, camera).uv
     if check_view:
         outside = (uv[:, 0] < 0) | (uv[:, 0] > camera.width - 1) | (uv[:, 1] < 0) | (uv[:, 1] > camera.height - 1)
         if np.any(outside):
@@ -165,7 +217,17 @@ def project_points(camera: PinholeCamera, T_target2cam: ArrayLike, points_target
 
 @functools.lru_cache(maxsize=8)
 def pixel_rays(camera: PinholeCamera) -> Array:
-    """Undistorted normalized coordinates of every pixel centre, shape (height, width, 2) (cached)."""
+    """Undistorted normalized coordinates of every pixel centre (cached; the renderer's rays).
+
+    Parameters
+    ----------
+    camera : PinholeCamera
+
+    Returns
+    -------
+    ndarray, shape (height, width, 2)
+        Read-only; camera frame, dimensionless.
+    """
     u, v = np.meshgrid(np.arange(camera.width, dtype=float), np.arange(camera.height, dtype=float))
     xy_d = np.stack([(u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy], axis=-1)
     rays = undistort_normalized(camera, xy_d)
