@@ -22,7 +22,7 @@ def test_unknown_short_name_raises_attribute_error():
 def test_public_modules_without_a_short_name_are_few():
     """New modules get a short name unless they are internal helpers listed here (so adding one is a choice)."""
     internal = {"paper.data",  # handeye.paper.data; the short name "paper_data" is the data package
-                "realdata.bundle", "realdata.dataset", "realdata.formats", "realdata.calibrate",
+                "calibration.bundle", "calibration.levenberg_marquardt", "world.projection", "realdata.dataset", "realdata.formats", "realdata.calibrate",
                 "realdata.simulated", "vision.targets", "calibration.names", "calibration.methods",
                 *(f"calibration.full_model.{m}" for m in ("priors", "layout", "model", "solver", "bound", "fit")), "paper.audit.findings",
                 "paper.audit.text", "paper.audit.repairs", "paper.audit.physics", "paper.audit.table1", "paper.audit.claims"}

@@ -11,9 +11,19 @@ For the paper's kind of design (pure translations of the arm plus a touch):
   orientation and the hand-eye rotation, the touch giving T (scipy ``least_squares``).
 
 For rotation-rich designs: ``ba_reprojection``, the reprojection-error bundle adjustment over X and
-the board pose (Tabb & Yousef 2017; Koide & Menegatti 2019), started from OpenCV's Park.
+the board pose (Tabb & Yousef 2017; Koide & Menegatti 2019), started from OpenCV's Park; the same
+bundle adjustment with an analytic Jacobian, for the calibrate pipeline, is :mod:`handeye.calibration.bundle`.
+Every projection goes through the one camera model, :mod:`handeye.world.projection`.
 
 Their uncertainty is in :mod:`handeye.calibration.uncertainty`.
+
+References
+----------
+.. [1] A. Tabb, K. M. Ahmad Yousef, "Solving the robot-world hand-eye(s) calibration problem with iterative methods",
+   *Machine Vision and Applications* 28, 569–590, 2017.
+.. [2] K. Koide, E. Menegatti, "General hand–eye calibration based on reprojection error minimization",
+   *IEEE Robotics and Automation Letters* 4(2), 1021–1028, 2019.
+.. [3] K. Levenberg, 1944; D. W. Marquardt, 1963 (scipy's ``least_squares(method="lm")``, MINPACK).
 """
 
 from __future__ import annotations
@@ -22,7 +32,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.optimize import least_squares
 
-from ..world.camera import Checkerboard, PinholeCamera, distort_normalized
+from ..world.camera import Checkerboard, PinholeCamera
+from ..world.projection import projection_from_camera_points
 from ..paper.method import point_in_gripper_from_touch, rotation_from_translations, translation_from_touch
 from ..core.transforms import inverse_of_checked, matrix_from_rotvec, rotvec_from_matrix, transform_from
 from ..core.metrics import target2cam_from_poses
@@ -42,6 +53,16 @@ def rotation_procrustes(*, ds_gripper: ArrayLike, ds_cam: ArrayLike) -> Array:
     ds_cam : array_like, shape (n, 3)
         The matching shifts of the board point in the camera frame (k·b), mm.
 
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        ``R_gripper2cam``, gripper frame → camera frame.
+
+    References
+    ----------
+    .. [1] W. Kabsch, "A solution for the best rotation to relate two sets of vectors", *Acta Crystallographica*
+       A32, 922–923, 1976.
+
     Raises
     ------
     DegenerateMotionError
@@ -58,9 +79,19 @@ def rotation_procrustes(*, ds_gripper: ArrayLike, ds_cam: ArrayLike) -> Array:
 
 
 def gripper_shifts(Ts_gripper2base: ArrayLike) -> Array:
-    """Shift of a scene-fixed point in the gripper frame for each pose after the first, shape (n − 1, 3).
+    """Shift of a scene-fixed point in the gripper frame for each pose after the first.
 
     For pure translations: ``−R_base2gripper·(t_i − t_0)``.
+
+    Parameters
+    ----------
+    Ts_gripper2base : array_like, shape (n, 4, 4)
+        Gripper → base, mm.
+
+    Returns
+    -------
+    ndarray, shape (n − 1, 3)
+        The shifts, gripper frame, mm.
     """
     Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=POSE_ATOL)
     R_base2gripper = Ts[0, :3, :3].T
@@ -68,7 +99,20 @@ def gripper_shifts(Ts_gripper2base: ArrayLike) -> Array:
 
 
 def board_point_shifts(Ts_target2cam: ArrayLike, p_target: ArrayLike) -> Array:
-    """Shift of board point `p_target` in the camera frame for each view after the first, shape (n − 1, 3)."""
+    """Shift of board point `p_target` in the camera frame for each view after the first.
+
+    Parameters
+    ----------
+    Ts_target2cam : array_like, shape (n, 4, 4)
+        Target → camera per view, mm.
+    p_target : array_like, shape (3,)
+        The board point, target frame, mm.
+
+    Returns
+    -------
+    ndarray, shape (n − 1, 3)
+        Its shifts from the first view, camera frame, mm.
+    """
     Ts = check_array(Ts_target2cam, "Ts_target2cam", (None, 4, 4))
     p = check_vector(p_target, "p_target")
     ps_cam = Ts[:, :3, :3] @ p + Ts[:, :3, 3]
@@ -85,10 +129,22 @@ def _check_pure_translations(Ts_gripper2base: Array) -> None:
 
 
 def project(camera: PinholeCamera, T_target2cam: Array, points: Array) -> Array:
-    """Projection without view checks (inner loop of the bundle adjustments), shape (n, 2)."""
-    pc = points @ T_target2cam[:3, :3].T + T_target2cam[:3, 3]
-    xy = pc[:, :2] / pc[:, 2:3]
-    return distort_normalized(camera, xy) * [camera.fx, camera.fy] + [camera.cx, camera.cy]
+    """Projection without checks (inner loop of the finite-difference bundle adjustments and bounds).
+
+    Parameters
+    ----------
+    camera : PinholeCamera
+    T_target2cam : ndarray, shape (4, 4)
+        Target → camera, mm (trusted).
+    points : ndarray, shape (n, 3)
+        Target frame, mm.
+
+    Returns
+    -------
+    ndarray, shape (n, 2)
+        Pixels (the shared camera model, :func:`~handeye.world.projection.projection_from_camera_points`).
+    """
+    return projection_from_camera_points(points @ T_target2cam[:3, :3].T + T_target2cam[:3, 3], camera).uv
 
 
 def _translation_model(params: Array, ds_gripper: Array) -> list[Array]:
@@ -102,7 +158,21 @@ def ba_translation(*, corners: list[ArrayLike], board: Checkerboard, camera: Pin
     """Bundle adjustment for pure-translation designs: all corners, one board orientation, the hand-eye rotation.
 
     Model for view i: ``T_target2cam_i = [R_target2cam, p_cam + R_gripper2cam·d_i]`` with d_i the known
-    gripper-frame shift (:func:`gripper_shifts`).  Unknowns: R_target2cam, p_cam, R_gripper2cam.
+    gripper-frame shift (:func:`gripper_shifts`).  Unknowns: R_target2cam, p_cam, R_gripper2cam; scipy's
+    ``least_squares`` (MINPACK's Levenberg–Marquardt) with finite differences.
+
+    Parameters
+    ----------
+    corners : list of array_like, shape (m, 2)
+        Every board corner per view, px.
+    board : Checkerboard
+    camera : PinholeCamera
+    Ts_gripper2base : array_like, shape (n, 4, 4)
+        Pure translations of the first pose, gripper → base, mm.
+    R_gripper2cam_init : array_like, shape (3, 3)
+        Start of the hand-eye rotation.
+    T_target2cam_init : array_like, shape (4, 4)
+        Start of the first view's board pose, target → camera, mm.
 
     Returns
     -------
@@ -151,6 +221,17 @@ def calibrate_translation_design(
         ``paper_polar``: the same, projected to the nearest rotation; ``procrustes`` and ``centroid``:
         all shifts relative to the first view, of the origin or of the centroid; ``ba_translation``:
         the bundle adjustment (needs `corners`, `board`, `camera`).
+    corners : list of array_like, shape (m, 2), optional
+        Every board corner per view, px (``ba_translation``).
+    board : Checkerboard, optional
+        ``centroid`` and ``ba_translation``.
+    camera : PinholeCamera, optional
+        ``ba_translation``.
+
+    Returns
+    -------
+    ndarray, shape (4, 4)
+        X = ``T_gripper2cam``, mm.
 
     Raises
     ------
@@ -204,9 +285,31 @@ def ba_reprojection(*, corners: list[ArrayLike], board: Checkerboard, camera: Pi
                     T_gripper2cam_init: ArrayLike, T_target2base_init: ArrayLike, check: bool = True) -> tuple[Array, Array, object]:
     """Reprojection-error bundle adjustment over X and the board pose, for rotation-rich designs.
 
-    Model: ``T_target2cam_i = X · T_gripper2base_i⁻¹ · T_target2base``.  Returns
-    ``(T_gripper2cam, T_target2base, result)``; every view sees every corner of `board`
-    (:func:`ba_reprojection_points` for any target and subsets of its points; `check` as there).
+    Model: ``T_target2cam_i = X · T_gripper2base_i⁻¹ · T_target2base``; every view sees every corner of
+    `board` (:func:`ba_reprojection_points` for any target and subsets of its points).
+
+    Parameters
+    ----------
+    corners : list of array_like, shape (m, 2)
+        Every corner of `board` per view, px.
+    board : Checkerboard
+    camera : PinholeCamera
+    Ts_gripper2base : array_like, shape (n, 4, 4)
+        Gripper → base, mm.
+    T_gripper2cam_init, T_target2base_init : array_like, shape (4, 4)
+        Starting values, mm.
+    check : bool
+        As :func:`ba_reprojection_points`.
+
+    Returns
+    -------
+    T_gripper2cam, T_target2base : ndarray, shape (4, 4)
+    result : scipy OptimizeResult
+
+    References
+    ----------
+    .. [1] A. Tabb, K. M. Ahmad Yousef, "Solving the robot-world hand-eye(s) calibration problem with iterative
+       methods", *Machine Vision and Applications* 28, 569–590, 2017.
     """
     return ba_reprojection_points(image_points=corners, object_points=[board.corners] * len(corners), camera=camera,
                                   Ts_gripper2base=Ts_gripper2base, T_gripper2cam_init=T_gripper2cam_init,
@@ -230,6 +333,8 @@ def ba_reprojection_points(*, image_points: list[ArrayLike], object_points: list
         Starting values.
     loss : {"linear", "soft_l1", "huber", "cauchy"}
         scipy's loss; anything but ``linear`` down-weights residuals beyond `f_scale_px` (a bad view).
+    f_scale_px : float
+        The loss's residual scale, px.
     check : bool
         Check the poses and the starting values (:data:`~handeye.core.validation.POSE_ATOL`), default;
         ``False`` for arrays the caller has already checked (the points are checked either way).

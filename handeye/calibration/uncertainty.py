@@ -12,6 +12,12 @@ noise model at once (arm position and orientation errors, the touch, the intrins
 :func:`handeye.calibration.full_model.full_model_crb`, which reduces to these without them.
 
 Errors are :func:`handeye.core.metrics.x_error`'s (δθ in rad, camera frame; δt in mm).
+
+References
+----------
+.. [1] H. Cramér, *Mathematical Methods of Statistics*, Princeton University Press, 1946 (§32.3).
+.. [2] C. R. Rao, "Information and the accuracy attainable in the estimation of statistical parameters",
+   *Bulletin of the Calcutta Mathematical Society* 37, 81–91, 1945.
 """
 
 from __future__ import annotations
@@ -79,8 +85,23 @@ def covariance_of_inverse(covariance: ArrayLike, *, T: ArrayLike) -> Array:
 def propagated_covariance(estimate: Callable[[list[Array]], Array], corners: list[ArrayLike], sigma_px: float, *, step: float = 1e-4) -> XCovariance:
     """First-order covariance of any estimator's X under i.i.d. pixel noise of std `sigma_px` per coordinate.
 
-    ``Σ = σ² G Gᵀ`` with ``G = ∂(δθ, δt)/∂corners`` by central differences through `estimate`
-    (a function of the list of corner arrays returning ``T_gripper2cam``).
+    ``Σ = σ² G Gᵀ`` with ``G = ∂(δθ, δt)/∂corners`` by central differences through `estimate`.
+
+    Parameters
+    ----------
+    estimate : callable
+        The list of corner arrays ↦ ``T_gripper2cam`` (4, 4).
+    corners : list of array_like, shape (m, 2)
+        The corners per view, px, where the derivative is taken.
+    sigma_px : float
+        Std of each corner coordinate, px.
+    step : float
+        The central-difference step, px.
+
+    Returns
+    -------
+    XCovariance
+        Rad and mm, camera frame.
     """
     base = [np.array(c, dtype=float) for c in corners]
     X0 = estimate(base)
@@ -102,6 +123,32 @@ def crb_translation_design(*, board: Checkerboard, camera: PinholeCamera, Ts_gri
 
     The reprojection model of :func:`~handeye.calibration.estimators.ba_translation` at the truth;
     T = p_cam − R·eP with eP exact.
+
+    Parameters
+    ----------
+    board : Checkerboard
+    camera : PinholeCamera
+        The true intrinsics.
+    Ts_gripper2base : array_like, shape (n, 4, 4)
+        Pure translations, gripper → base, mm.
+    T_gripper2cam, T_target2base : array_like, shape (4, 4)
+        The truth: X (gripper → camera) and the board (board → base), mm.
+    sigma_px : float
+        Std of each corner coordinate, px.
+
+    Returns
+    -------
+    XCovariance
+        σ²(JᵀJ)⁻¹ carried to X's errors (rad, mm; camera frame).
+
+    Raises
+    ------
+    DegenerateMotionError
+        The design does not determine every parameter.
+
+    References
+    ----------
+    .. [1] H. Cramér, *Mathematical Methods of Statistics*, 1946; C. R. Rao, *Bull. Calcutta Math. Soc.* 37, 1945.
     """
     Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=POSE_ATOL)
     X = check_transform(T_gripper2cam, "T_gripper2cam", atol=POSE_ATOL)
@@ -126,7 +173,27 @@ def crb_translation_design(*, board: Checkerboard, camera: PinholeCamera, Ts_gri
 
 def crb_rotation_design(*, board: Checkerboard, camera: PinholeCamera, Ts_gripper2base: ArrayLike, T_gripper2cam: ArrayLike,
                         T_target2base: ArrayLike, sigma_px: float) -> XCovariance:
-    """Cramér–Rao bound of X for a rotation-rich design (the model of :func:`~handeye.calibration.estimators.ba_reprojection`)."""
+    """Cramér–Rao bound of X for a rotation-rich design (the model of :func:`~handeye.calibration.estimators.ba_reprojection`).
+
+    Parameters
+    ----------
+    board, camera, Ts_gripper2base, T_gripper2cam, T_target2base, sigma_px
+        As :func:`crb_translation_design` (any motions).
+
+    Returns
+    -------
+    XCovariance
+        σ²(JᵀJ)⁻¹ carried to X's errors (rad, mm; camera frame).
+
+    Raises
+    ------
+    DegenerateMotionError
+        The design does not determine every parameter.
+
+    References
+    ----------
+    .. [1] H. Cramér, *Mathematical Methods of Statistics*, 1946; C. R. Rao, *Bull. Calcutta Math. Soc.* 37, 1945.
+    """
     Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=POSE_ATOL)
     X = check_transform(T_gripper2cam, "T_gripper2cam", atol=POSE_ATOL)
     T_target2base = check_transform(T_target2base, "T_target2base", atol=POSE_ATOL)
@@ -160,6 +227,23 @@ def random_translation_shifts(*, R_gripper2cam: ArrayLike, p_cam: ArrayLike, p_g
     """How far eq. 12's T moves when R is off by `angle_rad` about random axes, shape (trials,), mm.
 
     ``T = cP − R·eP``: a rotation error δθ moves T by ``|δR·eP| ≤ |eP|·δθ`` — the lever arm.
+
+    Parameters
+    ----------
+    R_gripper2cam : array_like, shape (3, 3)
+        The true rotation, gripper → camera.
+    p_cam, p_gripper : array_like, shape (3,)
+        The board origin in the camera frame (cP) and in the gripper frame (eP), mm.
+    angle_rad : float
+        The rotation error, rad.
+    trials : int
+        Random axes drawn.
+    rng : numpy.random.Generator
+
+    Returns
+    -------
+    ndarray, shape (trials,)
+        |ΔT| per trial, mm.
     """
     R = check_rotation(R_gripper2cam, "R_gripper2cam")
     pc, pg = check_vector(p_cam, "p_cam"), check_vector(p_gripper, "p_gripper")

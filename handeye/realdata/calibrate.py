@@ -65,7 +65,7 @@ from ..core.validation import Array, DegenerateMotionError, MethodRefused
 from ..vision import opencv
 from ..vision.targets import Target, resolve_symmetries, target_symmetries
 from ..world.camera import PinholeCamera
-from .bundle import ba_reprojection_stacked
+from ..calibration.bundle import ba_reprojection_stacked
 from ..experiments.noise import RP_PER_SIGMA
 from .dataset import Dataset
 

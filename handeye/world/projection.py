@@ -45,6 +45,28 @@ class Intrinsics(NamedTuple):
     cy: float  #: principal point, px
     dist: tuple[float, float, float, float, float]  #: (k1, k2, p1, p2, k3)
 
+    @classmethod
+    def from_vector(cls, values: ArrayLike) -> "Intrinsics":
+        """The intrinsics of a vector (9,) in the order of :data:`INTRINSIC_NAMES`."""
+        v = np.asarray(values, dtype=float)
+        return cls(v[0], v[1], v[2], v[3], tuple(v[4:9]))
+
+
+def vector_from_intrinsics(camera: Intrinsics) -> Array:
+    """A camera's intrinsics as one vector, the inverse of :meth:`Intrinsics.from_vector`.
+
+    Parameters
+    ----------
+    camera : Intrinsics or PinholeCamera
+        Anything with ``fx, fy, cx, cy`` (px) and ``dist`` (k1, k2, p1, p2, k3).
+
+    Returns
+    -------
+    ndarray, shape (9,)
+        In the order of :data:`INTRINSIC_NAMES`.
+    """
+    return np.array([camera.fx, camera.fy, camera.cx, camera.cy, *camera.dist], dtype=float)
+
 
 class Projection(NamedTuple):
     """Pixels of camera-frame points and, on request, their derivatives (:func:`projection_from_camera_points`)."""
@@ -137,4 +159,4 @@ def projection_from_camera_points(points_cam: ArrayLike, camera: Intrinsics, *, 
     return Projection(uv, d_point, d_k)
 
 
-__all__ = ["INTRINSIC_NAMES", "Intrinsics", "Projection", "distorted_from_normalized", "projection_from_camera_points"]
+__all__ = ["INTRINSIC_NAMES", "Intrinsics", "Projection", "distorted_from_normalized", "projection_from_camera_points", "vector_from_intrinsics"]

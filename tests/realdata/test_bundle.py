@@ -10,7 +10,7 @@ from scipy.spatial.transform import Rotation
 from handeye.calibration.estimators import ba_reprojection_points
 from handeye.calibration.solvers import pose_spread
 from handeye.core.transforms import invert_transform, transform_from
-from handeye.realdata.bundle import StackedViews, _project_with_jacobian, ba_reprojection_stacked, left_jacobian
+from handeye.calibration.bundle import StackedViews, _project_with_jacobian, ba_reprojection_stacked, left_jacobian
 from handeye.realdata.calibrate import View, target_points_for
 from handeye.core.validation import DegenerateMotionError
 from handeye.world.camera import PinholeCamera

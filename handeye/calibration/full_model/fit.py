@@ -202,9 +202,11 @@ def ba_full(*, corners: list[ArrayLike], board: Checkerboard | None, camera: Pin
     Ts_fit = Ts.copy()
     Ts_fit[:, :3, :3] = Ts[:, :3, :3] @ Rotation.from_rotvec(dw).as_matrix()
     Ts_fit[:, :3, 3] += dp
-    dist = (float(kappa[4]),) + tuple(camera.dist[1:])
-    cam = replace(camera, fx=float(kappa[0]), fy=float(kappa[1]), cx=float(kappa[2]), cy=float(kappa[3]), dist=dist)
+    fitted = model.intrinsics(kappa)
+    cam = replace(camera, fx=float(fitted.fx), fy=float(fitted.fy), cx=float(fitted.cx), cy=float(fitted.cy),
+                  dist=tuple(float(d) for d in fitted.dist))
     lay, n, fo = model.layout, len(Ts), np.flatnonzero(res.normal_equations.free_own)
+    x = slice(lay.block_slice("x_rotation").start, lay.block_slice("x_translation").stop)  # X: the first shared columns, always free
     pos, ori = lay.own_slice("position"), lay.own_slice("orientation")
     own = np.zeros((n, lay.n_own, n, lay.n_own))
     own[np.ix_(np.arange(n), fo, np.arange(n), fo)] = C_oo
@@ -217,7 +219,7 @@ def ba_full(*, corners: list[ArrayLike], board: Checkerboard | None, camera: Pin
     std_w = priors.jitter_sigma_rad * np.sqrt(np.einsum("iaia->ia", own[:, ori, :, ori]))
     return FullModelFit(T_gripper2cam=transform_from(R=X[:3, :3], t=X[:3, 3]), T_target2base=transform_from(R=B[:3, :3], t=B[:3, 3]),
                         Ts_gripper2base=Ts_fit, position_corrections_mm=dp, rotation_corrections_rad=dw, camera=cam,
-                        x_covariance=XCovariance(cov=C_ss[:6, :6]), position_corrections_cov_mm2=cov_p,
+                        x_covariance=XCovariance(cov=C_ss[x, x]), position_corrections_cov_mm2=cov_p,
                         rotation_corrections_std_rad=std_w, chi2=res.cost, iterations=res.iterations)
 
 

@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ...core.validation import Array
+from ..levenberg_marquardt import BlockNormalEquations  # noqa: F401  (re-exported: the full model's named result)
 
 #: The intrinsics the full model can estimate, in the order of ``FullModelPriors.intrinsics_sigma``.
 INTRINSICS = ("fx", "fy", "cx", "cy", "k1")
@@ -215,40 +216,6 @@ class DenseNormalEquations(NamedTuple):
 
     H: Array
     g: Array
-    cost: float
-
-
-@dataclass(frozen=True)
-class BlockNormalEquations:
-    """The normal equations in block form over the free parameters, and rᵀr.
-
-    What :meth:`~handeye.calibration.full_model.model._Model.compact_normal_equations` returns.
-
-    s are the free shared parameters (k ≤ 17, block order), o each view's free own ones (l ≤ 6); views do
-    not couple directly.
-
-    Attributes
-    ----------
-    H_ss : ndarray, shape (k, k)
-    H_so : ndarray, shape (n, k, l)
-    H_oo : ndarray, shape (n, l, l)
-    g_s : ndarray, shape (k,)
-    g_o : ndarray, shape (n, l)
-    free_shared : ndarray of bool, shape (n_shared,)
-        Which shared parameters (block order) are free.
-    free_own : ndarray of bool, shape (n_own,)
-        Which of a view's own parameters are free (the same for every view).
-    cost : float
-        rᵀr of the whitened residuals.
-    """
-
-    H_ss: Array
-    H_so: Array
-    H_oo: Array
-    g_s: Array
-    g_o: Array
-    free_shared: Array
-    free_own: Array
     cost: float
 
 

@@ -8,6 +8,7 @@ from scipy.spatial.transform import Rotation
 from ...core.transforms import transform_from
 from ...core.validation import Array
 from ...world.camera import Checkerboard, PinholeCamera
+from ...world.projection import INTRINSIC_NAMES, Intrinsics, projection_from_camera_points, vector_from_intrinsics
 from .layout import INTRINSICS, BlockNormalEquations, ChainState, DenseNormalEquations, ParameterLayout, ViewBlocks
 from .priors import FullModelPriors
 
@@ -38,8 +39,9 @@ class _Model:
         self.L = None if lever_arms is None else np.asarray(lever_arms, dtype=float)
         self.R_X0, self.t_X0, self.R_B0, self.t_B0 = X0[:3, :3], X0[:3, 3], B0[:3, :3], B0[:3, 3]
         self.camera = camera
-        self.kappa0 = np.array([camera.fx, camera.fy, camera.cx, camera.cy, camera.dist[0]])
-        self.dist_rest = camera.dist[1:]
+        self.intrinsics0 = vector_from_intrinsics(camera)  # (9,): every intrinsic, the estimated ones' start
+        self.kappa_index = [INTRINSIC_NAMES.index(k) for k in INTRINSICS]  # where INTRINSICS sit among them
+        self.kappa0 = self.intrinsics0[self.kappa_index]
         self.priors = priors
         self.sigma_px = priors.pixel_sigma_px if priors.pixel_sigma_px > 0 else PIXEL_SIGMA_FLOOR_PX
         self.sig_kappa = np.asarray(priors.intrinsics_sigma, dtype=float)
@@ -81,27 +83,26 @@ class _Model:
         kappa = self.kappa0 + self.sig_kappa * p["intrinsics"]
         return ChainState(X, B, dp, dw, kappa)
 
-    def _chain(self, th: Array) -> dict[str, Array]:
-        """The chain's intermediate quantities for every corner (shapes (n, m, ·))."""
+    def intrinsics(self, kappa: Array) -> Intrinsics:
+        """Every intrinsic with the estimated ones (:data:`INTRINSICS`, values `kappa`) replaced, the others as given."""
+        values = self.intrinsics0.copy()
+        values[self.kappa_index] = kappa
+        return Intrinsics.from_vector(values)
+
+    def _chain(self, th: Array, *, jacobian: bool = False) -> dict[str, Array]:
+        """The chain's intermediate quantities for every corner (shapes (n, m, ·)), and their projection (:class:`~handeye.world.projection.Projection`)."""
         X, B, dp, dw, kappa = self.poses(th)
         R_true = self.R_G @ Rotation.from_rotvec(dw).as_matrix()  # where the arm really is
         R_base2grip = np.transpose(R_true, (0, 2, 1))
         q_base = self.pts @ B[:3, :3].T + B[:3, 3]  # (m, 3): the corners in the base frame
         q_grip = np.matmul(q_base[None] - (self.t_G + dp)[:, None, :], R_true)  # (n, m, 3): R_trueᵀ·(q − t_true)
         pc = q_grip @ X[:3, :3].T + X[:3, 3]
-        x, y = pc[..., 0] / pc[..., 2], pc[..., 1] / pc[..., 2]
-        k2, p1, p2, k3 = self.dist_rest
-        r2 = x * x + y * y
-        radial = 1 + kappa[4] * r2 + k2 * r2**2 + k3 * r2**3
-        xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x)
-        yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y
-        uv = np.stack([kappa[0] * xd + kappa[2], kappa[1] * yd + kappa[3]], axis=-1)
-        return dict(X=X, B=B, kappa=kappa, R_base2grip=R_base2grip, q_base=q_base, q_grip=q_grip, pc=pc, x=x, y=y, r2=r2,
-                    radial=radial, xd=xd, yd=yd, uv=uv)
+        projection = projection_from_camera_points(pc, self.intrinsics(kappa), jacobian=jacobian)
+        return dict(X=X, B=B, R_base2grip=R_base2grip, q_base=q_base, q_grip=q_grip, pc=pc, projection=projection)
 
     def project(self, th: Array) -> Array:
         """Every corner of every view, shape (n, m, 2), px."""
-        return self._chain(th)["uv"]
+        return self._chain(th)["projection"].uv
 
     def rows_by_source(self) -> dict[str, slice]:
         """The residual rows of each source (empty slices for sources that are absent or exact)."""
@@ -137,24 +138,10 @@ class _Model:
         orientation: exact at θ = 0 (the linearisation point); elsewhere the rotation columns drop
         the SO(3) Jacobian's O(|δθ|) term, which only the convergence rate sees.
         """
-        c = self._chain(th)
+        c = self._chain(th, jacobian=True)
         n, m = self.n, self.m
-        k1, (k2, p1, p2, k3) = c["kappa"][4], self.dist_rest
-        fx, fy = c["kappa"][0], c["kappa"][1]
-        x, y, r2, rad, z = c["x"], c["y"], c["r2"], c["radial"], c["pc"][..., 2]
-        D = k1 + 2 * k2 * r2 + 3 * k3 * r2**2
-        dd = np.empty((n, m, 2, 2))  # d(xd, yd)/d(x, y), times the focal lengths
-        dd[..., 0, 0] = rad + 2 * x * x * D + 2 * p1 * y + 6 * p2 * x
-        dd[..., 0, 1] = dd[..., 1, 0] = 2 * x * y * D + 2 * p1 * x + 2 * p2 * y
-        dd[..., 1, 1] = rad + 2 * y * y * D + 6 * p1 * y + 2 * p2 * x
-        dd[..., 0, :] *= fx
-        dd[..., 1, :] *= fy
-        # A = dd · d(x, y)/d pc, written out: d(x, y)/d pc = [[1, 0, −x], [0, 1, −y]] / z
-        A = np.empty((n, m, 2, 3))  # (n, m, 2, 3): whitened pixels per camera-frame point
-        w = 1 / (z * self.sigma_px)
-        for row in range(2):
-            A[..., row, 0], A[..., row, 1] = dd[..., row, 0] * w, dd[..., row, 1] * w
-            A[..., row, 2] = -(A[..., row, 0] * x + A[..., row, 1] * y)
+        proj = c["projection"]
+        A = proj.d_point / self.sigma_px  # (n, m, 2, 3): whitened pixels per camera-frame point
         A_grip = (A.reshape(-1, 3) @ c["X"][:3, :3]).reshape(n, m, 2, 3)  # per gripper-frame point
         A_base = np.matmul(A_grip.reshape(n, 2 * m, 3), c["R_base2grip"]).reshape(n, m, 2, 3)  # per base-frame point: A·R_X·R_trueᵀ
         lay = self.layout
@@ -166,19 +153,13 @@ class _Model:
         Jb[..., cols["x_translation"]] = A
         Jb[..., cols["board_rotation"]] = -np.cross(A_base, (c["q_base"] - c["B"][:3, 3])[None, :, None, :])
         Jb[..., cols["board_translation"]] = A_base
-        sk = self.sig_kappa / self.sigma_px
-        kap = dict(zip(INTRINSICS, range(cols["intrinsics"].start, cols["intrinsics"].stop)))
-        Jb[..., 0, kap["fx"]] = c["xd"] * sk[0]
-        Jb[..., 1, kap["fy"]] = c["yd"] * sk[1]
-        Jb[..., 0, kap["cx"]] = sk[2]
-        Jb[..., 1, kap["cy"]] = sk[3]
-        Jb[..., 0, kap["k1"]] = fx * x * r2 * sk[4]
-        Jb[..., 1, kap["k1"]] = fy * y * r2 * sk[4]
+        sk = self.sig_kappa / self.sigma_px  # whitened pixels per whitened intrinsic: ∂uv/∂κ·σ_κ/σ_px
+        Jb[..., cols["intrinsics"]] = proj.d_intrinsics[..., self.kappa_index] * sk
         Jb[..., cols["position"]] = -A_base * self.priors.repeatability_sigma_mm
         Jb[..., cols["orientation"]] = np.cross(A_grip, c["q_grip"][:, :, None, :]) * self.priors.jitter_sigma_rad
         if self.L is not None:  # δp follows δω through the lever arm: ∂r/∂δp · σ_jit·L_i
             Jb[..., cols["orientation"]] -= np.matmul(A_base.reshape(n, 2 * m, 3), self.L * self.priors.jitter_sigma_rad).reshape(n, m, 2, 3)
-        r = ((c["uv"] - self.obs) / self.sigma_px).reshape(n, 2 * m) * self._w if self.obs is not None else np.zeros((n, 2 * m))
+        r = ((proj.uv - self.obs) / self.sigma_px).reshape(n, 2 * m) * self._w if self.obs is not None else np.zeros((n, 2 * m))
         return ViewBlocks(r, Jb.reshape(n, 2 * m, width) * self._w[..., None], lay.block_index)
 
     def _other_rows(self) -> Array:

@@ -90,7 +90,15 @@ class FullModelPriors:
 def default_touches(Ts_gripper2base: ArrayLike) -> int:
     """The touches a design brings: 1 for pure translations (the paper's protocol), 0 for rotation designs.
 
-    `Ts_gripper2base` (n, 4, 4), gripper → base, as :func:`is_pure_translation`, which decides; returns 1 or 0.
+    Parameters
+    ----------
+    Ts_gripper2base : array_like, shape (n, 4, 4)
+        Gripper → base, mm; :func:`is_pure_translation` decides.
+
+    Returns
+    -------
+    int
+        1 or 0.
     """
     return 1 if is_pure_translation(Ts_gripper2base) else 0
 

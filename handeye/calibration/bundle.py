@@ -1,4 +1,4 @@
-"""The calibrate pipeline's reprojection bundle adjustment, with every view stacked and an analytic Jacobian.
+"""The reprojection bundle adjustment with every view stacked, an analytic Jacobian and a robust loss.
 
 The model and the objective are those of :func:`handeye.calibration.estimators.ba_reprojection_points`
 (tests/realdata/test_bundle.py pins that both reach the same minimum): for view i with carrier pose
@@ -9,16 +9,24 @@ The model and the objective are those of :func:`handeye.calibration.estimators.b
 12 unknowns (rotation vector and translation of ``T_mount2cam`` and of ``T_target2holder``), the residuals the
 pixel differences of every detected point, a robust loss.  What differs is the cost: the residuals of all
 views in one array expression instead of a loop over views; the 2N × 12 Jacobian in closed form instead of 13
-residual evaluations per iteration by finite differences; and Levenberg–Marquardt on the 12 × 12 normal
-equations (:func:`robust_levenberg_marquardt`) instead of scipy's trust region, whose SVD of the tall Jacobian
-took ~0.4 s per iteration for 24 480 residuals on a busy two-core machine (multi-threaded OpenBLAS; 18 ms on one
-thread).  The calibrate cross-validation refits the bundle adjustment once per view, and the bootstrap up to 100
-times: on 30 views of a 24 × 17 board the 31 fits of its cross-validation took 18 s of wall time before (the
-machine's load not recorded) and take 2.6 s of CPU now (benchmarks/bench_calibrate.py).
+residual evaluations per iteration by finite differences; and the package's Levenberg–Marquardt
+(:mod:`handeye.calibration.levenberg_marquardt`, here without per-view parameters) on the 12 × 12 normal
+equations of the robust cost (:func:`robust_levenberg_marquardt`) instead of scipy's trust region, whose SVD of
+the tall Jacobian took ~0.4 s per iteration for 24 480 residuals on a busy two-core machine (multi-threaded
+OpenBLAS; 18 ms on one thread).  The calibrate cross-validation refits the bundle adjustment once per view, and
+the bootstrap up to 100 times: on 30 views of a 24 × 17 board the 31 fits of its cross-validation took 18 s of
+wall time before (the machine's load not recorded) and take 2.6 s of CPU now (benchmarks/bench_calibrate.py).
 
 Closed form: with ``R(r)`` Rodrigues' rotation of the rotation vector r, ``∂(R(r)·v)/∂r = −[R(r)·v]× · J(r)``,
-``J(r) = I + (1 − cos θ)/θ² [r]× + (θ − sin θ)/θ³ [r]×²`` (SO(3)'s left Jacobian, θ = |r|); then the
-pinhole division and OpenCV's five-coefficient distortion (k1, k2, p1, p2, k3) by the chain rule.
+``J(r) = I + (1 − cos θ)/θ² [r]× + (θ − sin θ)/θ³ [r]×²`` (SO(3)'s left Jacobian, θ = |r|); then the camera
+model's Jacobian (:func:`handeye.world.projection.projection_from_camera_points`) by the chain rule.
+
+References
+----------
+.. [1] B. Triggs, P. F. McLauchlan, R. I. Hartley, A. W. Fitzgibbon, "Bundle adjustment — a modern synthesis",
+   *Vision Algorithms: Theory and Practice*, LNCS 1883, 298–372, 2000 (§4.3, robust costs).
+.. [2] K. Levenberg, *Quarterly of Applied Mathematics* 2(2), 164–168, 1944; D. W. Marquardt, *Journal of the
+   SIAM* 11(2), 431–441, 1963.
 """
 
 from __future__ import annotations
@@ -30,14 +38,27 @@ from scipy.optimize import OptimizeResult
 from ..core.transforms import invert_transforms, matrix_from_rotvec, rotvec_from_matrix, skews, transform_from
 from ..core.validation import POSE_ATOL, Array, check_array, check_transform, check_transforms
 from ..world.camera import PinholeCamera
+from ..world.projection import projection_from_camera_points
+from .levenberg_marquardt import BlockNormalEquations, levenberg_marquardt
 
+#: The robust losses :func:`ba_reprojection_stacked` takes (scipy's names).
 LOSSES = ("linear", "soft_l1", "huber", "cauchy")
 
 
 def left_jacobian(rotvec: ArrayLike) -> Array:
-    """SO(3)'s left Jacobian of a rotation vector, shape (3, 3): ``∂(R(r)·v)/∂r = −[R(r)·v]× · J(r)``.
+    """SO(3)'s left Jacobian of a rotation vector: ``∂(R(r)·v)/∂r = −[R(r)·v]× · J(r)``.
 
     Series expansion below θ = 1e-4 rad (the closed form's terms lose all digits there).
+
+    Parameters
+    ----------
+    rotvec : array_like, shape (3,)
+        A rotation vector r (axis × angle, rad).
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        ``J(r) = I + (1 − cos θ)/θ² [r]× + (θ − sin θ)/θ³ [r]×²``.
     """
     r = np.asarray(rotvec, dtype=float)
     theta = float(np.linalg.norm(r))
@@ -47,7 +68,6 @@ def left_jacobian(rotvec: ArrayLike) -> Array:
     else:
         a, b = (1.0 - np.cos(theta)) / theta**2, (theta - np.sin(theta)) / theta**3
     return np.eye(3) + a * K + b * (K @ K)
-
 
 
 class StackedViews:
@@ -60,7 +80,7 @@ class StackedViews:
     image_points : list of ndarray, shapes (m_i, 2)
         Their detections (px).
     Ts_carrier2holder : ndarray, shape (n, 4, 4)
-        Per view, the carrier pose (``T_gripper2base`` eye-in-hand, ``T_base2gripper`` eye-to-hand).
+        Per view, the carrier pose (``T_gripper2base`` eye-in-hand, ``T_base2gripper`` eye-to-hand), checked.
     """
 
     def __init__(self, object_points: list[Array], image_points: list[Array], Ts_carrier2holder: Array) -> None:
@@ -80,34 +100,18 @@ def _project_with_jacobian(camera: PinholeCamera, data: StackedViews, p: Array, 
     C = (R_X @ data.Rs_holder2carrier)[data.view]  # (N, 3, 3): holder frame → camera frame, rotation
     Cq = np.einsum("nij,nj->ni", C, q)
     Xs = Cq + np.einsum("nij,j->ni", C, t_B) + data.t_holder2carrier @ R_X.T  # R_X · (carrier-frame point)
-    pc = Xs + t_X  # camera frame
-    z = pc[:, 2]
-    x, y = pc[:, 0] / z, pc[:, 1] / z
-    k1, k2, p1, p2, k3 = camera.dist
-    r2 = x * x + y * y
-    radial = 1 + k1 * r2 + k2 * r2**2 + k3 * r2**3
-    xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x)
-    yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y
-    uv = np.stack([camera.fx * xd + camera.cx, camera.fy * yd + camera.cy], axis=1).ravel()
+    projection = projection_from_camera_points(Xs + t_X, camera, jacobian=jac)  # the camera-frame points' pixels
+    uv = projection.uv.ravel()
     if not jac:
         return uv, None
-    n = len(z)
-    # ∂uv/∂pc (N, 2, 3): the distortion's Jacobian D times the pinhole division's [[1/z, 0, −x/z], [0, 1/z, −y/z]]
-    dradial = k1 + 2 * k2 * r2 + 3 * k3 * r2**2
-    cross = 2 * x * y * dradial + 2 * p1 * x + 2 * p2 * y
-    D = np.array([[radial + 2 * x * x * dradial + 2 * p1 * y + 6 * p2 * x, cross],
-                  [cross, radial + 2 * y * y * dradial + 6 * p1 * y + 2 * p2 * x]])  # (2, 2, N)
-    D *= np.array([camera.fx, camera.fy])[:, None, None]
-    A = np.empty((n, 2, 3))
-    A[:, :, 0], A[:, :, 1] = (D[:, 0] / z).T, (D[:, 1] / z).T
-    A[:, :, 2] = (-(D[:, 0] * x + D[:, 1] * y) / z).T
+    n = len(Xs)
     # ∂pc/∂p (N, 3, 12): ∂(R(r)·v)/∂r = −[R(r)·v]× J(r); for the board, C·(−[R_B·o]×) = −[C·R_B·o]× C (C a rotation)
     dpc = np.empty((n, 3, 12))
     dpc[:, :, 0:3] = -(skews(Xs).reshape(-1, 3) @ left_jacobian(p[:3])).reshape(n, 3, 3)
     dpc[:, :, 3:6] = np.eye(3)
     dpc[:, :, 6:9] = -((skews(Cq) @ C).reshape(-1, 3) @ left_jacobian(p[6:9])).reshape(n, 3, 3)
     dpc[:, :, 9:12] = C
-    return uv, (A @ dpc).reshape(2 * n, 12)
+    return uv, (projection.d_point @ dpc).reshape(2 * n, 12)
 
 
 #: Robust losses of the squared scaled residual z = (r / f_scale)², as scipy's: ρ(z), ρ'(z) and the curvature weight
@@ -126,24 +130,29 @@ CURVATURE_FLOOR = 1e-2
 
 def robust_levenberg_marquardt(fun_jac, x0: Array, *, loss: str, f_scale: float, xtol: float = 1e-10, ftol: float = 1e-10,
                                max_iter: int = 200) -> OptimizeResult:
-    """Minimise ``½ f² Σ ρ((r_i / f)²)`` (scipy's robust cost) by Levenberg–Marquardt on the p × p normal equations.
+    """Minimise ``½ f² Σ ρ((r_i / f)²)`` (scipy's robust cost) by the package's Levenberg–Marquardt on the p × p normal equations.
 
     Each iteration solves ``(JᵀHJ + λ·diag(JᵀHJ)) δ = −Jᵀ(ρ'·r)``: the gradient of the robust cost on the right,
     its Gauss–Newton Hessian with the curvature weights ``H = ρ' + 2z·ρ''`` (floored at
-    :data:`CURVATURE_FLOOR`·ρ') on the left; a step that does not lower the robust cost is retried with a
-    larger λ.  The minimum is scipy's ``least_squares(loss=...)``'s; what differs is the linear algebra: a
-    p × p solve (p = 12 here) instead of the SVD of the tall 2N × p Jacobian, which under a loaded
-    multi-threaded BLAS cost ~0.4 s per iteration for 24 480 residuals.  Stops when the cost falls by less
-    than `ftol` relatively, or the step is below ``xtol·(xtol + |x|)``, as scipy's tests.
+    :data:`CURVATURE_FLOOR`·ρ') on the left (:func:`~handeye.calibration.levenberg_marquardt.levenberg_marquardt`
+    with no per-view parameters).  The minimum is scipy's ``least_squares(loss=...)``'s; what differs is the
+    linear algebra: a p × p solve (p = 12 here) instead of the SVD of the tall 2N × p Jacobian, which under a
+    loaded multi-threaded BLAS cost ~0.4 s per iteration for 24 480 residuals.
 
     Parameters
     ----------
     fun_jac : callable
         ``p ↦ (r, J)``: residuals (m,) and Jacobian (m, p).
     x0 : ndarray, shape (p,)
+        The start.
     loss : {"linear", "soft_l1", "huber", "cauchy"}
+        scipy's loss ρ.
     f_scale : float
         Residual scale of the loss (px).
+    xtol, ftol : float
+        Stop when the step is below ``xtol·(xtol + |x|)`` or the cost falls by less than `ftol` relatively (scipy's tests).
+    max_iter : int
+        The iteration limit.
 
     Returns
     -------
@@ -151,42 +160,31 @@ def robust_levenberg_marquardt(fun_jac, x0: Array, *, loss: str, f_scale: float,
         ``x``, ``fun`` (residuals), ``jac`` (√H·J: its JᵀJ is the Gauss–Newton Hessian of the robust cost, the
         role of scipy's ``jac`` with a loss), ``cost``, ``nfev``, ``njev``, ``status`` (1 converged, 0 iteration
         limit), ``message``, ``success``.
+
+    References
+    ----------
+    .. [1] B. Triggs et al., "Bundle adjustment — a modern synthesis", LNCS 1883, 2000, §4.3.
     """
     rho, drho, curvature = _RHO[loss]
-    cost_of = lambda r: 0.5 * f_scale**2 * float(np.sum(rho((r / f_scale) ** 2)))  # noqa: E731
 
     def weights(r: Array) -> tuple[Array, Array]:
         z = (r / f_scale) ** 2
         d = drho(z)
         return d, np.maximum(curvature(z), CURVATURE_FLOOR * d)
 
-    x = np.asarray(x0, dtype=float).copy()
-    r, J = fun_jac(x)
-    cost, lam, nfev, status, message = cost_of(r), 1e-3, 1, 0, "iteration limit reached"
-    for _ in range(max_iter):
+    def normal_equations(x: Array) -> BlockNormalEquations:
+        r, J = fun_jac(x)
         d, h = weights(r)
-        H, g = (J * h[:, None]).T @ J, J.T @ (d * r)
-        diag = np.diag(np.maximum(np.diag(H), 1e-12))
-        while True:
-            step = np.linalg.solve(H + lam * diag, -g)
-            r_new, J_new = fun_jac(x + step)
-            nfev += 1
-            cost_new = cost_of(r_new)
-            if cost_new <= cost or lam > 1e12:
-                break
-            lam *= 10.0
-        if cost_new > cost:  # no step lowers the cost: at the minimum to working precision
-            status, message = 1, "no step lowers the cost"
-            break
-        small_step = np.linalg.norm(step) <= xtol * (xtol + np.linalg.norm(x))
-        small_fall = cost - cost_new <= ftol * cost
-        x, r, J, cost, lam = x + step, r_new, J_new, cost_new, max(lam / 10.0, 1e-12)
-        if small_step or small_fall:
-            status, message = 1, "`xtol` termination condition is satisfied." if small_step else "`ftol` termination condition is satisfied."
-            break
+        p = J.shape[1]
+        return BlockNormalEquations(H_ss=(J * h[:, None]).T @ J, H_so=np.zeros((0, p, 0)), H_oo=np.zeros((0, 0, 0)), g_s=J.T @ (d * r),
+                                    g_o=np.zeros((0, 0)), free_shared=np.ones(p, dtype=bool), free_own=np.zeros(0, dtype=bool),
+                                    cost=0.5 * f_scale**2 * float(np.sum(rho((r / f_scale) ** 2))))
+
+    res = levenberg_marquardt(normal_equations, x0, step_from=lambda d_s, d_o: d_s, ftol=ftol, xtol=xtol, max_iterations=max_iter)
+    r, J = fun_jac(res.x)  # the residuals and Jacobian at the minimum, for the covariance
     _, h = weights(r)
-    return OptimizeResult(x=x, fun=r, jac=J * np.sqrt(h)[:, None], cost=cost, nfev=nfev, njev=nfev, status=status,
-                          message=message, success=status == 1)
+    return OptimizeResult(x=res.x, fun=r, jac=J * np.sqrt(h)[:, None], cost=res.cost, nfev=res.evaluations, njev=res.evaluations,
+                          status=int(res.converged), message=res.message, success=res.converged)
 
 
 def ba_reprojection_stacked(*, image_points: list[ArrayLike], object_points: list[ArrayLike], camera: PinholeCamera,
@@ -194,10 +192,33 @@ def ba_reprojection_stacked(*, image_points: list[ArrayLike], object_points: lis
                             loss: str = "linear", f_scale_px: float = 1.0) -> tuple[Array, Array, object]:
     """The bundle adjustment of :func:`handeye.calibration.estimators.ba_reprojection_points`, faster (module docstring).
 
-    Takes the same arguments and returns the same ``(T_gripper2cam, T_target2base, result)``; `result` is a scipy
-    ``OptimizeResult`` whose ``jac`` is the analytic Jacobian (2N × 12, px per unit of the rotation vectors and
-    per mm, weighted by the robust loss) and ``fun`` the residuals (px), for the covariance.  The scipy version
-    stays as the reference this one is tested against (``tests/realdata/test_bundle.py``).
+    Parameters
+    ----------
+    image_points, object_points : list of array_like, shapes (m_i, 2) and (m_i, 3)
+        Per view, the detected points (px) and the target points they image (target frame, mm).
+    camera : PinholeCamera
+        The intrinsics, held fixed.
+    Ts_gripper2base : array_like, shape (n, 4, 4)
+        The camera's carrier per view (gripper → base eye-in-hand; ``T_base2gripper`` eye-to-hand, and then
+        "gripper2cam" is base → camera and "target2base" target → gripper), mm.
+    T_gripper2cam_init, T_target2base_init : array_like, shape (4, 4)
+        Starting values (mm).
+    loss : {"linear", "soft_l1", "huber", "cauchy"}
+        scipy's loss; anything but ``linear`` down-weights residuals beyond `f_scale_px` (a bad view).
+    f_scale_px : float
+        The loss's residual scale, px.
+
+    Returns
+    -------
+    T_gripper2cam, T_target2base : ndarray, shape (4, 4)
+        The fit (mm).
+    result : scipy.optimize.OptimizeResult
+        Its ``jac`` the analytic Jacobian (2N × 12, px per unit of the rotation vectors and per mm, weighted by
+        the robust loss) and ``fun`` the residuals (px), for the covariance (:func:`robust_levenberg_marquardt`).
+
+    References
+    ----------
+    .. [1] B. Triggs et al., "Bundle adjustment — a modern synthesis", LNCS 1883, 2000.
     """
     Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=POSE_ATOL)
     if len(image_points) != len(Ts) or len(object_points) != len(Ts):
