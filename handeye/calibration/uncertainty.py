@@ -178,21 +178,13 @@ def crb_rotation_design(*, board: Checkerboard, camera: PinholeCamera, Ts_grippe
     Parameters
     ----------
     board, camera, Ts_gripper2base, T_gripper2cam, T_target2base, sigma_px
-        As :func:`crb_translation_design` (any motions).
+        As :func:`crb_translation_design` (any motions); a design that leaves a parameter undetermined raises
+        DegenerateMotionError there and here.
 
     Returns
     -------
     XCovariance
-        σ²(JᵀJ)⁻¹ carried to X's errors (rad, mm; camera frame).
-
-    Raises
-    ------
-    DegenerateMotionError
-        The design does not determine every parameter.
-
-    References
-    ----------
-    .. [1] H. Cramér, *Mathematical Methods of Statistics*, 1946; C. R. Rao, *Bull. Calcutta Math. Soc.* 37, 1945.
+        The bound on X's errors in the same terms (the Cramér–Rao bound of the references there).
     """
     Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=POSE_ATOL)
     X = check_transform(T_gripper2cam, "T_gripper2cam", atol=POSE_ATOL)

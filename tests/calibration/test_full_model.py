@@ -54,7 +54,8 @@ def test_the_analytic_jacobian_is_the_derivative_of_the_residuals(both, name):
                    priors=priors, p_touched=m.p_base_touched, corners=np.stack(m.corners))
     x = np.zeros(model.n_free)
     J, Jn = model.jacobian(x), jacobian_from_differences(model.residuals, x)
-    assert J.shape == (2 * len(d.Ts_gripper2base) * len(d.board.corners) + 3 + 6 * len(d.Ts_gripper2base) + 5, 12 + 6 * len(d.Ts_gripper2base) + 5)
+    lay = model.layout  # every parameter free: residual rows for the corners, the touch and one prior per nuisance
+    assert J.shape == (2 * len(d.Ts_gripper2base) * len(d.board.corners) + 3 + len(lay.prior_index), lay.size)
     # central differences with h = 1e-6 on residuals of size ~1e4: truncation and rounding ≲ 1e-6 absolute
     np.testing.assert_allclose(J, Jn, atol=1e-5 * max(1.0, np.abs(Jn).max() * 1e-3))
 

@@ -32,7 +32,20 @@ X is ``T_gripper2cam`` (the paper's X; OpenCV's ``T_cam2gripper`` is its inverse
 
 The package's modules: :mod:`.priors` (the σ of every source), :mod:`.layout` (the parameters by name),
 :mod:`.model` (the residuals and their Jacobian), :mod:`.solver` (Levenberg–Marquardt with the Schur
-complement), :mod:`.bound` (the bound and the variance shares) and :mod:`.fit` (:func:`ba_full`).
+complement), :mod:`.bound` (the bound and the variance shares) and :mod:`.fit` (:func:`ba_full`).  The
+projection is the package's one camera model (:mod:`handeye.world.projection`), the loop its one
+Levenberg–Marquardt (:mod:`handeye.calibration.levenberg_marquardt`).
+
+References
+----------
+.. [1] H. Cramér, *Mathematical Methods of Statistics*, Princeton University Press, 1946 (§32.3).
+.. [2] C. R. Rao, "Information and the accuracy attainable in the estimation of statistical parameters",
+   *Bulletin of the Calcutta Mathematical Society* 37, 81–91, 1945.
+.. [3] K. Levenberg, *Quarterly of Applied Mathematics* 2(2), 164–168, 1944; D. W. Marquardt, *Journal of the SIAM*
+   11(2), 431–441, 1963.
+.. [4] B. Triggs, P. F. McLauchlan, R. I. Hartley, A. W. Fitzgibbon, "Bundle adjustment — a modern synthesis",
+   LNCS 1883, 298–372, 2000.
+.. [5] D. C. Brown, "Decentering distortion of lenses", *Photogrammetric Engineering* 32(3), 444–462, 1966.
 """
 
 from .bound import crb_full_model, full_model_crb, variance_shares

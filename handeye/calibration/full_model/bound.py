@@ -1,4 +1,11 @@
-"""The full model's Cramér–Rao bound for X and its split into one share per noise source."""
+"""The full model's Cramér–Rao bound for X and its split into one share per noise source.
+
+References
+----------
+.. [1] H. Cramér, *Mathematical Methods of Statistics*, Princeton University Press, 1946 (§32.3).
+.. [2] C. R. Rao, "Information and the accuracy attainable in the estimation of statistical parameters",
+   *Bulletin of the Calcutta Mathematical Society* 37, 81–91, 1945.
+"""
 
 from __future__ import annotations
 
@@ -56,6 +63,10 @@ def crb_full_model(*, board: Checkerboard, camera: PinholeCamera, Ts_gripper2bas
     ------
     DegenerateMotionError
         Some parameter is not determined (pure translations without a touch).
+
+    References
+    ----------
+    .. [1] H. Cramér, *Mathematical Methods of Statistics*, 1946; C. R. Rao, *Bull. Calcutta Math. Soc.* 37, 1945.
     """
     model = _truth_model(board=board, camera=camera, Ts_gripper2base=Ts_gripper2base, T_gripper2cam=T_gripper2cam,
                          T_target2base=T_target2base, priors=priors, information=False)
@@ -130,6 +141,7 @@ def variance_shares(*, design: Any, noise: Any, n_touches: int | None = None) ->
                             T_gripper2cam=design.T_gripper2cam, T_target2base=design.T_target2base,
                             priors=_design_priors(design, noise, n_touches))
     x = model.layout.span("x_rotation", "x_translation").stop  # X: θ's first parameters, always free
+    rot, tra = model.layout.slice("x_rotation"), model.layout.slice("x_translation")
     A = _inverse_information(H)[:x]
     total = A[:, :x]
     O = model._other_rows()[:, model.free]  # touch rows, then the priors' rows (one per free nuisance)
@@ -140,7 +152,7 @@ def variance_shares(*, design: Any, noise: Any, n_touches: int | None = None) ->
     out = {}
     for name, Hs in parts.items():
         part = A @ Hs @ A.T
-        out[name] = (float(np.trace(part[:3, :3]) / np.trace(total[:3, :3])), float(np.trace(part[3:, 3:]) / np.trace(total[3:, 3:])))
+        out[name] = tuple(float(np.trace(part[sl, sl]) / np.trace(total[sl, sl])) for sl in (rot, tra))
     return {s: out[s] for s in SOURCES}
 
 

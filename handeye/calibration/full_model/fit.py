@@ -1,4 +1,12 @@
-"""The full-model bundle adjustment :func:`ba_full`: X, the board pose, every robot pose's error and the intrinsics."""
+"""The full-model bundle adjustment :func:`ba_full`: X, the board pose, every robot pose's error and the intrinsics.
+
+References
+----------
+.. [1] B. Triggs, P. F. McLauchlan, R. I. Hartley, A. W. Fitzgibbon, "Bundle adjustment — a modern synthesis",
+   LNCS 1883, 298–372, 2000.
+.. [2] K. Levenberg, *Quarterly of Applied Mathematics* 2(2), 164–168, 1944; D. W. Marquardt, *Journal of the SIAM*
+   11(2), 431–441, 1963.
+"""
 
 from __future__ import annotations
 
@@ -119,7 +127,7 @@ def ba_full(*, corners: list[ArrayLike], board: Checkerboard | None, camera: Pin
     priors on each view's position and orientation error and on the intrinsics, and the touch —
     by Levenberg–Marquardt with the analytic Jacobian on the block normal equations (each view's
     corners depend on its own pose correction and on the 17 shared parameters only;
-    :func:`~handeye.calibration.full_model.solver._levenberg_marquardt`).  One function for translation
+    :func:`~handeye.calibration.levenberg_marquardt.levenberg_marquardt`).  One function for translation
     designs (with the touch) and rotation designs (with or without it).
 
     Parameters
@@ -163,6 +171,10 @@ def ba_full(*, corners: list[ArrayLike], board: Checkerboard | None, camera: Pin
         Pure translations without a touch (the board's and the camera's positions trade off).
     ValueError
         Malformed input.
+
+    References
+    ----------
+    .. [1] B. Triggs et al., "Bundle adjustment — a modern synthesis", LNCS 1883, 2000.
     """
     if not isinstance(priors, FullModelPriors):
         raise ValueError(f"`priors`: expected a FullModelPriors, got {type(priors).__name__}")

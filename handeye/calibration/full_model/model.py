@@ -1,4 +1,13 @@
-"""The full model's whitened residuals r(θ) and their analytic Jacobian, view by view (:class:`_Model`)."""
+"""The full model's whitened residuals r(θ) and their analytic Jacobian, view by view (:class:`_Model`).
+
+The corners are projected by the package's one camera model (pinhole and Brown–Conrady distortion,
+:func:`handeye.world.projection.projection_from_camera_points`), whose Jacobian enters by the chain rule.
+
+References
+----------
+.. [1] D. C. Brown, "Decentering distortion of lenses", *Photogrammetric Engineering* 32(3), 444–462, 1966.
+.. [2] B. Triggs et al., "Bundle adjustment — a modern synthesis", LNCS 1883, 2000.
+"""
 
 from __future__ import annotations
 
@@ -206,7 +215,7 @@ class _Model:
         if self.touch_rows:
             bt = lay.block_slice("board_translation")
             H_ss[bt, bt] += np.eye(3) / self.touch_sigma**2
-            g_s[bt] += r_other[:3] / self.touch_sigma
+            g_s[bt] += r_other[:3] / self.touch_sigma  # the touch's three rows come first (:meth:`_other_residuals`)
         for g in lay.shared:
             if g.source is not None:
                 cols, z = lay.block_slice(g.name), self.free[lay.slice(g.name)]
