@@ -1,14 +1,16 @@
 """The reprojection bundle adjustment with every view stacked, an analytic Jacobian and a robust loss.
 
-The model and the objective are those of :func:`handeye.calibration.estimators.ba_reprojection_points`
-(tests/realdata/test_bundle.py pins that both reach the same minimum): for view i with carrier pose
+The one reprojection bundle adjustment of the package (:func:`handeye.calibration.estimators.ba_reprojection_points`
+and ``ba_reprojection`` call it; tests/realdata/test_bundle.py pins that it reaches scipy's minimum): for view i
+with carrier pose
 ``T_carrier2holder_i`` (``T_gripper2base_i`` eye-in-hand, ``T_base2gripper_i`` eye-to-hand),
 
 ``T_target2cam_i = T_mount2cam · T_carrier2holder_i⁻¹ · T_target2holder``,
 
 12 unknowns (rotation vector and translation of ``T_mount2cam`` and of ``T_target2holder``), the residuals the
-pixel differences of every detected point, a robust loss.  What differs is the cost: the residuals of all
-views in one array expression instead of a loop over views; the 2N × 12 Jacobian in closed form instead of 13
+pixel differences of every detected point, a robust loss.  What differs from a scipy ``least_squares`` of the
+same residuals (the package's first version) is the cost: the residuals of all views in one array expression
+instead of a loop over views; the 2N × 12 Jacobian in closed form instead of 13
 residual evaluations per iteration by finite differences; and the package's Levenberg–Marquardt
 (:mod:`handeye.calibration.levenberg_marquardt`, here without per-view parameters) on the 12 × 12 normal
 equations of the robust cost (:func:`robust_levenberg_marquardt`) instead of scipy's trust region, whose SVD of
@@ -189,8 +191,10 @@ def robust_levenberg_marquardt(fun_jac, x0: Array, *, loss: str, f_scale: float,
 
 def ba_reprojection_stacked(*, image_points: list[ArrayLike], object_points: list[ArrayLike], camera: PinholeCamera,
                             Ts_gripper2base: ArrayLike, T_gripper2cam_init: ArrayLike, T_target2base_init: ArrayLike,
-                            loss: str = "linear", f_scale_px: float = 1.0) -> tuple[Array, Array, object]:
-    """The bundle adjustment of :func:`handeye.calibration.estimators.ba_reprojection_points`, faster (module docstring).
+                            loss: str = "linear", f_scale_px: float = 1.0, check: bool = True) -> tuple[Array, Array, object]:
+    """The reprojection bundle adjustment over X and the board pose, every view stacked (module docstring).
+
+    :func:`handeye.calibration.estimators.ba_reprojection_points` and ``ba_reprojection`` are this function.
 
     Parameters
     ----------
@@ -207,6 +211,9 @@ def ba_reprojection_stacked(*, image_points: list[ArrayLike], object_points: lis
         scipy's loss; anything but ``linear`` down-weights residuals beyond `f_scale_px` (a bad view).
     f_scale_px : float
         The loss's residual scale, px.
+    check : bool
+        Check the poses and the starting values (:data:`~handeye.core.validation.POSE_ATOL`), default;
+        ``False`` for arrays the caller has already checked (the points are checked either way).
 
     Returns
     -------
@@ -220,7 +227,7 @@ def ba_reprojection_stacked(*, image_points: list[ArrayLike], object_points: lis
     ----------
     .. [1] B. Triggs et al., "Bundle adjustment — a modern synthesis", LNCS 1883, 2000.
     """
-    Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=POSE_ATOL)
+    Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=POSE_ATOL) if check else np.asarray(Ts_gripper2base, dtype=float)
     if len(image_points) != len(Ts) or len(object_points) != len(Ts):
         raise ValueError(f"`image_points`, `object_points`: expected one array per pose ({len(Ts)}), "
                          f"got {len(image_points)} and {len(object_points)}")
@@ -228,8 +235,8 @@ def ba_reprojection_stacked(*, image_points: list[ArrayLike], object_points: lis
     imgs = [check_array(c, f"image_points[{i}]", (len(o), 2)) for i, (c, o) in enumerate(zip(image_points, objs))]
     if loss not in LOSSES:
         raise ValueError(f"`loss`: expected one of {', '.join(LOSSES)}, got {loss!r}")
-    X0 = check_transform(T_gripper2cam_init, "T_gripper2cam_init", atol=POSE_ATOL)
-    B0 = check_transform(T_target2base_init, "T_target2base_init", atol=POSE_ATOL)
+    X0 = check_transform(T_gripper2cam_init, "T_gripper2cam_init", atol=POSE_ATOL) if check else np.asarray(T_gripper2cam_init, dtype=float)
+    B0 = check_transform(T_target2base_init, "T_target2base_init", atol=POSE_ATOL) if check else np.asarray(T_target2base_init, dtype=float)
     x0 = np.concatenate([rotvec_from_matrix(X0[:3, :3]), X0[:3, 3], rotvec_from_matrix(B0[:3, :3]), B0[:3, 3]])
     data = StackedViews(objs, imgs, Ts)
 

@@ -39,6 +39,7 @@ from ..core.transforms import inverse_of_checked, matrix_from_rotvec, rotvec_fro
 from ..core.metrics import target2cam_from_poses
 from ..core.motions import is_pure_translation, is_translation, pose_pair_angles
 from ..core.validation import POSE_ATOL, Array, DegenerateMotionError, MethodRefused, check_array, check_rotation, check_transform, check_transforms, check_vector
+from .bundle import ba_reprojection_stacked
 from .names import TRANSLATION_METHODS, check_method
 
 
@@ -321,6 +322,9 @@ def ba_reprojection_points(*, image_points: list[ArrayLike], object_points: list
                            loss: str = "linear", f_scale_px: float = 1.0, check: bool = True) -> tuple[Array, Array, object]:
     """The reprojection bundle adjustment of :func:`ba_reprojection` for any planar target, optionally robust.
 
+    :func:`handeye.calibration.bundle.ba_reprojection_stacked` under its first name: every view stacked, the
+    analytic Jacobian, the package's Levenberg–Marquardt.
+
     Parameters
     ----------
     image_points, object_points : list of array_like, shapes (m_i, 2) and (m_i, 3)
@@ -344,30 +348,11 @@ def ba_reprojection_points(*, image_points: list[ArrayLike], object_points: list
     T_gripper2cam, T_target2base : ndarray, shape (4, 4)
     result : scipy OptimizeResult
         With ``jac`` and ``fun`` (residuals, px) for the covariance.
+
+    References
+    ----------
+    .. [1] B. Triggs et al., "Bundle adjustment — a modern synthesis", LNCS 1883, 2000.
     """
-    Ts = check_transforms(Ts_gripper2base, "Ts_gripper2base", atol=POSE_ATOL) if check else np.asarray(Ts_gripper2base, dtype=float)
-    if len(image_points) != len(Ts) or len(object_points) != len(Ts):
-        raise ValueError(f"`image_points`, `object_points`: expected one array per pose ({len(Ts)}), "
-                         f"got {len(image_points)} and {len(object_points)}")
-    objs = [check_array(o, f"object_points[{i}]", (None, 3)) for i, o in enumerate(object_points)]
-    obs = np.concatenate([check_array(c, f"image_points[{i}]", (len(o), 2)) for i, (c, o) in enumerate(zip(image_points, objs))])
-    if loss not in ("linear", "soft_l1", "huber", "cauchy"):
-        raise ValueError(f"`loss`: expected one of linear, soft_l1, huber, cauchy, got {loss!r}")
-    X0 = check_transform(T_gripper2cam_init, "T_gripper2cam_init", atol=POSE_ATOL) if check else np.asarray(T_gripper2cam_init, dtype=float)
-    B0 = check_transform(T_target2base_init, "T_target2base_init", atol=POSE_ATOL) if check else np.asarray(T_target2base_init, dtype=float)
-    x0 = np.concatenate([rotvec_from_matrix(X0[:3, :3]), X0[:3, 3], rotvec_from_matrix(B0[:3, :3]), B0[:3, 3]])
-
-    Ts_base2gripper = np.stack([inverse_of_checked(T) for T in Ts])  # checked above; fixed: inverted once, not at every evaluation
-
-    def residuals(p: Array) -> Array:
-        X = transform_from(R=matrix_from_rotvec(p[:3]), t=p[3:6], check=False)
-        B = transform_from(R=matrix_from_rotvec(p[6:9]), t=p[9:12], check=False)
-        return np.concatenate([project(camera, X @ G_inv @ B, o) for G_inv, o in zip(Ts_base2gripper, objs)]).ravel() - obs.ravel()
-
-    if loss == "linear":
-        res = least_squares(residuals, x0, method="lm", xtol=1e-12, ftol=1e-12)
-    else:  # robust: trust-region reflective; 1e-10 relative tolerances are far below the pixel noise
-        res = least_squares(residuals, x0, method="trf", loss=loss, f_scale=f_scale_px, x_scale="jac", xtol=1e-10, ftol=1e-10)
-    T_gripper2cam = transform_from(R=matrix_from_rotvec(res.x[:3]), t=res.x[3:6])
-    T_target2base = transform_from(R=matrix_from_rotvec(res.x[6:9]), t=res.x[9:12])
-    return T_gripper2cam, T_target2base, res
+    return ba_reprojection_stacked(image_points=image_points, object_points=object_points, camera=camera, Ts_gripper2base=Ts_gripper2base,
+                                   T_gripper2cam_init=T_gripper2cam_init, T_target2base_init=T_target2base_init, loss=loss,
+                                   f_scale_px=f_scale_px, check=check)

@@ -1,4 +1,4 @@
-"""The calibrate pipeline's stacked bundle adjustment: its analytic Jacobian, and the same minimum as the estimators' one."""
+"""The one reprojection bundle adjustment: its analytic Jacobian, and scipy's minimum of the same residuals."""
 
 from __future__ import annotations
 
@@ -7,9 +7,12 @@ import pytest
 from scipy.optimize._numdiff import approx_derivative
 from scipy.spatial.transform import Rotation
 
-from handeye.calibration.estimators import ba_reprojection_points
+from scipy.optimize import least_squares
+
+from handeye.calibration import estimators
+from handeye.calibration.estimators import ba_reprojection_points, project
 from handeye.calibration.solvers import pose_spread
-from handeye.core.transforms import invert_transform, transform_from
+from handeye.core.transforms import invert_transform, matrix_from_rotvec, rotvec_from_matrix, transform_from
 from handeye.calibration.bundle import StackedViews, _project_with_jacobian, ba_reprojection_stacked, left_jacobian
 from handeye.realdata.calibrate import View, target_points_for
 from handeye.core.validation import DegenerateMotionError
@@ -64,16 +67,35 @@ def test_analytic_jacobian_matches_finite_differences(dist):
     np.testing.assert_allclose(J, numeric, atol=1e-6 * np.abs(J).max())
 
 
+def _scipy_reference(*, image_points, object_points, camera, Ts_gripper2base, T_gripper2cam_init, T_target2base_init, loss, f_scale_px):
+    """The package's first reprojection bundle adjustment: a loop over views, finite differences, scipy's least_squares."""
+    x0 = np.concatenate([rotvec_from_matrix(T_gripper2cam_init[:3, :3]), T_gripper2cam_init[:3, 3],
+                         rotvec_from_matrix(T_target2base_init[:3, :3]), T_target2base_init[:3, 3]])
+    Ts_base2gripper = [invert_transform(G) for G in Ts_gripper2base]
+    obs = np.concatenate(image_points).ravel()
+
+    def residuals(p):
+        X = transform_from(R=matrix_from_rotvec(p[:3]), t=p[3:6])
+        B = transform_from(R=matrix_from_rotvec(p[6:9]), t=p[9:12])
+        return np.concatenate([project(camera, X @ G_inv @ B, o) for G_inv, o in zip(Ts_base2gripper, object_points)]).ravel() - obs
+
+    if loss == "linear":
+        res = least_squares(residuals, x0, method="lm", xtol=1e-12, ftol=1e-12)
+    else:
+        res = least_squares(residuals, x0, method="trf", loss=loss, f_scale=f_scale_px, x_scale="jac", xtol=1e-10, ftol=1e-10)
+    return transform_from(R=matrix_from_rotvec(res.x[:3]), t=res.x[3:6]), transform_from(R=matrix_from_rotvec(res.x[6:9]), t=res.x[9:12]), res
+
+
 # soft L1 (calibrate's loss) and Huber are convex in the residual: one minimum, also with a view 25 px off;
 # Cauchy is not, and with that view the two optimisers' paths end in different local minima, so it runs without it
 @pytest.mark.parametrize("loss, outlier_view", [("linear", None), ("soft_l1", 2), ("huber", 2), ("cauchy", None)])
-def test_same_minimum_as_the_estimators_bundle_adjustment(loss, outlier_view):
+def test_same_minimum_as_scipys_least_squares(loss, outlier_view):
     rng = np.random.default_rng(7)
-    camera, G, objs, uvs, X, B = _scene(rng, outlier_view=outlier_view)
+    camera, G, objs, uvs, X, B = _scene(rng, outlier_view=outlier_view, dist=(0.05, -0.1, 0.001, -0.001, 0.02))
     start = dict(T_gripper2cam_init=transform_from(R=Rotation.from_rotvec([0.06, -0.09, 1.52]).as_matrix(), t=[35.0, -55.0, 85.0]),
                  T_target2base_init=transform_from(R=Rotation.from_rotvec([np.pi, 0.02, 0.21]).as_matrix(), t=[605.0, 45.0, 3.0]))
     kw = dict(image_points=uvs, object_points=objs, camera=camera, Ts_gripper2base=G, loss=loss, f_scale_px=1.0, **start)
-    X1, B1, r1 = ba_reprojection_points(**kw)
+    X1, B1, r1 = _scipy_reference(**kw)
     X2, B2, r2 = ba_reprojection_stacked(**kw)
     assert r2.success
     # both stop at 1e-10 relative cost change; at a minimum the cost is flat to second order, so the parameters
@@ -82,6 +104,18 @@ def test_same_minimum_as_the_estimators_bundle_adjustment(loss, outlier_view):
     np.testing.assert_allclose(X2[:3, 3], X1[:3, 3], atol=1e-3)
     np.testing.assert_allclose(B2[:3, 3], B1[:3, 3], atol=1e-3)
     assert r2.cost == pytest.approx(r1.cost, rel=1e-8)
+
+
+def test_the_estimators_bundle_adjustment_is_the_stacked_one():
+    camera, G, objs, uvs, X, B = _scene(np.random.default_rng(8))
+    kw = dict(image_points=uvs, object_points=objs, camera=camera, Ts_gripper2base=G, T_gripper2cam_init=X, T_target2base_init=B)
+    X1, B1, _ = ba_reprojection_points(**kw, loss="soft_l1")
+    X2, B2, _ = ba_reprojection_stacked(**kw, loss="soft_l1")
+    np.testing.assert_array_equal(X1, X2)  # one implementation: the same numbers to the bit
+    np.testing.assert_array_equal(B1, B2)
+    X3, _, _ = estimators.ba_reprojection(corners=uvs, board=type("Board", (), {"corners": objs[0]})(), camera=camera, Ts_gripper2base=G,
+                                          T_gripper2cam_init=X, T_target2base_init=B)
+    np.testing.assert_array_equal(X3, ba_reprojection_stacked(**kw)[0])
 
 
 def test_bundle_adjustment_refuses_an_unknown_loss():
