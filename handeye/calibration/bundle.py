@@ -33,6 +33,8 @@ References
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from numpy.typing import ArrayLike
 from scipy.optimize import OptimizeResult
@@ -116,6 +118,14 @@ def _project_with_jacobian(camera: PinholeCamera, data: StackedViews, p: Array, 
     return uv, (projection.d_point @ dpc).reshape(2 * n, 12)
 
 
+@dataclass(frozen=True)
+class _RobustNormalEquations(BlockNormalEquations):
+    """The normal equations of the robust cost, with the residuals (m,) and √H·J (m, p) they came from (for the result)."""
+
+    residuals: Array
+    weighted_jacobian: Array
+
+
 #: Robust losses of the squared scaled residual z = (r / f_scale)², as scipy's: ρ(z), ρ'(z) and the curvature weight
 #: ρ'(z) + 2z·ρ''(z) of the Gauss–Newton Hessian of ρ(r²) (Triggs et al., *Bundle adjustment — a modern synthesis*, §4.3).
 _RHO = {
@@ -174,19 +184,19 @@ def robust_levenberg_marquardt(fun_jac, x0: Array, *, loss: str, f_scale: float,
         d = drho(z)
         return d, np.maximum(curvature(z), CURVATURE_FLOOR * d)
 
-    def normal_equations(x: Array) -> BlockNormalEquations:
+    def normal_equations(x: Array) -> _RobustNormalEquations:
         r, J = fun_jac(x)
         d, h = weights(r)
         p = J.shape[1]
-        return BlockNormalEquations(H_ss=(J * h[:, None]).T @ J, H_so=np.zeros((0, p, 0)), H_oo=np.zeros((0, 0, 0)), g_s=J.T @ (d * r),
-                                    g_o=np.zeros((0, 0)), free_shared=np.ones(p, dtype=bool), free_own=np.zeros(0, dtype=bool),
-                                    cost=0.5 * f_scale**2 * float(np.sum(rho((r / f_scale) ** 2))))
+        return _RobustNormalEquations(H_ss=(J * h[:, None]).T @ J, H_so=np.zeros((0, p, 0)), H_oo=np.zeros((0, 0, 0)), g_s=J.T @ (d * r),
+                                      g_o=np.zeros((0, 0)), free_shared=np.ones(p, dtype=bool), free_own=np.zeros(0, dtype=bool),
+                                      cost=0.5 * f_scale**2 * float(np.sum(rho((r / f_scale) ** 2))), residuals=r,
+                                      weighted_jacobian=J * np.sqrt(h)[:, None])
 
     res = levenberg_marquardt(normal_equations, x0, step_from=lambda d_s, d_o: d_s, ftol=ftol, xtol=xtol, max_iterations=max_iter)
-    r, J = fun_jac(res.x)  # the residuals and Jacobian at the minimum, for the covariance
-    _, h = weights(r)
-    return OptimizeResult(x=res.x, fun=r, jac=J * np.sqrt(h)[:, None], cost=res.cost, nfev=res.evaluations, njev=res.evaluations,
-                          status=int(res.converged), message=res.message, success=res.converged)
+    at_minimum = res.normal_equations
+    return OptimizeResult(x=res.x, fun=at_minimum.residuals, jac=at_minimum.weighted_jacobian, cost=res.cost, nfev=res.evaluations,
+                          njev=res.evaluations, status=int(res.converged), message=res.message, success=res.converged)
 
 
 def ba_reprojection_stacked(*, image_points: list[ArrayLike], object_points: list[ArrayLike], camera: PinholeCamera,

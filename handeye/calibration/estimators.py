@@ -327,27 +327,15 @@ def ba_reprojection_points(*, image_points: list[ArrayLike], object_points: list
 
     Parameters
     ----------
-    image_points, object_points : list of array_like, shapes (m_i, 2) and (m_i, 3)
-        Per view, the detected points (px) and the target points they image (target frame, mm).
-    camera : PinholeCamera
-    Ts_gripper2base : array_like, shape (n, 4, 4)
-        The camera's carrier per view (gripper → base for eye-in-hand; for eye-to-hand pass
-        ``T_base2gripper``: then "gripper2cam" is base → camera and "target2base" target → gripper).
-    T_gripper2cam_init, T_target2base_init : array_like, shape (4, 4)
-        Starting values.
-    loss : {"linear", "soft_l1", "huber", "cauchy"}
-        scipy's loss; anything but ``linear`` down-weights residuals beyond `f_scale_px` (a bad view).
-    f_scale_px : float
-        The loss's residual scale, px.
-    check : bool
-        Check the poses and the starting values (:data:`~handeye.core.validation.POSE_ATOL`), default;
-        ``False`` for arrays the caller has already checked (the points are checked either way).
+    image_points, object_points, camera, Ts_gripper2base, T_gripper2cam_init, T_target2base_init, loss, f_scale_px, check
+        As :func:`~handeye.calibration.bundle.ba_reprojection_stacked` (per view (m_i, 2) px and (m_i, 3) mm
+        points, (n, 4, 4) carrier poses, (4, 4) starts; eye-to-hand the carriers are ``T_base2gripper``).
 
     Returns
     -------
     T_gripper2cam, T_target2base : ndarray, shape (4, 4)
     result : scipy OptimizeResult
-        With ``jac`` and ``fun`` (residuals, px) for the covariance.
+        With ``jac`` (px per unit of the 12 parameters) and ``fun`` (residuals, px) for the covariance.
 
     References
     ----------

@@ -156,10 +156,11 @@ def levenberg_marquardt(normal_equations: Callable[[Array], BlockNormalEquations
     """Minimise a cost by Levenberg–Marquardt with Marquardt's diagonal scaling, on block normal equations.
 
     Each iteration solves ``(H + λ·diag H) δ = −g`` by :func:`schur_solve`; a step that does not lower the cost
-    is retried with λ ×10 (up to :data:`LAMBDA_MAX`), an accepted one divides λ by 10.  Stops when no step lowers
-    the cost, when the cost falls by ≤ ``ftol`` of its new value, when ``|δ| ≤ xtol·(xtol + |x|)`` (scipy's
-    test), when ``max |δ_i|·√H_ii < xtol_scaled`` (the step in units of the parameters' σ), or after
-    `max_iterations`.  A tolerance of 0 turns its test off.
+    is retried with λ ×10 (up to :data:`LAMBDA_MAX`), an accepted one divides λ by 10.  Stops when the cost falls
+    by ≤ ``ftol`` of its new value, when ``|δ| ≤ xtol·(xtol + |x|)`` (scipy's test), when
+    ``max |δ_i|·√H_ii < xtol_scaled`` (the step in units of the parameters' σ), when no step lowers the cost (a
+    refused step below either step tolerance counts: the minimum is reached to it), or after `max_iterations`.
+    A tolerance of 0 turns its test off.
 
     Parameters
     ----------
@@ -197,15 +198,17 @@ def levenberg_marquardt(normal_equations: Callable[[Array], BlockNormalEquations
             step = step_from(d_s, d_o)
             new = normal_equations(x + step)
             evaluations += 1
-            if new.cost <= cur.cost or lam > LAMBDA_MAX:
+            small_step = np.linalg.norm(step) <= xtol * (xtol + np.linalg.norm(x))
+            scaled = max(np.max(np.abs(d_s) * np.sqrt(ds), initial=0.0), np.max(np.abs(d_o) * np.sqrt(do), initial=0.0))
+            # accepted; or refused while already below a step tolerance (at the minimum to it: a smaller one cannot
+            # lower the cost by more than rounding, as MINPACK's test on its trust radius); or λ at its bound
+            if new.cost <= cur.cost or small_step or scaled < xtol_scaled or lam > LAMBDA_MAX:
                 break
             lam *= LAMBDA_FACTOR
-        if new.cost > cur.cost:  # no step lowers the cost: at the minimum to rounding
+        if new.cost > cur.cost:  # no step lowers the cost: at the minimum to the tolerances or to rounding
             converged, message = True, "no step lowers the cost"
             break
         decrease = cur.cost - new.cost
-        small_step = np.linalg.norm(step) <= xtol * (xtol + np.linalg.norm(x))
-        scaled = max(np.max(np.abs(d_s) * np.sqrt(ds), initial=0.0), np.max(np.abs(d_o) * np.sqrt(do), initial=0.0))
         x, cur, lam = x + step, new, max(lam / LAMBDA_FACTOR, LAMBDA_MIN)
         if decrease <= ftol * max(cur.cost, 1e-300) or small_step or scaled < xtol_scaled:
             converged = True

@@ -105,7 +105,8 @@ def distorted_from_normalized(xy: ArrayLike, dist: ArrayLike) -> Array:
     return np.stack([xd, yd], axis=-1)
 
 
-def projection_from_camera_points(points_cam: ArrayLike, camera: Intrinsics, *, jacobian: bool = False) -> Projection:
+def projection_from_camera_points(points_cam: ArrayLike, camera: Intrinsics, *, jacobian: bool = False,
+                                  intrinsics_jacobian: bool = False) -> Projection:
     """Pixels of camera-frame points through the pinhole and the distortion, with their closed-form Jacobian.
 
     Parameters
@@ -115,13 +116,15 @@ def projection_from_camera_points(points_cam: ArrayLike, camera: Intrinsics, *, 
     camera : Intrinsics or PinholeCamera
         Anything with ``fx, fy, cx, cy`` (px) and ``dist`` (k1, k2, p1, p2, k3).
     jacobian : bool
-        Also return the derivatives with respect to the point and to the intrinsics.
+        Also return the derivatives with respect to the point.
+    intrinsics_jacobian : bool
+        Also return the derivatives with respect to the intrinsics (only where they are estimated: a cost).
 
     Returns
     -------
     Projection
-        ``uv`` (..., 2) px; with `jacobian`, ``d_point`` (..., 2, 3) = ∂uv/∂p (px per mm) and
-        ``d_intrinsics`` (..., 2, 9) = ∂uv/∂(:data:`INTRINSIC_NAMES`); otherwise both None.
+        ``uv`` (..., 2) px; with `jacobian`, ``d_point`` (..., 2, 3) = ∂uv/∂p (px per mm); with
+        `intrinsics_jacobian`, ``d_intrinsics`` (..., 2, 9) = ∂uv/∂(:data:`INTRINSIC_NAMES`); None otherwise.
 
     References
     ----------
@@ -132,11 +135,27 @@ def projection_from_camera_points(points_cam: ArrayLike, camera: Intrinsics, *, 
     xy = pc[..., :2] / pc[..., 2:3]
     xy_d = distorted_from_normalized(xy, camera.dist)
     uv = xy_d * [camera.fx, camera.fy] + [camera.cx, camera.cy]
-    if not jacobian:
+    if not (jacobian or intrinsics_jacobian):
         return Projection(uv, None, None)
-    k1, k2, p1, p2, k3 = camera.dist
-    x, y, z = xy[..., 0], xy[..., 1], pc[..., 2]
+    x, y = xy[..., 0], xy[..., 1]
     r2 = x * x + y * y
+    d_point = _point_jacobian(x, y, r2, pc[..., 2], camera) if jacobian else None
+    if not intrinsics_jacobian:
+        return Projection(uv, d_point, None)
+    f = np.array([camera.fx, camera.fy])
+    d_k = np.zeros(x.shape + (2, 9))
+    d_k[..., 0, 0], d_k[..., 1, 1] = xy_d[..., 0], xy_d[..., 1]
+    d_k[..., 0, 2] = d_k[..., 1, 3] = 1.0
+    for col, term in ((4, r2), (5, r2**2), (8, r2**3)):  # k1, k2, k3: ∂(x_d, y_d) = (x, y)·r^(2j)
+        d_k[..., 0, col], d_k[..., 1, col] = f[0] * x * term, f[1] * y * term
+    d_k[..., 0, 6], d_k[..., 1, 6] = f[0] * 2 * x * y, f[1] * (r2 + 2 * y * y)  # p1
+    d_k[..., 0, 7], d_k[..., 1, 7] = f[0] * (r2 + 2 * x * x), f[1] * 2 * x * y  # p2
+    return Projection(uv, d_point, d_k)
+
+
+def _point_jacobian(x: Array, y: Array, r2: Array, z: Array, camera: Intrinsics) -> Array:
+    """∂uv/∂p (..., 2, 3) at normalized coordinates (x, y), r² = x² + y², depth z (mm)."""
+    k1, k2, p1, p2, k3 = camera.dist
     radial = 1 + k1 * r2 + k2 * r2**2 + k3 * r2**3
     slope = k1 + 2 * k2 * r2 + 3 * k3 * r2**2  # ∂radial/∂r²
     cross = 2 * x * y * slope + 2 * p1 * x + 2 * p2 * y  # ∂x_d/∂y = ∂y_d/∂x
@@ -148,15 +167,7 @@ def projection_from_camera_points(points_cam: ArrayLike, camera: Intrinsics, *, 
     d_point = np.empty(x.shape + (2, 3))  # times ∂(x, y)/∂p = [[1, 0, −x], [0, 1, −y]] / Z
     d_point[..., :2] = dd / z[..., None, None]
     d_point[..., 2] = -(d_point[..., 0] * x[..., None] + d_point[..., 1] * y[..., None])
-    f = np.array([camera.fx, camera.fy])
-    d_k = np.zeros(x.shape + (2, 9))
-    d_k[..., 0, 0], d_k[..., 1, 1] = xy_d[..., 0], xy_d[..., 1]
-    d_k[..., 0, 2] = d_k[..., 1, 3] = 1.0
-    for col, term in ((4, r2), (5, r2**2), (8, r2**3)):  # k1, k2, k3: ∂(x_d, y_d) = (x, y)·r^(2j)
-        d_k[..., 0, col], d_k[..., 1, col] = f[0] * x * term, f[1] * y * term
-    d_k[..., 0, 6], d_k[..., 1, 6] = f[0] * 2 * x * y, f[1] * (r2 + 2 * y * y)  # p1
-    d_k[..., 0, 7], d_k[..., 1, 7] = f[0] * (r2 + 2 * x * x), f[1] * 2 * x * y  # p2
-    return Projection(uv, d_point, d_k)
+    return d_point
 
 
 __all__ = ["INTRINSIC_NAMES", "Intrinsics", "Projection", "distorted_from_normalized", "projection_from_camera_points", "vector_from_intrinsics"]

@@ -35,7 +35,7 @@ def test_jacobian_with_respect_to_the_intrinsics_matches_finite_differences():
     def uv_of(k: np.ndarray) -> np.ndarray:
         return projection_from_camera_points(P, Intrinsics(*k[:4], tuple(k[4:]))).uv.ravel()
 
-    analytic = projection_from_camera_points(P, Intrinsics(*kappa[:4], tuple(kappa[4:])), jacobian=True).d_intrinsics
+    analytic = projection_from_camera_points(P, Intrinsics(*kappa[:4], tuple(kappa[4:])), intrinsics_jacobian=True).d_intrinsics
     assert analytic.shape == (len(P), 2, len(INTRINSIC_NAMES))
     numeric = approx_derivative(uv_of, kappa, method="3-point").reshape(len(P), 2, len(INTRINSIC_NAMES))
     # the distortion columns are ~1e3 px per unit, the focal ones ~0.3: 1e-6 relative to each column's largest entry

@@ -106,7 +106,7 @@ class _Model:
         q_base = self.pts @ B[:3, :3].T + B[:3, 3]  # (m, 3): the corners in the base frame
         q_grip = np.matmul(q_base[None] - (self.t_G + dp)[:, None, :], R_true)  # (n, m, 3): R_trueᵀ·(q − t_true)
         pc = q_grip @ X[:3, :3].T + X[:3, 3]
-        projection = projection_from_camera_points(pc, self.intrinsics(kappa), jacobian=jacobian)
+        projection = projection_from_camera_points(pc, self.intrinsics(kappa), jacobian=jacobian, intrinsics_jacobian=jacobian)
         return dict(X=X, B=B, R_base2grip=R_base2grip, q_base=q_base, q_grip=q_grip, pc=pc, projection=projection)
 
     def project(self, th: Array) -> Array:
