@@ -120,10 +120,11 @@ def _project_with_jacobian(camera: PinholeCamera, data: StackedViews, p: Array, 
 
 @dataclass(frozen=True)
 class _RobustNormalEquations(BlockNormalEquations):
-    """The normal equations of the robust cost, with the residuals (m,) and √H·J (m, p) they came from (for the result)."""
+    """The normal equations of the robust cost, with the residuals r (m,), Jacobian J (m, p) and curvature weights h (m,) they came from."""
 
     residuals: Array
-    weighted_jacobian: Array
+    jacobian: Array
+    curvature: Array
 
 
 #: Robust losses of the squared scaled residual z = (r / f_scale)², as scipy's: ρ(z), ρ'(z) and the curvature weight
@@ -190,12 +191,13 @@ def robust_levenberg_marquardt(fun_jac, x0: Array, *, loss: str, f_scale: float,
         p = J.shape[1]
         return _RobustNormalEquations(H_ss=(J * h[:, None]).T @ J, H_so=np.zeros((0, p, 0)), H_oo=np.zeros((0, 0, 0)), g_s=J.T @ (d * r),
                                       g_o=np.zeros((0, 0)), free_shared=np.ones(p, dtype=bool), free_own=np.zeros(0, dtype=bool),
-                                      cost=0.5 * f_scale**2 * float(np.sum(rho((r / f_scale) ** 2))), residuals=r,
-                                      weighted_jacobian=J * np.sqrt(h)[:, None])
+                                      cost=0.5 * f_scale**2 * float(np.sum(rho((r / f_scale) ** 2))), residuals=r, jacobian=J,
+                                      curvature=h)
 
     res = levenberg_marquardt(normal_equations, x0, step_from=lambda d_s, d_o: d_s, ftol=ftol, xtol=xtol, max_iterations=max_iter)
     at_minimum = res.normal_equations
-    return OptimizeResult(x=res.x, fun=at_minimum.residuals, jac=at_minimum.weighted_jacobian, cost=res.cost, nfev=res.evaluations,
+    jac = at_minimum.jacobian * np.sqrt(at_minimum.curvature)[:, None]
+    return OptimizeResult(x=res.x, fun=at_minimum.residuals, jac=jac, cost=res.cost, nfev=res.evaluations,
                           njev=res.evaluations, status=int(res.converged), message=res.message, success=res.converged)
 
 
