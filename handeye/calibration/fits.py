@@ -23,6 +23,7 @@ from collections.abc import Callable
 
 from ..core.transforms import inverse_of_checked, invert_transform
 from ..core.validation import POSE_ATOL, DegenerateMotionError, MethodRefused, check_transforms
+from .bundle import ba_reprojection_stacked
 from .estimators import ba_reprojection_points, calibrate_translation_design
 from .full_model import ba_full, board_pose_init, eye_to_hand_lever_arms, is_pure_translation
 from .observability import observability_report
@@ -123,7 +124,7 @@ def fit_ba_reprojection(problem: Problem, start: Fit | None = None) -> Fit:
     :func:`~handeye.calibration.estimators.ba_reprojection_points`), the target started at the first view's
     pose.  With a scale (the calibrate pipeline): the observability report first, the target started at its
     pose averaged over the views, and a soft-L1 loss beyond the scale
-    (:func:`handeye.realdata.bundle.ba_reprojection_stacked`).
+    (:func:`handeye.calibration.bundle.ba_reprojection_stacked`).
 
     Parameters
     ----------
@@ -160,8 +161,6 @@ def fit_ba_reprojection(problem: Problem, start: Fit | None = None) -> Fit:
         X, board, _ = ba_reprojection_points(image_points=image_points, object_points=object_points, camera=problem.camera,
                                              Ts_gripper2base=carriers, T_gripper2cam_init=X0, T_target2base_init=B0, check=False)
         return Fit(T_cam2mount=invert_transform(X), T_mount2cam=X, T_target2holder=board)
-    from ..realdata.bundle import ba_reprojection_stacked  # moves to handeye.calibration with issue 18's item 4
-
     carriers, report = _determined_carriers(problem, "ba_reprojection")
     T0, board0 = _park_start(problem, "ba_reprojection", report) if start is None else (start.T_cam2mount, start.T_target2holder)
     X, board, _ = ba_reprojection_stacked(image_points=image_points, object_points=object_points, camera=problem.camera,
