@@ -61,7 +61,7 @@ from .pipeline.corrections import (CORRECTION_QUANTILE, RobotCorrections, ViewCo
 from .pipeline.crossval import (CRITERIA, DEFAULT_CRITERION, MIN_ORIENTATIONS, OUTLIER_MADS, TIE_FRACTION, holdout_outliers,
                                 observability_warning, orientation_clusters, outlier_views, recommend, rotation_richness_warning)
 from .pipeline.fitting import (FULL_BA, ROBUST_BA, ROBUST_SCALE_PX, TargetPoints, evaluate, mean_transform, predicted_target2cam, solve,
-                               solve_full_model, target_points_for, target_poses_in_holder)
+                               solve_full_model, target_poses_in_holder)
 from .pipeline.measurement import DETECTION_THREADS, Intrinsics, Measurements, detect_views, intrinsics_for, measure_views
 from .pipeline import priors as _priors
 from .pipeline.priors import pixel_sigma_from_pnp, prior_warnings
@@ -103,5 +103,5 @@ __all__ = ["CONVENTION_FACTOR", "CORRECTION_QUANTILE", "CRITERIA", "CalibrationR
            "format_result", "full_fit_dof", "full_model_priors", "holdout_outliers", "interval_from", "intrinsics_for", "mean_transform",
            "measure_views", "method_names", "model_uncertainty", "observability_warning", "orientation_clusters", "outlier_views",
            "pixel_sigma_from_pnp", "pose_readings", "predicted_target2cam", "prior_warnings", "recommend", "robot_corrections",
-           "rotation_richness_warning", "sigma_disagreement", "sigma_multiplier", "solve", "solve_full_model", "target_points_for",
+           "rotation_richness_warning", "sigma_disagreement", "sigma_multiplier", "solve", "solve_full_model",
            "target_poses_in_holder", "tcp_corrections", "touch_warning", "uncertainty_from_bootstrap", "uncertainty_from_full_model"]

@@ -14,7 +14,6 @@ import numpy as np
 
 from ...calibration.full_model import FullModelFit, FullModelPriors
 from ...calibration.problem import Fit, Problem, TargetPoints, board_from_views
-from ...calibration.problem import target_points_for as _target_points_for_problem
 from ...calibration.registry import fit_method, method_spec
 from ...calibration.solvers import pose_spread
 from ...core.metrics import x_error
@@ -126,28 +125,6 @@ def solve_full_model(*, setup: str, Ts_gripper2base: Array, views: list[View], c
     return fit.T_cam2mount, fit.T_target2holder, fit.detail
 
 
-def target_points_for(views: list[View]) -> tuple[TargetPoints, list[Array]]:
-    """The target's points in the first view's order, and every view's image points (m, 2) in that order.
-
-    Parameters
-    ----------
-    views : list of View
-        Views with their image and target points.
-
-    Returns
-    -------
-    target : TargetPoints
-        The first view's target points, mm.
-    image_points : list of ndarray, shape (m, 2)
-        Every view's image points, px, in `target`'s order.
-    """
-    n = len(views)
-    problem = Problem(setup=setup_named("eye_in_hand"), Ts_gripper2base=np.tile(np.eye(4), (n, 1, 1)), Ts_target2cam=np.tile(np.eye(4), (n, 1, 1)),
-                      image_points=[v.image_points for v in views], object_points=[v.object_points for v in views],
-                      view_names=tuple(v.image for v in views))
-    return _target_points_for_problem(problem)
-
-
 def target_poses_in_holder(*, setup: str, Ts_gripper2base: Array, T_cam2mount: Array, Ts_target2cam: Array) -> Array:
     """The board in the frame where it is fixed, one per view: base (eye-in-hand) or gripper (eye-to-hand).
 
@@ -245,4 +222,4 @@ def evaluate(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View]
 
 
 __all__ = ["FULL_BA", "ROBUST_BA", "ROBUST_SCALE_PX", "TargetPoints", "board_from_views", "evaluate", "predicted_target2cam",
-           "mean_transform", "problem_from_views", "solve", "solve_full_model", "target_points_for", "target_poses_in_holder"]
+           "mean_transform", "problem_from_views", "solve", "solve_full_model", "target_poses_in_holder"]
