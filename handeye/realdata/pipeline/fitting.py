@@ -208,7 +208,9 @@ def evaluate(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View]
             held = fit_method(name, problem.subset([i for i in range(len(views)) if i != j]), start)
         except MethodRefused:
             px.append(np.nan), mm.append(np.nan), deg.append(np.nan)
+            out.holdout_T_cam2mount.append(None)
             continue
+        out.holdout_T_cam2mount.append(held.T_cam2mount)
         W_pred = predicted_target2cam(setup=setup, T_gripper2base=Ts_gripper2base[j], T_cam2mount=held.T_cam2mount,
                                       T_target2holder=held.T_target2holder)
         px.append(opencv.reprojection_rms(views[j].image_points, views[j].object_points, camera, W_pred))

@@ -29,6 +29,9 @@ WARNING_CODES = {
     "full-fit-chi2": "ba_full's whitened residuals exceed the χ² limit of its degrees of freedom",
     "robot-priors-misfit": "more than half the views need corrections beyond the declared arm: the priors do not fit",
     "holdout-outlier": "a view's held-out reprojection error is an outlier",
+    "views-dropped": "a few flagged views were dropped from the answer and every method refitted without them",
+    "flagged-most": "most views are flagged: the model, not the views, is at fault, and none was dropped",
+    "methods-disagree": "methods consistent with the data disagree by more than the reported interval",
     "sigma-disagreement": "the bootstrap's σ of ba_full exceeds its posterior σ by more than its scatter allows",
     "touch-sigma-missing": "the recommended method reads the touched origin, whose error is not in the bootstrap",
 }
@@ -83,7 +86,8 @@ class MethodResult:
     ``holdout_*``: RMS over the left-out views of the held-out reprojection RMS (px) and of the predicted board
     pose's distance (mm) and angle (deg) from the view's own PnP pose.  ``consistency_*``: the board's pose in its
     holder frame from every view under this answer, its RMS distance (mm) and RMS angle (deg) to their mean
-    (:func:`handeye.calibration.solvers.pose_spread`).  Mutable: :func:`~handeye.realdata.pipeline.fitting.evaluate`
+    (:func:`handeye.calibration.solvers.pose_spread`).  ``holdout_T_cam2mount``: each leave-one-out refit's answer (None
+    where declined), the jackknife's replicates (:mod:`~handeye.realdata.pipeline.disagreement`).  Mutable: :func:`~handeye.realdata.pipeline.fitting.evaluate`
     fills it in as it goes.
     """
 
@@ -97,6 +101,7 @@ class MethodResult:
     consistency_translation_mm: float | None = None
     consistency_rotation_deg: float | None = None
     holdout_per_view_px: list[float] = field(default_factory=list)
+    holdout_T_cam2mount: list[Array | None] = field(default_factory=list)
     fit: Any = None
 
 

@@ -51,6 +51,8 @@ class CalibrationResult:
     symmetry_summary : str
     robot_corrections : RobotCorrections or None
         ``ba_full``'s, when it ran.
+    disagreements : tuple of Disagreement
+        The consistent methods outside the interval (:func:`~handeye.realdata.pipeline.disagreement.disagreements`).
     """
 
     dataset: Dataset
@@ -67,6 +69,7 @@ class CalibrationResult:
     warning_records: tuple[WarningRecord, ...]
     symmetry_summary: str = ""
     robot_corrections: RobotCorrections | None = None
+    disagreements: tuple = ()
 
     @property
     def setup(self) -> str:
@@ -100,7 +103,7 @@ class CalibrationResult:
           ``robot_correction_flag``;
         * ``intrinsics`` (``fx``, ``fy``, ``cx``, ``cy``, ``dist``, ``source``, ``rms_px``), ``observability``
           (``classification``, ``summary``), ``conventions``, ``robot_corrections`` (:func:`corrections_json`, or
-          null), ``warnings`` (the messages).
+          null), ``disagreements`` (per method ``method``, ``axis``, ``difference``, ``half_width``), ``warnings``.
         """
         T = self.best.T_cam2mount
         q = Rotation.from_matrix(T[:3, :3]).as_quat(canonical=True)  # x, y, z, w with w ≥ 0 (q and -q: one rotation)
@@ -118,7 +121,7 @@ class CalibrationResult:
             "observability": {"classification": self.observability.classification, "summary": self.observability.summary},
             "conventions": conventions_json(self.conventions),
             "robot_corrections": None if self.robot_corrections is None else corrections_json(self.robot_corrections),
-            "warnings": self.warnings,
+            "disagreements": [g.to_dict() for g in self.disagreements], "warnings": self.warnings,
         }
 
 

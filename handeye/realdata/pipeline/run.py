@@ -8,6 +8,7 @@ the recommendation and the outlier views → the uncertainty → :class:`~handey
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -17,15 +18,20 @@ from ...calibration.registry import method_names as registered_methods
 from ...calibration.registry import method_spec
 from ...calibration.observability import observability_report
 from ...core.console import progress_bar
+from ...calibration.full_model import FullModelPriors
 from ...core.setups import setup_named
+from ...world.camera import PinholeCamera
 from ..dataset import Dataset
 from .bootstrap import touch_warning, uncertainty_from_bootstrap
 from .conventions import ConventionError, check_conventions, convention_message, forced_warning
-from .corrections import correction_warnings, robot_corrections
+from .bad_views import dropped_warning, flagged_views, mark_dropped, model_fault_warning, views_to_drop
+from .corrections import RobotCorrections, correction_warnings, robot_corrections
 from .crossval import CRITERIA, DEFAULT_CRITERION, holdout_outliers, observability_warning, recommend, rotation_richness_warning
+from .disagreement import disagreement_warning, disagreements
 from .fitting import FULL_BA, ROBUST_BA, evaluate
 from .measurement import measure_views
 from .priors import full_model_priors, prior_warnings
+from .records import MethodResult, View, WarningRecord
 from .report import CalibrationResult
 from .uncertainty import Uncertainty, interval_from, model_uncertainty, sigma_disagreement
 
@@ -113,26 +119,27 @@ def _stage_reporter(bar: Any) -> Callable[[str | None], None]:
     return stage
 
 
-def _calibrate_stages(dataset: Dataset, names: list[str], *, method: str, force: bool, rng: np.random.Generator, bootstrap: int,
-                      criterion: str, stage: Callable[[str | None], None]) -> CalibrationResult:
-    """:func:`calibrate_dataset` once its arguments are checked, telling `stage` each step as it starts."""
+@dataclass(frozen=True)
+class _Fitted:
+    """The methods on one set of views: their results, ``ba_full``'s corrections, the recommendation, the warnings."""
+
+    results: list[MethodResult]
+    corrections: RobotCorrections | None
+    priors: FullModelPriors
+    recommended: str
+    why: str
+    best: MethodResult
+    warnings: list[WarningRecord]
+
+
+def _fit_views(dataset: Dataset, names: list[str], used: list[View], G: np.ndarray, camera: PinholeCamera, *, method: str,
+               criterion: str, stage: Callable[[str | None], None], again: bool = False) -> _Fitted:
+    """Every method on `used` (robot poses `G`), cross-validated; ``ba_full``'s corrections; the recommendation; the views' flags set."""
     setup, touch = dataset.setup, dataset.p_touch_base_mm
-    measured = measure_views(dataset, stage=stage)
-    used, camera, G = measured.used, measured.camera, measured.Ts_gripper2base
-    warnings = list(measured.warnings)
-    stage("checking the conventions of the poses")
-    conventions = check_conventions(dataset, measured.views, camera)
-    if not conventions.declared_ok:
-        if not force:
-            raise ConventionError(convention_message(conventions, dataset))
-        warnings.append(forced_warning(conventions, dataset))
-    report = observability_report(Ts_gripper2base=setup_named(setup).carriers(G))
-    warnings += [w for w in (observability_warning(report), rotation_richness_warning(G, [v.image for v in used])) if w]
     priors = full_model_priors(dataset, used)  # ba_full's, and the full model's uncertainty whatever the method
-    warnings += prior_warnings(dataset)
-    results = []
+    results, warnings = [], []
     for m in names:
-        stage(f"{m} and its {len(used)} leave-one-out refits")
+        stage(f"{m} and its {len(used)} leave-one-out refits" + (" (without the flagged views)" if again else ""))
         results.append(evaluate(m, setup=setup, Ts_gripper2base=G, views=used, camera=camera, p_touch_base_mm=touch, priors=priors))
     stage(f"{FULL_BA}'s robot-pose corrections")
     full = next((m for m in results if m.name == FULL_BA), None)
@@ -151,6 +158,44 @@ def _calibrate_stages(dataset: Dataset, names: list[str], *, method: str, force:
     warnings += found
     for v in used:
         v.correction_flag, v.holdout_flag = correction_flags.get(v.image), holdout_flags.get(v.image)
+    return _Fitted(results=results, corrections=corrections, priors=priors, recommended=recommended, why=why, best=best, warnings=warnings)
+
+
+def _calibrate_stages(dataset: Dataset, names: list[str], *, method: str, force: bool, rng: np.random.Generator, bootstrap: int,
+                      criterion: str, stage: Callable[[str | None], None]) -> CalibrationResult:
+    """:func:`calibrate_dataset` once its arguments are checked, telling `stage` each step as it starts."""
+    setup, touch = dataset.setup, dataset.p_touch_base_mm
+    measured = measure_views(dataset, stage=stage)
+    used, camera, G = measured.used, measured.camera, measured.Ts_gripper2base
+    warnings = list(measured.warnings)
+    stage("checking the conventions of the poses")
+    conventions = check_conventions(dataset, measured.views, camera)
+    if not conventions.declared_ok:
+        if not force:
+            raise ConventionError(convention_message(conventions, dataset))
+        warnings.append(forced_warning(conventions, dataset))
+    report = observability_report(Ts_gripper2base=setup_named(setup).carriers(G))
+    warnings += [w for w in (observability_warning(report), rotation_richness_warning(G, [v.image for v in used])) if w]
+    warnings += prior_warnings(dataset)
+    first = _fit_views(dataset, names, used, G, camera, method=method, criterion=criterion, stage=stage)
+    flagged = flagged_views(used)
+    drop = views_to_drop(flagged, len(used), abandoned=first.corrections is not None and first.corrections.abandoned)
+    fitted = first
+    if drop:  # a few flagged views: out of the answer, every method refitted on the rest (their flags' warnings stay)
+        n_used, dropped = len(used), [used[k] for k in drop]
+        warnings += [w for w in first.warnings if w.code in ("robot-pose-flagged", "holdout-outlier")]
+        used, G = mark_dropped(used, drop), G[[k for k in range(n_used) if k not in drop]]
+        fitted = _fit_views(dataset, names, used, G, camera, method=method, criterion=criterion, stage=stage, again=True)
+        warnings.append(dropped_warning(dropped, n_used, first.best.T_cam2mount, fitted.best.T_cam2mount,
+                                        method_before=first.recommended, method_after=fitted.recommended))
+        warnings += fitted.warnings
+    else:
+        warnings += first.warnings
+        if flagged:
+            warnings.append(model_fault_warning([used[k] for k in flagged], len(used)))
+    results, corrections, priors, recommended, why, best = (fitted.results, fitted.corrections, fitted.priors, fitted.recommended,
+                                                            fitted.why, fitted.best)
+    full = next((m for m in results if m.name == FULL_BA), None)
     stage(f"the uncertainty ({bootstrap} bootstrap resamples of {recommended})")
     model = model_uncertainty(dataset, used, G, camera, priors, full=full)
     boot = uncertainty_from_bootstrap(recommended, setup=setup, Ts_gripper2base=G, views=used, camera=camera, T_ref=best.T_cam2mount,
@@ -161,11 +206,14 @@ def _calibrate_stages(dataset: Dataset, names: list[str], *, method: str, force:
     if recommended == FULL_BA:
         warnings += [w for w in (sigma_disagreement(model, boot),) if w]
     warnings += [w for w in (touch_warning(recommended, dataset),) if w]
+    disagreeing = disagreements(results, best, uncertainty.interval)
+    warnings += [w for w in (disagreement_warning(disagreeing, recommended, uncertainty.interval.probability),) if w]
     stage(None)
     return CalibrationResult(dataset=dataset, views=measured.views, camera=camera, intrinsics_source=measured.intrinsics_source,
                              intrinsics_rms_px=measured.intrinsics_rms_px, observability=report, conventions=conventions, methods=results,
                              recommended=recommended, why=why, uncertainty=uncertainty, warning_records=tuple(warnings),
-                             symmetry_summary=measured.symmetry_summary, robot_corrections=corrections)
+                             symmetry_summary=measured.symmetry_summary, robot_corrections=corrections,
+                             disagreements=tuple(disagreeing))
 
 
 __all__ = ["calibrate_dataset", "method_names"]
