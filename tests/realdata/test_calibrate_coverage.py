@@ -35,6 +35,7 @@ import pytest
 
 import handeye as he
 from handeye.realdata.calibrate import calibrate_dataset
+from handeye.realdata import simulated_world
 from handeye.realdata.dataset import load_dataset
 from handeye.realdata.simulated import KIND_VIEW_STEP, KINDS, read_truth, write_simulated_dataset
 
@@ -53,15 +54,29 @@ MAX_Z_RMS = 1.5
 #: Run k of a rotation kind takes its views from term DESIGN_STEP·k of the design's golden-angle sequence
 #: (``first_view``), so the runs sample the rendering's per-view errors too, not only the noise (see below).
 DESIGN_STEP = KIND_VIEW_STEP
+#: A weak design beside the five kinds (issue 19): the eye-in-hand chessboard kind with the target turned by
+#: WEAK_TILT_DEG instead of simulated_world.TILT_DEG (25°), so no two views are more than ~10° apart — the design
+#: where the methods disagree (Park, Daniilidis, Shah 2–6× ba_full's held-out error, their answers 1–18 of its
+#: intervals away, Tsai refused).  Measured (H, 5 runs of 10 views): the recommended answer's interval held the truth
+#: in every run (largest |error| / half-width 0.72): the methods that lie outside it are the wrong ones, so the interval
+#: is not widened to cover them; the disagreement is stated instead (pipeline/disagreement.py).
+WEAK_TILT_DEG = 5.0
+COVERAGE_KINDS = {**KINDS, "eye_in_hand-chessboard-weak-rotations": {**KINDS["eye_in_hand-chessboard-rotations"], "tilt_deg": WEAK_TILT_DEG}}
 
 
 def covered_runs(kind: dict, folder, *, n_seeds: int = N_SEEDS) -> list[dict]:
     """Per seeded run: the recommended method, its error, the interval and both σ (deg, mm per axis), whether it covers."""
     runs = []
     join = lambda u, a, b: None if u.get(a) is None else np.concatenate([u[a], u[b]])  # noqa: E731
+    kind = dict(kind)
+    tilt = kind.pop("tilt_deg", simulated_world.TILT_DEG)
     for k in range(n_seeds):
         design = {"first_view": DESIGN_STEP * k} if kind["design"] == "rotations" else {}
-        path = write_simulated_dataset(folder / f"seed{k}", rng=np.random.default_rng(SEED0 + k), **kind, **design)
+        saved, simulated_world.TILT_DEG = simulated_world.TILT_DEG, tilt  # the rotation design reads it as it draws the views
+        try:
+            path = write_simulated_dataset(folder / f"seed{k}", rng=np.random.default_rng(SEED0 + k), **kind, **design)
+        finally:
+            simulated_world.TILT_DEG = saved
         truth = read_truth(path)
         result = calibrate_dataset(load_dataset(path), rng=np.random.default_rng(SEED0 + k), bootstrap=BOOTSTRAP)
         key = "T_cam2gripper" if kind["setup"] == "eye_in_hand" else "T_cam2base"
@@ -89,7 +104,7 @@ _RUNS: dict[str, list[dict]] = {}
 def runs_of(name: str, tmp_path_factory) -> list[dict]:
     """The kind's runs, computed once for both tests."""
     if name not in _RUNS:
-        _RUNS[name] = covered_runs(KINDS[name], tmp_path_factory.mktemp(name))
+        _RUNS[name] = covered_runs(COVERAGE_KINDS[name], tmp_path_factory.mktemp(name))
     return _RUNS[name]
 
 
@@ -126,7 +141,7 @@ def _describe(runs: list[dict]) -> str:
 #: view once (a repeated view is a zero move) gave 10 of 10 (calibrate.uncertainty_from_bootstrap).
 
 
-@pytest.mark.parametrize("name", list(KINDS))
+@pytest.mark.parametrize("name", list(COVERAGE_KINDS))
 def test_truth_within_the_reported_interval_in_90_percent_of_runs(name, tmp_path_factory):
     runs = runs_of(name, tmp_path_factory)
     coverage = np.mean([r["covered"] for r in runs])
@@ -134,7 +149,7 @@ def test_truth_within_the_reported_interval_in_90_percent_of_runs(name, tmp_path
                                       f"{coverage:.0%} of {len(runs)} runs, expected ≥ {MIN_COVERAGE:.0%}\n{_describe(runs)}")
 
 
-@pytest.mark.parametrize("name", list(KINDS))
+@pytest.mark.parametrize("name", list(COVERAGE_KINDS))
 def test_reported_sigmas_are_not_inflated(name, tmp_path_factory):
     """RMS over runs and axes of error/σ ≥ :data:`MIN_Z_RMS`: the bootstrap's σ against the recommended answer's error,
     the full model's against ``ba_full``'s (the answer it describes)."""
@@ -147,7 +162,7 @@ def test_reported_sigmas_are_not_inflated(name, tmp_path_factory):
                                   f"{MIN_Z_RMS} (a σ twice too large gives ~0.5)\n{_describe(runs)}")
 
 
-@pytest.mark.parametrize("name", list(KINDS))
+@pytest.mark.parametrize("name", list(COVERAGE_KINDS))
 def test_reported_sigmas_are_not_too_small(name, tmp_path_factory):
     """RMS over runs and axes of error/σ ≤ :data:`MAX_Z_RMS` × a right σ's: 1 (full model), √(ν/(ν − 2)) (bootstrap, ν its median dof)."""
     runs = runs_of(name, tmp_path_factory)

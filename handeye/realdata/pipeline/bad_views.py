@@ -17,15 +17,15 @@ from ...core.validation import Array
 from .records import View, WarningRecord
 
 #: At most this share of the used views is dropped; more flagged views mean a model that does not fit (none dropped).
-#: Measured (H, issue 19): on simulated eye-in-hand and eye-to-hand sets of 10 views with one or two robot poses
-#: moved by 3 mm and 1°, exactly the moved views were flagged (1 or 2 of 10), and dropping them brought the answer's
-#: error from 0.8–8 mm to ≤ 0.35 mm (the interval still covering the truth).  With the arm 3× worse than declared
-#: (its [robot] figures a third of the truth), 1–5 of 10 views were flagged, none of them bad.  On the committed sets:
-#: the 10x10 Kinect set 15 of 15 flagged (the snooping abandoned, χ² 15× its limit: the camera model); the ChArUco
-#: eye-to-hand set 7 of 16 (6 robot poses moved by 3.9–14 mm / 0.55–1.15° and one held-out outlier) — corrections of a
-#: Franka arm of 1° are not a few bad poses but a model that does not fit (χ² 8.5× its limit).  A quarter separates
-#: the bad-pose runs (≤ 0.2) from the committed sets (≥ 0.44); a few flagged views of a poorly declared arm (≤ 0.25)
-#: are dropped with the rest of the answer intact.
+#: Measured (H, issue 19; 26 simulated sets of 10 views, seeds 2–9, eye-in-hand and eye-to-hand): with one or two
+#: robot poses moved by 3 mm and 1° the moved views were flagged every time (1–2 of 10, once with one held-out outlier
+#: beside them), and dropping them brought the answer's translation error from 2.4–14 mm to 0.07–0.38 mm, the
+#: interval still holding the truth; with the arm 3× worse than declared (its [robot] figures a third of the truth),
+#: 0–1 of 10 views were flagged and dropped, and the answer still covered.  So a few bad views are ≤ 20 % of them.
+#: The committed sets are far beyond: the 10x10 Kinect set 15 of 15 flagged (the snooping abandoned, χ² 14× its
+#: limit); the ChArUco eye-to-hand set 7 of 16 (44 %: six robot poses asking for 3.9–14 mm / 0.55–1.15° on a
+#: 0.1 mm arm, and a held-out outlier; χ² 8.6× its limit) — a model (arm figures, camera model, time stamps) that
+#: does not fit, which dropping views would hide.  A quarter lies between.
 MOST_FLAGGED_FRACTION = 0.25
 
 

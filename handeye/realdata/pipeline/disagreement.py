@@ -1,7 +1,9 @@
-"""Disagreement between the methods, stated: which methods consistent with the data lie outside the reported
-interval around the recommended answer, by how much, along which axis of X.
+"""Disagreement between the methods, stated: which methods consistent with the data differ from the recommended
+answer by more than their own scatter explains, by how much, along which axis of X, and whether the reported
+interval covers them.
 
-Owns :data:`CONSISTENT_FACTOR`, :func:`consistent_methods`, :func:`disagreements` and :func:`disagreement_warning`.
+Owns :data:`CONSISTENT_FACTOR`, :class:`Disagreement`, :func:`consistent_methods`, :func:`jackknife_difference`,
+:func:`disagreements` and :func:`disagreement_warning`.
 Rotations in degrees (about the axes of X's destination frame, :func:`handeye.core.metrics.x_error`), translations
 in mm.
 """
@@ -20,10 +22,15 @@ from .uncertainty import Interval, sigma_multiplier
 
 #: A method is consistent with the data when its held-out board-pose error is at most this multiple of the lowest.
 #: Measured (H, issue 19): on the committed 10x10 set the methods within 1.40× of ``ba_full`` (tsai, park, horaud,
-#: andreff, shah, ba_reprojection) are consistent, Li (5.1×) and Daniilidis (15.6×) far off; on the ChArUco eye-to-hand
-#: set every method is within 1.43×.  On 30 simulated sets of 10 views (good and weak designs, bad poses, an arm worse
-#: than declared) the methods other than Li were within 1.75× (one run 2.03×), Li at 3.2–7.7×.  Any factor between
-#: 1.75 and 3.2 separates the two groups; 2 sits between.
+#: andreff, shah, ba_reprojection) are consistent, Li (5.1×) and Daniilidis (15.6×) far off; on the ChArUco
+#: eye-to-hand set every method is within 1.43×.  On 25 simulated sets of 10 views with 25° turns (good designs, bad
+#: poses, an arm 3× worse than declared; eye-in-hand and eye-to-hand) every method but Li was within 2.8× of the lowest, Li at 3.0–25×.
+#: Whether they disagree is then their difference against its own jackknife σ (:func:`disagreements`), so the factor
+#: only keeps out methods that the held-out error already rejects.  Measured on 26 runs (15 with 25° turns, 11 with
+#: 5°: no two views > ~10° apart, Tsai refused): the warning fired once (an arm 3× worse on a weak design,
+#: ``ba_reprojection`` 4.4 mm along x at 4.3σ), and the recommended answer's 99.73 % interval held the truth in all
+#: 26 runs (largest |error| / half-width 1.00, on that same weak run), while the methods outside the interval had
+#: errors of 1–19 half-widths: the methods outside are the wrong ones, so the interval is not widened to cover them.
 CONSISTENT_FACTOR = 3.0
 AXES = ("about x", "about y", "about z", "along x", "along y", "along z")
 
