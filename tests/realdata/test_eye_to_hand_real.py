@@ -45,6 +45,8 @@ def test_calibrate_lands_near_the_sets_own_guess():
     # (the inverse, or the board's frame, lands metres away)
     assert np.degrees(np.linalg.norm(e[:3])) < 1.0 and np.linalg.norm(e[3:]) < 25.0
     # the board in the gripper across the views: 11.4 mm / 1.21° apart (measured). Six of the 16 robot poses need ~1°
-    # corrections under ba_full (flagged, and still in the answer: issue 19 decides what to do with such views)
+    # corrections under ba_full, and one view is a held-out outlier: 7 of 16 flagged, more than a few bad views
+    # (pipeline/bad_views.MOST_FLAGGED_FRACTION), so all stay in the answer and the model is blamed
     assert res.best.consistency_translation_mm < 15 and res.best.consistency_rotation_deg < 2.0
     assert sum(v.correction_flag is not None for v in res.views) >= 1
+    assert any(w.code == "flagged-most" for w in res.warning_records)

@@ -24,8 +24,9 @@ from .records import View, WarningRecord
 #: 0–1 of 10 views were flagged and dropped, and the answer still covered.  So a few bad views are ≤ 20 % of them.
 #: The committed sets are far beyond: the 10x10 Kinect set 15 of 15 flagged (the snooping abandoned, χ² 14× its
 #: limit); the ChArUco eye-to-hand set 7 of 16 (44 %: six robot poses asking for 3.9–14 mm / 0.55–1.15° on a
-#: 0.1 mm arm, and a held-out outlier; χ² 8.6× its limit) — a model (arm figures, camera model, time stamps) that
-#: does not fit, which dropping views would hide.  A quarter lies between.
+#: 0.1 mm arm, and a held-out outlier; χ² 8.6× its limit).  Refitted without those 7, the 9 left still fail the χ²
+#: test (4.4× its limit) and flag one more, and X moves by (2.6, −2.3, 1.5) mm, inside the all-views interval: a model
+#: (arm figures, camera model, time stamps) that does not fit, which dropping views would hide.  A quarter lies between.
 MOST_FLAGGED_FRACTION = 0.25
 
 

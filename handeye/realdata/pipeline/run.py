@@ -193,8 +193,9 @@ def _calibrate_stages(dataset: Dataset, names: list[str], *, method: str, force:
         warnings += first.warnings
         if flagged:
             warnings.append(model_fault_warning([used[k] for k in flagged], len(used)))
-    results, corrections, priors, recommended, why, best = (fitted.results, fitted.corrections, fitted.priors, fitted.recommended,
-                                                            fitted.why, fitted.best)
+    # the corrections shown are those the flags came from (a dropped view's among them); a refit's new flags are its warnings
+    corrections = first.corrections
+    results, priors, recommended, why, best = fitted.results, fitted.priors, fitted.recommended, fitted.why, fitted.best
     full = next((m for m in results if m.name == FULL_BA), None)
     stage(f"the uncertainty ({bootstrap} bootstrap resamples of {recommended})")
     model = model_uncertainty(dataset, used, G, camera, priors, full=full)
