@@ -55,7 +55,7 @@ def test_a_corrupted_robot_pose_is_out_of_the_answer(corrupted):
     assert n_used <= 9 and f"{n_used} of 10 views used" in text.splitlines()[0]  # the line is true
     assert f"  {bad}: dropped from the answer" in text  # listed among the views skipped, with its reason
     dropped = next(w for w in result.warning_records if w.code == "views-dropped")
-    assert bad in dropped.message and "refitted" in dropped.message
+    assert bad in dropped.message and "refitted" in dropped.message and "interval's half-width" in dropped.message
     # the answer without the bad view is far nearer the truth than the move dropping it made (measured: 0.13 mm
     # from the truth, the move ~3 mm) and within the interval
     e = he.x_error(estimate=result.best.T_cam2mount, truth=read_truth(path)["T_cam2gripper"])

@@ -14,7 +14,9 @@ import numpy as np
 
 from ...core.metrics import x_error
 from ...core.validation import Array
+from .disagreement import AXES
 from .records import View, WarningRecord
+from .uncertainty import Interval
 
 #: At most this share of the used views is dropped; more flagged views mean a model that does not fit (none dropped).
 #: Measured (H, issue 19; 26 simulated sets of 10 views, seeds 2–9, eye-in-hand and eye-to-hand): with one or two
@@ -92,7 +94,7 @@ def mark_dropped(used: list[View], drop: list[int]) -> list[View]:
     return [v for k, v in enumerate(used) if k not in drop]
 
 
-def dropped_warning(dropped: list[View], n_used: int, T_before: Array, T_after: Array, *, method_before: str,
+def dropped_warning(dropped: list[View], n_used: int, T_before: Array, T_after: Array, interval: Interval, *, method_before: str,
                     method_after: str) -> WarningRecord:
     """The warning that the flagged views were dropped and the methods refitted, with how far X moved.
 
@@ -104,6 +106,8 @@ def dropped_warning(dropped: list[View], n_used: int, T_before: Array, T_after: 
         How many views were used before.
     T_before, T_after : ndarray, shape (4, 4)
         The recommended answer ``T_cam2mount`` (mm) with all the views and without the dropped ones.
+    interval : Interval
+        The reported per-axis half-widths of the answer without them (deg, mm; None when not reported).
     method_before, method_after : str
         The methods recommended before and after.
 
@@ -118,9 +122,19 @@ def dropped_warning(dropped: list[View], n_used: int, T_before: Array, T_after: 
     via = method_after if method_before == method_after else f"{method_after} (with them: {method_before})"
     return WarningRecord("views-dropped", f"dropped from the answer {len(dropped)} of {n_used} views flagged above "
                          f"({', '.join(v.image for v in dropped)}), every method refitted on the {n_used - len(dropped)} left; "
-                         f"keeping them would move X ({via}) by {vec(trans, 2)} mm in x, y, z and {vec(rot, 3)}° about x, y, z",
+                         f"keeping them would move X ({via}) by {vec(trans, 2)} mm in x, y, z and {vec(rot, 3)}° about x, y, z"
+                         + _against(trans, rot, interval),
                          {"dropped": len(dropped), "views": n_used, "move_translation_mm": [float(x) for x in trans],
                           "move_rotation_deg": [float(x) for x in rot]})
+
+
+def _against(trans: Array, rot: Array, interval: Interval) -> str:
+    """How the move compares with the reported interval: the largest move in half-widths, and on which axis."""
+    if interval.rotation_deg is None or interval.translation_mm is None:
+        return ""
+    r = np.abs(np.concatenate([rot, trans])) / np.maximum(np.concatenate([interval.rotation_deg, interval.translation_mm]), 1e-12)
+    k = int(np.argmax(r))
+    return f" — {r[k]:.1f}× the {100 * interval.probability:.2f} % interval's half-width {AXES[k]}" + (", outside it" if r[k] > 1 else "")
 
 
 def model_fault_warning(flagged: list[View], n_used: int) -> WarningRecord:

@@ -186,8 +186,7 @@ def _calibrate_stages(dataset: Dataset, names: list[str], *, method: str, force:
         warnings += [w for w in first.warnings if w.code in ("robot-pose-flagged", "holdout-outlier")]
         used, G = mark_dropped(used, drop), G[[k for k in range(n_used) if k not in drop]]
         fitted = _fit_views(dataset, names, used, G, camera, method=method, criterion=criterion, stage=stage, again=True)
-        warnings.append(dropped_warning(dropped, n_used, first.best.T_cam2mount, fitted.best.T_cam2mount,
-                                        method_before=first.recommended, method_after=fitted.recommended))
+        at = len(warnings)  # the warning is made once the interval is known, and goes here
         warnings += fitted.warnings
     else:
         warnings += first.warnings
@@ -207,6 +206,9 @@ def _calibrate_stages(dataset: Dataset, names: list[str], *, method: str, force:
     if recommended == FULL_BA:
         warnings += [w for w in (sigma_disagreement(model, boot),) if w]
     warnings += [w for w in (touch_warning(recommended, dataset),) if w]
+    if drop:
+        warnings.insert(at, dropped_warning(dropped, n_used, first.best.T_cam2mount, fitted.best.T_cam2mount, uncertainty.interval,
+                                            method_before=first.recommended, method_after=fitted.recommended))
     disagreeing = disagreements(results, best, uncertainty.interval)
     warnings += [w for w in (disagreement_warning(disagreeing, recommended, uncertainty.interval.probability),) if w]
     stage(None)
