@@ -12,7 +12,7 @@ from scipy.spatial.transform import Rotation
 import handeye as he
 from handeye.realdata.calibrate import calibrate_dataset, format_result
 from handeye.realdata.dataset import load_dataset
-from handeye.realdata.pipeline.bad_views import MOST_FLAGGED_FRACTION, views_to_drop
+from handeye.realdata.pipeline.bad_views import MIN_VIEWS_LEFT, MOST_FLAGGED_FRACTION, views_to_drop
 from handeye.realdata.pipeline.disagreement import CONSISTENT_FACTOR, disagreement_warning, disagreements
 from handeye.realdata.pipeline.records import MethodResult
 from handeye.realdata.pipeline.uncertainty import Interval
@@ -30,7 +30,8 @@ def test_a_few_flagged_views_are_dropped_and_most_are_not():
     assert views_to_drop(list(range(few)), 12) == list(range(few))
     assert views_to_drop(list(range(few + 1)), 12) == []  # more than the share: the model, not the views
     assert views_to_drop([0], 10, abandoned=True) == []  # ba_full's snooping gave up: the priors do not fit
-    assert views_to_drop([0], 3) == []  # fewer than 3 would remain
+    assert views_to_drop([0], MIN_VIEWS_LEFT) == []  # too few would remain to cross-validate the refits
+    assert views_to_drop([0], MIN_VIEWS_LEFT + 1) == [0]
 
 
 @pytest.fixture(scope="module")

@@ -30,6 +30,9 @@ from .uncertainty import Interval
 #: test (4.4× its limit) and flag one more, and X moves by (2.6, −2.3, 1.5) mm, inside the all-views interval: a model
 #: (arm figures, camera model, time stamps) that does not fit, which dropping views would hide.  A quarter lies between.
 MOST_FLAGGED_FRACTION = 0.25
+#: Views are dropped only when at least this many remain: each leave-one-out refit then has 4 views (3 motions, two
+#: to determine X and one more), so the refitted methods can be cross-validated as the first fit was.
+MIN_VIEWS_LEFT = 5
 
 
 def flagged_views(used: list[View]) -> list[int]:
@@ -63,9 +66,9 @@ def views_to_drop(flagged: list[int], n_used: int, *, abandoned: bool = False) -
     Returns
     -------
     list of int
-        The indices to drop (empty when the share flagged exceeds :data:`MOST_FLAGGED_FRACTION`, or 3 views would not remain).
+        The indices to drop (empty when the share flagged exceeds :data:`MOST_FLAGGED_FRACTION`, or fewer than :data:`MIN_VIEWS_LEFT` would remain).
     """
-    if abandoned or not flagged or len(flagged) > MOST_FLAGGED_FRACTION * n_used or n_used - len(flagged) < 3:
+    if abandoned or not flagged or len(flagged) > MOST_FLAGGED_FRACTION * n_used or n_used - len(flagged) < MIN_VIEWS_LEFT:
         return []
     return list(flagged)
 
@@ -160,4 +163,4 @@ def model_fault_warning(flagged: list[View], n_used: int) -> WarningRecord:
                          {"flagged": len(flagged), "views": n_used, "limit_fraction": MOST_FLAGGED_FRACTION})
 
 
-__all__ = ["MOST_FLAGGED_FRACTION", "dropped_warning", "flagged_views", "mark_dropped", "model_fault_warning", "views_to_drop"]
+__all__ = ["MIN_VIEWS_LEFT", "MOST_FLAGGED_FRACTION", "dropped_warning", "flagged_views", "mark_dropped", "model_fault_warning", "views_to_drop"]
