@@ -23,6 +23,7 @@ WARNING_CODES = {
     "conventions-forced": "the declared reading of the poses fits far worse than another, and --force went on",
     "observability": "the motions do not determine X well (the observability report is not healthy)",
     "rotation-poor": "the views take few distinct orientations",
+    "weak-design": "the rotations between the views are too small to determine X's translation well",
     "robot-priors-nominal": "no [robot] figures declared: the package's nominal arm is assumed",
     "touch-sigma-nominal": "no [touch] sigma_mm declared: the nominal touch σ is assumed",
     "robot-pose-flagged": "ba_full's correction of one view's robot pose is beyond what the declared arm allows",

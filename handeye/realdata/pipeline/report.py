@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from .design import design_json, design_lines
 from ...core.console import WIDTH, fit_width
 from ...core.setups import setup_named
 from ...core.transforms import invert_transform
@@ -51,6 +52,9 @@ class CalibrationResult:
     symmetry_summary : str
     robot_corrections : RobotCorrections or None
         ``ba_full``'s, when it ran.
+    design : RotationContent or None
+        The rotation content of the views' motions and X's translation factor
+        (:func:`~handeye.calibration.design_strength.rotation_content_from_poses`).
     """
 
     dataset: Dataset
@@ -67,6 +71,7 @@ class CalibrationResult:
     warning_records: tuple[WarningRecord, ...]
     symmetry_summary: str = ""
     robot_corrections: RobotCorrections | None = None
+    design: Any = None
 
     @property
     def setup(self) -> str:
@@ -115,7 +120,8 @@ class CalibrationResult:
             "views": [view_json(v) for v in self.views],
             "intrinsics": {"fx": cam.fx, "fy": cam.fy, "cx": cam.cx, "cy": cam.cy, "dist": list(cam.dist), "source": self.intrinsics_source,
                            "rms_px": self.intrinsics_rms_px},
-            "observability": {"classification": self.observability.classification, "summary": self.observability.summary},
+            "observability": {"classification": self.observability.classification, "summary": self.observability.summary,
+                              **({} if self.design is None else {"rotation_content": design_json(self.design)})},
             "conventions": conventions_json(self.conventions),
             "robot_corrections": None if self.robot_corrections is None else corrections_json(self.robot_corrections),
             "warnings": self.warnings,
@@ -337,7 +343,7 @@ def format_result(result: CalibrationResult) -> str:
     lines = [f"handeye calibrate — {result.dataset.root.name}: {result.setup.replace('_', '-')}, {n_used} of {len(result.views)} views used",
              f"intrinsics ({result.intrinsics_source}): fx {result.camera.fx:.2f}, fy {result.camera.fy:.2f}, cx {result.camera.cx:.2f}, "
              f"cy {result.camera.cy:.2f}" + (f"; Zhang RMS {result.intrinsics_rms_px:.3f} px" if result.intrinsics_rms_px is not None else ""),
-             f"observability: {result.observability.summary}", "",
+             f"observability: {result.observability.summary}", *design_lines(result.design), "",
              f"{'method':16s} {'held-out px':>11s} {'held-out mm':>11s} {'held-out °':>10s} {'spread mm':>9s} {'spread °':>8s}"]
     f = lambda x, n=3: "—" if x is None or not np.isfinite(x) else f"{x:.{n}f}"  # noqa: E731
     for m in result.methods:

@@ -12,22 +12,41 @@ from typing import Any
 
 import numpy as np
 
+from ...calibration.design_strength import rotation_content_from_poses
 from ...calibration.names import METHODS, SOLVERS, TRANSLATION_METHODS
+from ...calibration.observability import observability_report
 from ...calibration.registry import method_names as registered_methods
 from ...calibration.registry import method_spec
-from ...calibration.observability import observability_report
 from ...core.console import progress_bar
 from ...core.setups import setup_named
 from ..dataset import Dataset
 from .bootstrap import touch_warning, uncertainty_from_bootstrap
-from .conventions import ConventionError, check_conventions, convention_message, forced_warning
+from .conventions import (
+    ConventionError,
+    check_conventions,
+    convention_message,
+    forced_warning,
+)
 from .corrections import correction_warnings, robot_corrections
-from .crossval import CRITERIA, DEFAULT_CRITERION, holdout_outliers, observability_warning, recommend, rotation_richness_warning
+from .crossval import (
+    CRITERIA,
+    DEFAULT_CRITERION,
+    holdout_outliers,
+    observability_warning,
+    recommend,
+    rotation_richness_warning,
+)
+from .design import design_warning
 from .fitting import FULL_BA, ROBUST_BA, evaluate
 from .measurement import measure_views
 from .priors import full_model_priors, prior_warnings
 from .report import CalibrationResult
-from .uncertainty import Uncertainty, interval_from, model_uncertainty, sigma_disagreement
+from .uncertainty import (
+    Uncertainty,
+    interval_from,
+    model_uncertainty,
+    sigma_disagreement,
+)
 
 
 def calibrate_dataset(dataset: Dataset, *, method: str = "auto", force: bool = False, rng: np.random.Generator,
@@ -127,7 +146,8 @@ def _calibrate_stages(dataset: Dataset, names: list[str], *, method: str, force:
             raise ConventionError(convention_message(conventions, dataset))
         warnings.append(forced_warning(conventions, dataset))
     report = observability_report(Ts_gripper2base=setup_named(setup).carriers(G))
-    warnings += [w for w in (observability_warning(report), rotation_richness_warning(G, [v.image for v in used])) if w]
+    design = rotation_content_from_poses(setup_named(setup).carriers(G))
+    warnings += [w for w in (observability_warning(report), design_warning(design), rotation_richness_warning(G, [v.image for v in used])) if w]
     priors = full_model_priors(dataset, used)  # ba_full's, and the full model's uncertainty whatever the method
     warnings += prior_warnings(dataset)
     results = []
@@ -165,7 +185,7 @@ def _calibrate_stages(dataset: Dataset, names: list[str], *, method: str, force:
     return CalibrationResult(dataset=dataset, views=measured.views, camera=camera, intrinsics_source=measured.intrinsics_source,
                              intrinsics_rms_px=measured.intrinsics_rms_px, observability=report, conventions=conventions, methods=results,
                              recommended=recommended, why=why, uncertainty=uncertainty, warning_records=tuple(warnings),
-                             symmetry_summary=measured.symmetry_summary, robot_corrections=corrections)
+                             symmetry_summary=measured.symmetry_summary, robot_corrections=corrections, design=design)
 
 
 __all__ = ["calibrate_dataset", "method_names"]
