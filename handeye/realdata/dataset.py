@@ -188,7 +188,8 @@ class Dataset:
         return [self.view_name(p) for p in self.images]
 
     def image_size(self) -> tuple[int, int]:
-        """(width, height) in pixels, the same for every image (read from the file headers with Pillow)."""
+        """(width, height) in pixels, the same for every image whose header reads (Pillow); an unreadable file is skipped
+        here and reported as a skipped view by the detection."""
         from PIL import Image, UnidentifiedImageError
 
         sizes = {}
@@ -196,9 +197,11 @@ class Dataset:
             try:
                 with Image.open(path) as image:
                     sizes[path] = image.size
-            except (OSError, UnidentifiedImageError) as exc:
-                raise DatasetError(f"{path}: cannot read the image: {exc}") from None
-        first = self.images[0]
+            except (OSError, UnidentifiedImageError):
+                continue
+        if not sizes:
+            raise DatasetError(f"{self.root}: cannot read any of the {len(self.images)} images (expected image files OpenCV and Pillow read)")
+        first = next(iter(sizes))
         for path, size in sizes.items():
             if size != sizes[first]:
                 raise DatasetError(f"{path}: expected every image to be {sizes[first][0]} × {sizes[first][1]} like {first.name}, "

@@ -269,6 +269,10 @@ def reprojection_rms(image_points: ArrayLike, object_points: ArrayLike, camera: 
     return float(np.sqrt(np.mean(np.sum((proj.reshape(-1, 2) - uv) ** 2, axis=1))))
 
 
+class UnreadableImage(ValueError):
+    """An image file OpenCV cannot decode (missing, empty, truncated or not an image)."""
+
+
 def read_gray(path: str | os.PathLike) -> np.ndarray:
     """An image file as 8-bit grayscale (``cv2.imread`` with ``IMREAD_GRAYSCALE``).
 
@@ -283,13 +287,13 @@ def read_gray(path: str | os.PathLike) -> np.ndarray:
 
     Raises
     ------
-    ValueError
-        Naming the path, if it is missing or not an image.
+    UnreadableImage
+        A ``ValueError`` naming the path, if it is missing or not an image.
     """
     cv2 = cv2_module()
     img = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
     if img is None:
-        raise ValueError(f"`path`: expected a readable image file, got {path} (missing or not an image)")
+        raise UnreadableImage(f"`path`: expected a readable image file, got {path} (missing or not an image)")
     return img
 
 

@@ -170,6 +170,20 @@ def test_a_view_without_the_target_is_skipped_with_its_reason(simulated, tmp_pat
     assert len(skipped) == 1 and "contrast" in skipped[0].reason
 
 
+@pytest.mark.parametrize("keep", [200, 0])  # a truncated PNG (its header survives, the pixels do not), an empty file
+def test_a_corrupt_image_is_a_skipped_view_with_its_reason(simulated, tmp_path, keep):
+    folder = tmp_path / "corrupt"
+    shutil.copytree(simulated, folder)
+    images = sorted((folder / "images").iterdir())
+    images[1].write_bytes(images[1].read_bytes()[:keep])
+    res = calibrate.calibrate_dataset(load_dataset(folder), rng=np.random.default_rng(0), bootstrap=5)
+    skipped = [v for v in res.views if not v.used]
+    assert [v.image for v in skipped] == [f"images/{images[1].name}"]
+    assert skipped[0].reason.startswith(f"unreadable image ({keep} bytes): OpenCV cannot decode it")
+    assert sum(v.used for v in res.views) == len(images) - 1 and res.best.T_cam2mount is not None
+    assert f"images/{images[1].name}" in calibrate.format_result(res)  # the console names it, with its reason
+
+
 def test_fewer_than_three_usable_views_is_an_error(simulated, tmp_path):
     folder = tmp_path / "few"
     shutil.copytree(simulated, folder)

@@ -27,7 +27,7 @@ DETECTION_THREADS = 2
 
 
 def detect_views(dataset: Dataset, target: Target, *, threads: int = DETECTION_THREADS) -> list[View]:
-    """Detect the target in every image, `threads` at a time; a view without it is kept with the reason.
+    """Detect the target in every image, `threads` at a time; a view without it, or unreadable, is kept with the reason.
 
     Parameters
     ----------
@@ -48,7 +48,13 @@ def detect_views(dataset: Dataset, target: Target, *, threads: int = DETECTION_T
 
     def one(path) -> View:
         name = dataset.view_name(path)  # relative to the data set's folder: unique, and the same in every report
-        det = opencv.detect_target(opencv.read_gray(path), target, name=name)
+        try:
+            image = opencv.read_gray(path)
+        except opencv.UnreadableImage:  # a corrupt file is one bad view, not a stopped run
+            size = path.stat().st_size if path.is_file() else 0
+            return View(image=name, used=False, reason=f"unreadable image ({size} bytes): OpenCV cannot decode it (corrupt, truncated "
+                                                       "or not an image); export it again or drop its row from the pose file")
+        det = opencv.detect_target(image, target, name=name)
         if det.found:
             return View(image=name, used=True, image_points=det.image_points, object_points=det.object_points)
         return View(image=name, used=False, reason=det.reason)
