@@ -14,7 +14,8 @@ from handeye.calibration.estimators import ba_reprojection_points, project
 from handeye.calibration.solvers import pose_spread
 from handeye.core.transforms import invert_transform, matrix_from_rotvec, rotvec_from_matrix, transform_from
 from handeye.calibration.bundle import StackedViews, _project_with_jacobian, ba_reprojection_stacked, left_jacobian
-from handeye.realdata.calibrate import View, target_points_for
+from handeye.calibration.problem import Problem, target_points_for
+from handeye.core.setups import EYE_IN_HAND
 from handeye.core.validation import DegenerateMotionError
 from handeye.world.camera import PinholeCamera
 
@@ -130,14 +131,18 @@ def test_target_points_put_every_view_in_the_first_views_order():
     P = np.column_stack([rng.uniform(0, 100, (12, 2)), np.zeros(12)])
     uv = rng.uniform(0, 500, (12, 2))
     perm = rng.permutation(12)
-    views = [View("a.png", True, image_points=uv, object_points=P), View("b.png", True, image_points=uv[perm], object_points=P[perm])]
-    board, image_points = target_points_for(views)
+
+    def problem(image_points, object_points, names):
+        poses = np.tile(np.eye(4), (len(names), 1, 1))
+        return Problem(setup=EYE_IN_HAND, Ts_gripper2base=poses, Ts_target2cam=poses, image_points=image_points, object_points=object_points,
+                       view_names=names)
+
+    board, image_points = target_points_for(problem([uv, uv[perm]], [P, P[perm]], ("a.png", "b.png")))
     np.testing.assert_array_equal(board.corners, P)
     np.testing.assert_allclose(board.centroid, P.mean(axis=0), atol=1e-12)
     np.testing.assert_array_equal(image_points[1], uv)  # the same image point for the same target point
-    partial = View("c.png", True, image_points=uv[:10], object_points=P[:10])
     with pytest.raises(DegenerateMotionError, match="view c.png: sees 10 target points, not the 12 of view a.png"):
-        target_points_for([views[0], partial])
+        target_points_for(problem([uv, uv[:10]], [P, P[:10]], ("a.png", "c.png")))
 
 
 def test_pose_spread_is_the_rms_distance_and_rms_angle_to_the_mean_pose():

@@ -43,7 +43,7 @@ def _corrections_lines(fake):
     result = SimpleNamespace(**vars(fake), to_dict=lambda: d, setup="eye_in_hand", dataset=SimpleNamespace(root=SimpleNamespace(name="set")),
                              intrinsics_source="given", camera=SimpleNamespace(fx=1.0, fy=1.0, cx=1.0, cy=1.0), intrinsics_rms_px=None,
                              observability=SimpleNamespace(summary="healthy"), methods=[best], why="park: asked for",
-                             recommended="park", warnings=[], uncertainty=unc)
+                             recommended="park", warnings=[], uncertainty=unc, design=None)
     return format_result(result).splitlines()
 
 
