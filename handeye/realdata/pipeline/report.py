@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from .design import design_json, design_lines
 from ...core.console import WIDTH, fit_width
 from ...core.setups import setup_named
 from ...core.transforms import invert_transform
@@ -51,8 +52,11 @@ class CalibrationResult:
     symmetry_summary : str
     robot_corrections : RobotCorrections or None
         ``ba_full``'s, when it ran.
+    design : RotationContent or None
+        The rotation content of the views' motions and X's translation factor
+        (:func:`~handeye.calibration.design_strength.rotation_content_from_poses`).
     disagreements : tuple of Disagreement
-        The consistent methods outside the interval (:func:`~handeye.realdata.pipeline.disagreement.disagreements`).
+        Consistent methods beyond their difference's σ (:func:`~handeye.realdata.pipeline.disagreement.disagreements`).
     """
 
     dataset: Dataset
@@ -69,6 +73,7 @@ class CalibrationResult:
     warning_records: tuple[WarningRecord, ...]
     symmetry_summary: str = ""
     robot_corrections: RobotCorrections | None = None
+    design: Any = None
     disagreements: tuple = ()
 
     @property
@@ -103,7 +108,7 @@ class CalibrationResult:
           ``robot_correction_flag``;
         * ``intrinsics`` (``fx``, ``fy``, ``cx``, ``cy``, ``dist``, ``source``, ``rms_px``), ``observability``
           (``classification``, ``summary``), ``conventions``, ``robot_corrections`` (:func:`corrections_json`, or
-          null), ``disagreements`` (per method ``method``, ``axis``, ``difference``, ``half_width``), ``warnings``.
+          null), ``disagreements`` (:meth:`Disagreement.to_dict`), ``warnings`` (the messages).
         """
         T = self.best.T_cam2mount
         q = Rotation.from_matrix(T[:3, :3]).as_quat(canonical=True)  # x, y, z, w with w ≥ 0 (q and -q: one rotation)
@@ -118,7 +123,8 @@ class CalibrationResult:
             "views": [view_json(v) for v in self.views],
             "intrinsics": {"fx": cam.fx, "fy": cam.fy, "cx": cam.cx, "cy": cam.cy, "dist": list(cam.dist), "source": self.intrinsics_source,
                            "rms_px": self.intrinsics_rms_px},
-            "observability": {"classification": self.observability.classification, "summary": self.observability.summary},
+            "observability": {"classification": self.observability.classification, "summary": self.observability.summary,
+                              **({} if self.design is None else {"rotation_content": design_json(self.design)})},
             "conventions": conventions_json(self.conventions),
             "robot_corrections": None if self.robot_corrections is None else corrections_json(self.robot_corrections),
             "disagreements": [g.to_dict() for g in self.disagreements], "warnings": self.warnings,
@@ -334,13 +340,11 @@ def format_result(result: CalibrationResult) -> str:
     str
         The text ``calibrate`` prints.
     """
-    d = result.to_dict()
-    key = setup_named(result.setup).hand_eye_names[0]
-    n_used = sum(v.used for v in result.views)
+    d, key, n_used = result.to_dict(), setup_named(result.setup).hand_eye_names[0], sum(v.used for v in result.views)
     lines = [f"handeye calibrate — {result.dataset.root.name}: {result.setup.replace('_', '-')}, {n_used} of {len(result.views)} views used",
              f"intrinsics ({result.intrinsics_source}): fx {result.camera.fx:.2f}, fy {result.camera.fy:.2f}, cx {result.camera.cx:.2f}, "
              f"cy {result.camera.cy:.2f}" + (f"; Zhang RMS {result.intrinsics_rms_px:.3f} px" if result.intrinsics_rms_px is not None else ""),
-             f"observability: {result.observability.summary}", "",
+             f"observability: {result.observability.summary}", *design_lines(result.design), "",
              f"{'method':16s} {'held-out px':>11s} {'held-out mm':>11s} {'held-out °':>10s} {'spread mm':>9s} {'spread °':>8s}"]
     f = lambda x, n=3: "—" if x is None or not np.isfinite(x) else f"{x:.{n}f}"  # noqa: E731
     for m in result.methods:
@@ -366,11 +370,9 @@ def format_result(result: CalibrationResult) -> str:
               (f"{100 * iv.probability:.2f} % per axis: rotation ±{fmt3(iv.rotation_deg)}°, translation ±{fmt3(iv.translation_mm)} mm "
                f"({iv.source}" + (f"; the bootstrap's σ has {b.dof:.1f} degrees of freedom" if b.dof is not None else "") + ")"
                if iv.rotation_deg is not None else f"{100 * iv.probability:.2f} % per axis: {iv.source}")]
-    rc = result.robot_corrections
-    if rc is not None:
-        lines += [""] + _corrections_lines(rc)
-    skipped = [v for v in result.views if not v.used]
-    if skipped:
+    if result.robot_corrections is not None:
+        lines += [""] + _corrections_lines(result.robot_corrections)
+    if skipped := [v for v in result.views if not v.used]:
         lines += ["", "views skipped:"] + [f"  {v.image}: {v.reason}" for v in skipped]
     if result.warnings:
         lines += ["", "warnings:"] + [f"  {w}" for w in result.warnings]
