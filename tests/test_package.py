@@ -34,7 +34,8 @@ def test_public_modules_without_a_short_name_are_few():
                 "experiments.noise_bounds", "calibration.consistency",
                 # calibrate's stages: handeye.realdata.calibrate is their public path
                 *(f"realdata.pipeline.{m}" for m in ("records", "measurement", "conventions", "fitting", "crossval", "priors", "corrections",
-                                                     "uncertainty", "bootstrap", "report", "run", "design")),
+                                                     "uncertainty", "bootstrap", "report", "run", "design", "bad_views",
+                                                     "disagreement")),
                 *(f"output.figures.{m}" for m in ("canvas", "style", "drawing", "paper", "study", "calibration", "schematic")),
                 "output.commands", "output.outputs", "output.book_pages", "output.book_links", "output.book_render",
                 "paper.constraints"}

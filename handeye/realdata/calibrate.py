@@ -53,6 +53,7 @@ from ..calibration.full_model import FullModelPriors
 from ..calibration.names import SOLVERS, TRANSLATION_METHODS
 from ..experiments.noise import RP_PER_SIGMA
 from .dataset import Dataset
+from .pipeline.bad_views import MOST_FLAGGED_FRACTION
 from .pipeline.bootstrap import bootstrap_dof, touch_warning, uncertainty_from_bootstrap
 from .pipeline.conventions import (CONVENTION_FACTOR, ConventionError, Conventions, Reading, check_conventions, convention_message, forced_warning,
                                    pose_readings)
@@ -60,6 +61,7 @@ from .pipeline.corrections import (CORRECTION_QUANTILE, RobotCorrections, ViewCo
                                    tcp_corrections)
 from .pipeline.crossval import (CRITERIA, DEFAULT_CRITERION, MIN_ORIENTATIONS, OUTLIER_MADS, TIE_FRACTION, holdout_outliers,
                                 observability_warning, orientation_clusters, outlier_views, recommend, rotation_richness_warning)
+from .pipeline.disagreement import CONSISTENT_FACTOR, Disagreement
 from .pipeline.fitting import (FULL_BA, ROBUST_BA, ROBUST_SCALE_PX, TargetPoints, evaluate, mean_transform, predicted_target2cam, solve,
                                solve_full_model, target_poses_in_holder)
 from .pipeline.measurement import DETECTION_THREADS, Intrinsics, Measurements, detect_views, intrinsics_for, measure_views
@@ -95,7 +97,7 @@ def full_model_priors(dataset: Dataset, views: list[View], warn: list[str] | Non
     return _priors.full_model_priors(dataset, views)
 
 
-__all__ = ["CONVENTION_FACTOR", "CORRECTION_QUANTILE", "CRITERIA", "CalibrationResult", "ConventionError", "Conventions", "DEFAULT_CRITERION",
+__all__ = ["CONSISTENT_FACTOR", "Disagreement", "MOST_FLAGGED_FRACTION", "CONVENTION_FACTOR", "CORRECTION_QUANTILE", "CRITERIA", "CalibrationResult", "ConventionError", "Conventions", "DEFAULT_CRITERION",
            "DETECTION_THREADS", "FULL_BA", "INTERVAL_PROBABILITY", "Interval", "Intrinsics", "MIN_ORIENTATIONS", "Measurements", "MethodResult",
            "OUTLIER_MADS", "ROBUST_BA", "Reading", "ROBUST_SCALE_PX", "RP_PER_SIGMA", "RobotCorrections", "SOLVERS", "Sigma", "TIE_FRACTION",
            "TRANSLATION_METHODS", "TargetPoints", "Uncertainty", "View", "ViewCorrection", "WARNING_CODES", "WarningRecord", "bootstrap_dof",
