@@ -349,14 +349,38 @@ def _refuse_if_undetermined(report: ObservabilityReport, method: str, rotation_o
     raise DegenerateMotionError(f"{method}: the poses cannot determine X: {reason}")
 
 
+def length_unit_of(hand: Array, W: Array) -> float:
+    """The length every solver's translations are divided by: the median norm of all input translations.
+
+    Andreff's, Daniilidis' and Li's linear systems weigh unitless rotation rows against translation rows:
+    OpenCV's answer depends on the unit (measured in :mod:`~handeye.calibration.registry`).  Divided by this
+    length the translations are O(1) in any unit and X scales with the inputs (×1000: the same X to rounding).
+
+    Parameters
+    ----------
+    hand : ndarray, shape (n, 4, 4)
+        The camera's carrier poses, any length unit.
+    W : ndarray, shape (n, 4, 4)
+        Target → camera, in the unit of `hand`.
+
+    Returns
+    -------
+    float
+        The median translation norm of both lists, in their unit (1 when it is 0 or not finite).
+    """
+    scale = float(np.median(np.linalg.norm(np.concatenate([hand[:, :3, 3], W[:, :3, 3]]), axis=1)))
+    return scale if np.isfinite(scale) and scale > 0 else 1.0
+
+
 def _solve(hand: Array, W: Array, method: str) -> Array:
-    """One OpenCV call; returns camera → (gripper or base) as a 4 × 4 (rows may hold NaN)."""
+    """One OpenCV call on translations in :func:`length_unit_of` units; camera → (gripper or base), 4 × 4, in the inputs' unit (rows may hold NaN)."""
+    unit = length_unit_of(hand, W)
     if method in opencv.HAND_EYE_METHODS:
-        R, t = opencv.hand_eye_raw(hand[:, :3, :3], hand[:, :3, 3], W[:, :3, :3], W[:, :3, 3], method)
-        return _assemble(R, t)
+        R, t = opencv.hand_eye_raw(hand[:, :3, :3], hand[:, :3, 3] / unit, W[:, :3, :3], W[:, :3, 3] / unit, method)
+        return _assemble(R, t * unit)
     inv = np.stack([inverse_of_checked(h) for h in hand])  # base2gripper (eye-in-hand) / gripper2base (eye-to-hand)
-    _, _, R, t = opencv.robot_world_raw(W[:, :3, :3], W[:, :3, 3], inv[:, :3, :3], inv[:, :3, 3], method)
-    T_fixed2cam = _assemble(R, t)  # gripper → cam (eye-in-hand) / base → cam (eye-to-hand)
+    _, _, R, t = opencv.robot_world_raw(W[:, :3, :3], W[:, :3, 3] / unit, inv[:, :3, :3], inv[:, :3, 3] / unit, method)
+    T_fixed2cam = _assemble(R, t * unit)  # gripper → cam (eye-in-hand) / base → cam (eye-to-hand)
     return _invert_keep_nan(T_fixed2cam)
 
 
@@ -367,7 +391,8 @@ def _assemble(R: Array, t: Array) -> Array:
     return T
 
 
-__all__ = ["calibrate_opencv", "calibrate_opencv_checked", "check_solved", "HandEyeSolution", "check_pose_pairs", "SETUPS", "MAX_UNIT_RATIO",
+__all__ = ["calibrate_opencv", "calibrate_opencv_checked", "check_solved", "HandEyeSolution", "check_pose_pairs", "length_unit_of", "SETUPS",
+           "MAX_UNIT_RATIO",
            # from handeye.calibration.consistency
            "board_consistency", "board_on_gripper_consistency", "ConsistencyCheck", "HandEyeConsistencyWarning", "MIXUPS",
            "CONSISTENCY_ROTATION_DEG", "CONSISTENCY_TRANSLATION_MM", "FAR_BETTER", "MIN_VIEWS_FOR_DIAGNOSIS", "CAMERA_OFFSET_RATIO",

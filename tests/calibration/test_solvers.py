@@ -155,3 +155,65 @@ def test_a_base_frame_near_the_tool_is_not_called_mixed_units(rng):
     Ws = np.stack([X @ he.invert_transform(G) @ board for G in Gs])
     sol = solvers.calibrate_opencv(Ts_gripper2base=Gs, Ts_target2cam=Ws, method="park")
     np.testing.assert_allclose(sol.T_gripper2cam, X, atol=1e-6)
+
+
+# ---------------------------------------------------------------- the length unit
+
+def _noisy_pairs(rng, setup, n=8):
+    """n views with rotations 25–60° and PnP-sized noise (0.2°, 0.5 mm on the camera poses): every solver has its own answer."""
+    A, B = random_transform(rng, scale_mm=200), random_transform(rng, scale_mm=500)  # X and the board (eye-in-hand), or the reverse
+    Gs = _rotation_poses(rng, n=n)
+    Ws = np.stack([A @ he.invert_transform(G) @ B if setup == "eye_in_hand" else B @ G @ A for G in Gs])
+    for W in Ws:
+        W[:3, :3] = W[:3, :3] @ he.matrix_from_rotvec(np.radians(0.2) * rng.standard_normal(3))
+        W[:3, 3] += rng.normal(0.0, 0.5, 3)
+    return Gs, Ws
+
+
+def _in_unit(Ts, k):
+    out = np.array(Ts, dtype=float, copy=True)
+    out[..., :3, 3] *= k
+    return out
+
+
+def _moved(T, T_ref):
+    """The rotation between two transforms (rad) and their translations' difference relative to `T_ref`'s."""
+    return float(np.linalg.norm(he.rotvec_from_matrix(T[:3, :3].T @ T_ref[:3, :3]))), float(np.linalg.norm(T[:3, 3] - T_ref[:3, 3]) / np.linalg.norm(T_ref[:3, 3]))
+
+
+# rounding through OpenCV's solvers moves X by ≤ 1.6e-15 rad and 2e-14 relative (measured on the registry's
+# designs); raw OpenCV moves Andreff, Daniilidis and Li by 3e-8–7e-6 rad and 1e-7–4e-5 relative (there; here
+# 2e-7–4e-7): 1e-9 tells them apart
+CLOSED_FORM_RTOL = 1e-9
+
+
+@pytest.mark.parametrize("setup", ["eye_in_hand", "eye_to_hand"])
+@pytest.mark.parametrize("method", observability.SOLVERS)
+def test_every_solver_gives_the_same_x_in_any_length_unit(method, setup, rng):
+    """Every input translation × 1000 (mm → µm): X's rotation and its translation (scaled back) unchanged.
+
+    Not × 1/1000: the inputs are mm, and the observability report's mm constants (the orbit's lever arm) see
+    metres as an orbit about one point, which Andreff and Li refuse."""
+    Gs, Ws = _noisy_pairs(rng, setup)
+    T = solvers.calibrate_opencv(Ts_gripper2base=Gs, Ts_target2cam=Ws, method=method, setup=setup, diagnose=False).T_cam2mount
+    T_um = solvers.calibrate_opencv(Ts_gripper2base=_in_unit(Gs, 1000.0), Ts_target2cam=_in_unit(Ws, 1000.0), method=method, setup=setup,
+                                    diagnose=False).T_cam2mount
+    angle, relative = _moved(_in_unit(T_um, 1e-3), T)
+    assert angle < CLOSED_FORM_RTOL and relative < CLOSED_FORM_RTOL, (angle, relative)
+
+
+@pytest.mark.parametrize("method", ["andreff", "daniilidis"])
+def test_raw_opencv_depends_on_the_unit_and_the_solver_is_opencv_in_the_median_translation_unit(method, rng):
+    """The test above could fail: raw OpenCV moves with the unit; the solver is OpenCV on translations / their median norm."""
+    Gs, Ws = _noisy_pairs(rng, "eye_in_hand")
+
+    def raw(k):
+        R, t = opencv.hand_eye_raw(Gs[:, :3, :3], Gs[:, :3, 3] * k, Ws[:, :3, :3], Ws[:, :3, 3] * k, method)
+        return he.transform_from(R=R, t=t / k)
+
+    angle, relative = _moved(raw(1000.0), raw(1.0))
+    assert angle > 10 * CLOSED_FORM_RTOL and relative > 10 * CLOSED_FORM_RTOL, (angle, relative)  # measured 2e-7–4e-7
+    unit = float(np.median(np.linalg.norm(np.concatenate([Gs[:, :3, 3], Ws[:, :3, 3]]), axis=1)))
+    assert solvers.length_unit_of(Gs, Ws) == unit
+    T = solvers.calibrate_opencv(Ts_gripper2base=Gs, Ts_target2cam=Ws, method=method, diagnose=False).T_cam2gripper
+    np.testing.assert_allclose(T, raw(1 / unit), rtol=0, atol=1e-12 * unit)
