@@ -8,7 +8,10 @@ An OpenCV user changes one line::
                                                          method="park")
 
 and gets the same numbers (the same OpenCV solver is called, through
-:func:`handeye.calibration.solvers.calibrate_opencv`), or an error that says what is wrong where OpenCV
+:func:`handeye.calibration.solvers.calibrate_opencv`, on the translations divided by their median norm and
+scaled back: Tsai's, Park's, Horaud's and Shah's to rounding; Andreff's, Daniilidis' and Li's, which raw
+depend on the length unit, now do not — their answers in mm are OpenCV's in a unit near the data's size,
+:func:`~handeye.calibration.solvers.length_unit_of`), or an error that says what is wrong where OpenCV
 returns an identity, NaN or a wrong answer: motions that cannot determine X, robot and camera
 translations in different units, pose lists inverted, swapped or from the other setup.  The result is
 OpenCV's direction, ``T_cam2gripper``; the paper's X is its inverse, ``T_gripper2cam``.

@@ -14,16 +14,30 @@ names stays :mod:`handeye.calibration.names` (the modules below the registry rea
 is built from it.  A method declines what it cannot handle with
 :class:`~handeye.core.validation.MethodRefused`; any other exception is a defect and propagates.
 
-``unit_sensitive`` was measured (tests/calibration/test_registry.py re-measures it): every translation of
-the input (poses, touch, board, the priors' mm) scaled by 1000, on five noisy trials (the nominal noise) of
-the 5-view rotation and translation designs, the answer's rotation compared and its translation divided by
-1000.  Tsai, Park, Horaud and Shah solve R from the rotations alone, then t linearly: their answers moved by
-0° and ≤ 5e-13 mm (rounding).  Andreff, Daniilidis and Li solve R and t in one linear system whose rows mix
-the two: theirs moved by up to 2.1e-6° / 8.1e-5 mm, 1.6e-6° / 3.8e-5 mm and 4.0e-4° / 0.011 mm — the unit
-weighs the rotation rows against the translation rows.  The paper's estimators moved by ≤ 3.5e-13° / 7e-12 mm;
-the bundle adjustments, which minimise pixels and stop on relative tolerances, by ≤ 4.2e-7° / 8.4e-6 mm
-(ba_translation), 2.0e-7° / 1.6e-6 mm (ba_reprojection) and 2.6e-9° / 5.3e-8 mm (ba_full): their stopping
-tolerances, not the unit.
+``unit_sensitive`` says whether a method's answer depends on the length unit; no built-in's does.  Measured
+(tests/calibration/test_registry.py re-measures the first trial): every length of the input — poses, touch,
+board, the priors' mm — × 1000 on five noisy trials (the nominal noise) of the 5-view rotation and translation
+designs, the answer's rotation compared and its translation divided by 1000.
+
+OpenCV's Andreff, Daniilidis and Li solve R and t in one linear system whose rows mix the two, so raw OpenCV
+weighs the rotation rows against the translation rows by the unit: × 1000 moved them by up to 2.1e-6° /
+8.1e-5 mm, 1.6e-6° / 3.8e-5 mm and 4.0e-4° / 0.011 mm; on a noisy orbit in mm (40 trials, nominal noise,
+10 views 30° apart) their RMS errors were 0.088° / 2.88 mm, 0.122° / 2.75 mm and 0.381° / 8.11 mm against
+0.048° / 1.72, 0.057° / 1.50 and 0.043° / 1.38 mm in metres (16 views 15° apart: 0.29° / 10.0, 0.29° / 7.6 and
+1.98° / 64.0 mm against 0.12° / 3.64, 0.15° / 3.84 and 0.11° / 3.14 mm).  So every OpenCV solver runs on
+translations divided by their median norm (:func:`~handeye.calibration.solvers.length_unit_of`) and scaled
+back, which gave 0.046° / 1.68, 0.052° / 1.42 and 0.042° / 1.34 mm (16 views: 0.12° / 3.61, 0.13° / 3.60 and
+0.11° / 3.07 mm): × 1000 now moves all seven by ≤ 9e-14° / 6e-12 mm (2e-14 relative: rounding), as it moved
+Tsai, Park, Horaud and Shah (R from the rotations alone, then t linearly) before.  The paper's estimators
+(paper, paper_polar, procrustes, centroid; closed form) move by ≤ 3.5e-13° / 7e-12 mm.
+
+The bundle adjustments minimise pixels, which do not depend on the unit, and move by where they stop:
+ba_translation by ≤ 4.2e-7° / 8.4e-6 mm (3e-8 relative: MINPACK's finite-difference Jacobian, √ε ≈ 1.5e-8
+relative; with its tolerances at 1e-15 instead of 1e-12 it moved by 7.5e-7° / 1.5e-5 mm, not less, and by
+the same with its damping scaled by the Jacobian), ba_reprojection by 2.9e-8° / 3.2e-7 mm (1e-9 relative: its step tolerance, ``xtol``
+1e-10 of ``|x|``, adds radians to mm) and ba_full by 3e-11° / 6e-10 mm (its steps are counted in posterior σ,
+which scale with the unit).  The package's Levenberg–Marquardt damps by the Hessian's diagonal (Marquardt's
+scaling); no damping or tolerance of the bundle adjustments is in mm.
 
 References
 ----------
@@ -165,7 +179,7 @@ _BUILTIN = [
                refuses="pure translations without the touch (the board's and the camera's positions trade off), motions that "
                        "determine neither R nor X, and views without their points, camera or priors"),
     *(MethodSpec(name, opencv_fit(name), "rotation", needs_touch=False, needs_rotations=True, needs_points=False, takes_start=False,
-                 unit_sensitive=name in ("andreff", "daniilidis", "li"),
+                 unit_sensitive=False,
                  refuses="motions the observability report finds cannot determine X for it (pure translations, rotations about "
                          "one axis" + ("; pose pairs outside its rotation window" if name == "tsai" else "")
                          + ("; concentric orbits, which break its linear system" if name in ("andreff", "li") else "")

@@ -7,7 +7,7 @@ import pytest
 
 import handeye as he
 from handeye import opencv
-from handeye.calibration import opencv_compat
+from handeye.calibration import opencv_compat, solvers
 from handeye.calibration.solvers import HandEyeConsistencyWarning
 from handeye.realdata.simulated import simulated_design
 
@@ -39,14 +39,20 @@ def _lists(G, W):
 
 @pytest.mark.parametrize("method", opencv.HAND_EYE_METHODS)
 def test_the_answer_is_opencvs(method, eye_in_hand, rng):
-    """On noisy data (where the methods differ), the result is cv2.calibrateHandEye's, shaped as cv2 shapes it."""
+    """On noisy data (where the methods differ), the result is cv2.calibrateHandEye's, shaped as cv2 shapes it:
+    on the translations divided by their median norm (then scaled back), which Tsai, Park and Horaud do not feel."""
     G, W, _ = eye_in_hand
     W = _noisy(W, rng)
     R, t = he.calibrate_hand_eye(*_lists(G, W), method=method)
-    R_cv, t_cv = opencv.hand_eye_raw(G[:, :3, :3], G[:, :3, 3], W[:, :3, :3], W[:, :3, 3], method)
+    unit = solvers.length_unit_of(G, W)
+    R_cv, t_cv = opencv.hand_eye_raw(G[:, :3, :3], G[:, :3, 3] / unit, W[:, :3, :3], W[:, :3, 3] / unit, method)
     assert R.shape == (3, 3) and t.shape == (3, 1)
     np.testing.assert_allclose(R, R_cv, rtol=0, atol=SAME)
-    np.testing.assert_allclose(t.ravel(), t_cv, rtol=0, atol=SAME)
+    np.testing.assert_allclose(t.ravel(), t_cv * unit, rtol=0, atol=SAME * unit)
+    if method in ("tsai", "park", "horaud"):  # the raw answer in mm, to rounding
+        R_mm, t_mm = opencv.hand_eye_raw(G[:, :3, :3], G[:, :3, 3], W[:, :3, :3], W[:, :3, 3], method)
+        np.testing.assert_allclose(R, R_mm, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(t.ravel(), t_mm, rtol=0, atol=1e-9)
 
 
 @pytest.mark.parametrize("method", opencv_compat.METHODS)

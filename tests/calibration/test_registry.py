@@ -11,13 +11,13 @@ from handeye.calibration import methods, names, registry
 from handeye.calibration.fits import opencv_fit
 from handeye.calibration.full_model import FullModelPriors, default_touches
 from handeye.calibration.problem import Fit, Problem
-from handeye.core.metrics import x_error
 from handeye.core.setups import EYE_IN_HAND, setup_named
-from handeye.core.transforms import invert_transforms
+from handeye.core.transforms import invert_transform, invert_transforms, rotvec_from_matrix
 from handeye.core.validation import MethodRefused
 from handeye.experiments import compare, designs, planning, planning_table, study
 from handeye.experiments.noise import NOMINAL, random_measurements
 from handeye.realdata import calibrate
+from handeye.vision import opencv
 from handeye.world.camera import Checkerboard, project_points
 from handeye.world.scene import paper_scene
 
@@ -58,7 +58,7 @@ def test_the_metadata_is_consistent():
             assert s.needs_rotations and not s.needs_touch, name
         if s.takes_start:  # the iterative methods reproject the points
             assert s.needs_points, name
-    assert [n for n in names.SOLVERS if registry.method_spec(n).unit_sensitive] == ["andreff", "daniilidis", "li"]
+    assert not [n for n in names.METHODS if registry.method_spec(n).unit_sensitive]  # OpenCV's solvers run in a unit of their own
 
 
 def test_an_unknown_name_or_a_second_entry_of_a_name_is_refused():
@@ -154,25 +154,46 @@ def _problem(d, m, k):
                    camera=m.camera, p_base_touched=m.p_base_touched * k, priors=pri)
 
 
+def _raw_daniilidis(problem, start=None):
+    """OpenCV's Daniilidis on the translations as given (what every solver ran before its unit was its own)."""
+    G, W = problem.Ts_gripper2base, problem.Ts_target2cam
+    R, t = opencv.hand_eye_raw(G[:, :3, :3], G[:, :3, 3], W[:, :3, :3], W[:, :3, 3], "daniilidis")
+    T_cam2gripper = np.eye(4)
+    T_cam2gripper[:3, :3], T_cam2gripper[:3, 3] = R, t
+    return Fit(T_cam2mount=T_cam2gripper, T_mount2cam=invert_transform(T_cam2gripper))
+
+
+# Rounding moves a closed-form answer by ≤ 6e-15 rad and 2.3e-14 relative (measured, all of OpenCV's seven and the
+# paper's estimators); raw OpenCV's Daniilidis by up to 2.8e-8 rad and 1.3e-7 relative (6.9e-8 on this trial).  The bundle adjustments stop
+# at their tolerances: measured ≤ 7.3e-9 rad / 2.8e-8 relative (ba_translation, at its finite-difference
+# Jacobian's √ε ≈ 1.5e-8), 5e-10 rad / 1.1e-9 (ba_reprojection, xtol 1e-10), 5e-13 / 2e-12 (ba_full): 1e-6 is
+# their bound, 30 × the largest (see the registry's docstring).
+CLOSED_FORM_RTOL, ITERATIVE_RTOL = 1e-9, 1e-6
+
+
 def test_unit_sensitive_says_whether_the_answer_moves_when_every_length_is_scaled():
-    # rounding moves a closed-form answer by ~1e-12 (deg, mm); the least-squares fits stop on relative
-    # tolerances (1e-10–1e-12 of the cost): measured ≤ 4.2e-7° / 8.4e-6 mm, so 1e-5 is their bound
+    """Every length × 1000: X's rotation (rad) and its translation / 1000 (relative) unchanged, but for a unit-sensitive method."""
     iterative = {"ba_translation", "ba_reprojection", "ba_full"}
+    raw = registry.MethodSpec("raw_daniilidis", _raw_daniilidis, "rotation", needs_touch=False, needs_rotations=True,
+                              needs_points=False, takes_start=False, unit_sensitive=True, refuses="what Daniilidis refuses",
+                              supports=registry.method_spec("daniilidis").supports)
     moved = {}
-    for d in (designs.rotation_design(SCENE, 5), designs.translation_design(SCENE, 5)):
-        m = random_measurements(d, NOMINAL, rng=np.random.default_rng([0, 7]))
-        for name in names.METHODS:
-            spec = registry.method_spec(name)
-            if not designs.supported_methods(d)[name][0]:
-                continue
-            e = x_error(estimate=_scaled(spec.fit(_problem(d, m, 1000.0)).T_mount2cam, 1e-3), truth=spec.fit(_problem(d, m, 1.0)).T_mount2cam)
-            moved[name] = max(np.degrees(np.linalg.norm(e[:3])), np.linalg.norm(e[3:]))
-    assert set(moved) == set(names.METHODS)
+    with registry.registered(raw):
+        for d in (designs.rotation_design(SCENE, 5), designs.translation_design(SCENE, 5)):
+            m = random_measurements(d, NOMINAL, rng=np.random.default_rng([0, 7]))
+            for name in registry.method_names():
+                spec = registry.method_spec(name)
+                if not designs.supported_methods(d)[name][0]:
+                    continue
+                X, X_k = spec.fit(_problem(d, m, 1.0)).T_mount2cam, _scaled(spec.fit(_problem(d, m, 1000.0)).T_mount2cam, 1e-3)
+                angle = np.linalg.norm(rotvec_from_matrix(X_k[:3, :3].T @ X[:3, :3]))
+                moved[name] = max(angle, np.linalg.norm(X_k[:3, 3] - X[:3, 3]) / np.linalg.norm(X[:3, 3]))
+    assert set(moved) == set(names.METHODS) | {"raw_daniilidis"}
     for name, x in moved.items():
-        if registry.method_spec(name).unit_sensitive:
-            assert x > 1e-8, (name, x)
+        if name == "raw_daniilidis":
+            assert x > 10 * CLOSED_FORM_RTOL, x  # the test tells a unit-sensitive method
         else:
-            assert x < (1e-5 if name in iterative else 1e-9), (name, x)
+            assert x < (ITERATIVE_RTOL if name in iterative else CLOSED_FORM_RTOL), (name, x)
 
 
 # ---------------------------------------------------------------- calibrate's adapter
