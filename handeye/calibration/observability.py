@@ -18,7 +18,8 @@ the gripper frame is fixed by every gripper motion (``R·c + t = c``), the camer
 systems gain a null vector: the scale of the stacked rotation unknowns traded against a
 translation along the direction of that point.  OpenCV's ``solve(…, DECOMP_SVD)``
 returns the minimum-norm member of the family, so on exact data the translation is wrong (by
-108 mm along ``R_cam2gripper·c_cam`` for Andreff in the paper's scene) and with noise the
+108 mm along ``R_cam2gripper·c_cam`` for Andreff in the paper's scene in mm, 966 mm in the solvers'
+unit, :func:`~handeye.calibration.solvers.length_unit_of`: the norm depends on the unit) and with noise the
 rotation scale can reach zero ("determinant(R) is null").  Tsai, Park, Horaud, Daniilidis and
 Shah solve the rotation first and are exact.  :func:`orbit_conditioning` measures how nearly the
 motions share a fixed point.

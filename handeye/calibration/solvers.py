@@ -219,8 +219,8 @@ def calibrate_opencv(
     rotation_only : bool
         Ask for the rotation only (e.g. Andreff on pure translations); the translation is NaN.
     check : bool
-        Refuse designs the observability report says cannot be solved (default).  ``check=False``
-        returns OpenCV's raw answer whatever it is — for demonstrating what OpenCV does.
+        Refuse designs the observability report says cannot be solved (default).  ``check=False`` returns
+        OpenCV's answer whatever it is (on translations in :func:`length_unit_of`, as always): what OpenCV does.
     diagnose : bool
         After solving, check the lists' self-consistency and, if they do not fit, try the common
         mix-ups and warn (default).  ``diagnose=False`` skips it (``consistency`` is None): for callers

@@ -8,6 +8,7 @@ import pytest
 import handeye as he
 from handeye.calibration import observability, solvers
 from handeye.calibration.names import SOLVERS
+from handeye.vision import opencv
 from handeye.experiments.designs import concentric_orbit_design, rotation_design
 from handeye.world.scene import paper_scene
 
@@ -105,19 +106,37 @@ def test_the_threshold(side, flagged):
     assert all(r.support[m][0] for m in SOLVERS if m not in LINEAR)
 
 
+def _andreff_minimum_norm_miss(c_cam, T_cam2gripper, unit):
+    """How far the minimum-norm member of Andreff's family misses t on a concentric orbit, in `unit` (mm, or the solver's).
+
+    The orbit's centre is fixed in the camera (c_cam) and the gripper (c_g = R c_cam + t): every (αR, c_g − αR c_cam)
+    solves the linear system; the least-squares solution minimises 3α² + |c_g − αR c_cam|² / unit², and OpenCV
+    then normalises αR to R, keeping the translation: it misses t by (1 − α)·|c_cam| along R c_cam.
+    """
+    R, t = T_cam2gripper[:3, :3], T_cam2gripper[:3, 3]
+    alpha = (R @ c_cam + t) @ (R @ c_cam) / (3 * unit**2 + c_cam @ c_cam)
+    return (1 - alpha) * np.linalg.norm(c_cam)
+
+
 @pytest.mark.parametrize("n_images", [3, 6, 10])
 def test_andreff_on_the_concentric_orbit_misses_t_by_108_mm_along_r_c(scene, n_images):
-    """Regression (the compare issue): the minimum-norm member of Andreff's one-parameter family, on exact data."""
+    """Regression (the compare issue): the minimum-norm member of Andreff's one-parameter family, on exact data:
+    108.06 mm off raw in mm; the solver, in the translations' median norm, takes another member (962–966 mm off)."""
     d = concentric_orbit_design(scene, n_images)
     Ws = d.Ts_target2cam
     c_cam = Ws[0, :3, :3] @ d.board.centroid + Ws[0, :3, 3]  # the same in every view
     np.testing.assert_allclose(Ws[:, :3, :3] @ d.board.centroid + Ws[:, :3, 3], np.tile(c_cam, (n_images, 1)), atol=1e-9)
-    raw = solvers.calibrate_opencv(Ts_gripper2base=d.Ts_gripper2base, Ts_target2cam=Ws, method="andreff", check=False)
     truth = he.invert_transform(d.T_gripper2cam)  # T_cam2gripper
+    direction = truth[:3, :3] @ c_cam / np.linalg.norm(c_cam)
+    G = d.Ts_gripper2base
+    R_mm, t_mm = opencv.hand_eye_raw(G[:, :3, :3], G[:, :3, 3], Ws[:, :3, :3], Ws[:, :3, 3], "andreff")
+    assert np.linalg.norm(t_mm - truth[:3, 3]) == pytest.approx(108.06, abs=0.01)
+    assert _andreff_minimum_norm_miss(c_cam, truth, 1.0) == pytest.approx(108.06, abs=0.01)
+    raw = solvers.calibrate_opencv(Ts_gripper2base=G, Ts_target2cam=Ws, method="andreff", check=False)
     np.testing.assert_allclose(raw.T_cam2gripper[:3, :3], truth[:3, :3], atol=1e-9)  # R is right
     dt = raw.T_cam2gripper[:3, 3] - truth[:3, 3]
-    direction = truth[:3, :3] @ c_cam / np.linalg.norm(c_cam)
-    assert np.linalg.norm(dt) == pytest.approx(108.06, abs=0.01)
+    unit = solvers.length_unit_of(G, Ws)
+    assert np.linalg.norm(dt) == pytest.approx(_andreff_minimum_norm_miss(c_cam, truth, unit), rel=1e-9)
     np.testing.assert_allclose(dt / np.linalg.norm(dt), direction, atol=1e-9)
     with pytest.raises(he.DegenerateMotionError, match="every view orbits one point.*Andreff's linear system trades the scale of R"):
         solvers.calibrate_opencv(Ts_gripper2base=d.Ts_gripper2base, Ts_target2cam=Ws, method="andreff")

@@ -50,7 +50,9 @@ def test_raw_monte_carlo_concentric_orbit_with_pixel_noise_breaks_andreff(scene)
     assert "determinant(R) is null" in rows["andreff"]["raises"]
     assert rows["andreff"]["translation_rms_mm"] is None
     assert rows["park"]["failures"] == 0 and rows["park"]["translation_rms_mm"] < 30.0
-    assert rows["li"]["translation_median_mm"] > 500.0  # off by ~1 m where it runs
+    # in the translations' median norm Li's normalisation fails on the orbit (164 of 200 trials at notebook 07's
+    # 200; off by 1.19 m median where it runs; in mm it failed 29 of 200 and was off by ~1.2 m)
+    assert rows["li"]["failures"] == 8 and "determinant(R) is null" in rows["li"]["raises"]
 
 
 @pytest.mark.parametrize("trials", [0, 2.5, True])
