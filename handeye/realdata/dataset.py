@@ -156,6 +156,9 @@ class Dataset:
         ``[robot] repeatability_mm``: the arm's published ISO 9283 repeatability RP, mm (None: not declared).
     jitter_deg : float or None
         ``[robot] jitter_deg``: 1σ per axis of a reported pose's orientation error, degrees (None: not declared).
+    pose_values : ndarray, shape (n, k), or None
+        The pose file's numbers per view, in the views' order, as written (None: a data set built in code); the
+        convention check reads them every other way a user might have meant (:mod:`handeye.realdata.row_readings`).
     """
 
     root: Path
@@ -170,6 +173,7 @@ class Dataset:
     touch_sigma_mm: float | None = None
     repeatability_mm: float | None = None
     jitter_deg: float | None = None
+    pose_values: Array | None = None
 
     @property
     def n_views(self) -> int:
@@ -290,9 +294,9 @@ def load_dataset(folder: str | os.PathLike) -> Dataset:
     target = _target_from_table(top.table("target"))
     camera_table = top.table("camera")
     camera = None if camera_table is None else _camera_from_table(camera_table, root)
-    images, Ts_gripper2base, declared = poses_from_table(top.table("poses"), root)
+    images, Ts_gripper2base, declared, pose_values = poses_from_table(top.table("poses"), root)
     order = sorted(range(len(images)), key=lambda k: natural_key(view_name_of(images[k], root)))  # stable: names are unique
-    images, Ts_gripper2base = [images[k] for k in order], Ts_gripper2base[order]
+    images, Ts_gripper2base, pose_values = [images[k] for k in order], Ts_gripper2base[order], pose_values[order]
     touch = top.table("touch")
     p_touch, touch_sigma = None, None
     if touch is not None:
@@ -315,6 +319,7 @@ def load_dataset(folder: str | os.PathLike) -> Dataset:
                                        f"({'the ISO 9283 repeatability, mm' if key == 'repeatability_mm' else '1σ per axis, degrees'}), "
                                        f"{robot.got(arm[key])}")
     Ts_gripper2base.setflags(write=False)
+    pose_values.setflags(write=False)
     return Dataset(root=root, setup=setup, target=target, camera=camera, images=tuple(images),
                    Ts_gripper2base=Ts_gripper2base, declared=declared, p_touch_base_mm=p_touch, description=description,
-                   touch_sigma_mm=touch_sigma, **arm)
+                   touch_sigma_mm=touch_sigma, pose_values=pose_values, **arm)

@@ -122,8 +122,8 @@ def _is_number(cell: str) -> bool:
     return True
 
 
-def _poses_from_file(path: Path, root: Path, *, options: dict, with_images: bool, where_file: str) -> tuple[list[Path], list[Array]]:
-    """Image paths (if the file has an image column) and transforms in mm as the file declares them."""
+def _poses_from_file(path: Path, root: Path, *, options: dict, with_images: bool, where_file: str) -> tuple[list[Path], list[Array], list[list[float]]]:
+    """Image paths (if the file has an image column), transforms in mm as the file declares them, and the rows' numbers."""
     records = _pose_records(path, where_file)
     fmt = options["format"]
     columns = (["image"] if with_images else []) + list(POSE_COLUMNS[fmt])
@@ -136,7 +136,7 @@ def _poses_from_file(path: Path, root: Path, *, options: dict, with_images: bool
     if len(header) != len(columns):
         raise DatasetError(f"{path}: line {header_line} (header): expected {len(columns)} columns for format {fmt!r} "
                            f"({expected_names}), got {len(header)}: {header}")
-    images, Ts, seen = [], [], {}
+    images, Ts, rows, seen = [], [], [], {}
     for row, (line, cells) in enumerate(records[1:], 1):
         where = f"{path}: row {row} (line {line})"
         if len(cells) != len(columns):
@@ -161,10 +161,11 @@ def _poses_from_file(path: Path, root: Path, *, options: dict, with_images: bool
             raise DatasetError(f"{where}: expected a translation within {MAX_REACH_MM / 1000:g} m of the base, got "
                                f"{reach / 1000:.4g} m with unit = {options['unit']!r} — is the file in mm?")
         Ts.append(T)
-    return images, Ts
+        rows.append(values)
+    return images, Ts, rows
 
 
-def poses_from_table(t: Table, root: Path) -> tuple[list[Path], Array, dict]:
+def poses_from_table(t: Table, root: Path) -> tuple[list[Path], Array, dict, Array]:
     """Images and robot poses of a data set, from its ``[poses]`` table and the pose file it names.
 
     Parameters
@@ -182,6 +183,9 @@ def poses_from_table(t: Table, root: Path) -> tuple[list[Path], Array, dict]:
         The poses as gripper → base transforms in mm (inverted when the file holds base2gripper); n ≥ 3.
     declared : dict
         What the table said: ``file``, ``format``, ``unit``, ``frame``, ``angles``, ``euler`` (None when unused).
+    values : ndarray, shape (n, k)
+        The pose file's numbers, one row per view in the order of `images`, as written (the columns of
+        ``POSE_COLUMNS[format]``): what :mod:`handeye.realdata.row_readings` reads other ways.
 
     Raises
     ------
@@ -209,7 +213,7 @@ def poses_from_table(t: Table, root: Path) -> tuple[list[Path], Array, dict]:
     frame = t.enum("frame", FRAMES)
     rel = t.string("file")
     listed = _listed_images(t, root)
-    images, Ts = _poses_from_file(root / rel, root, options=options, with_images=listed is None, where_file=t.where("file"))
+    images, Ts, rows = _poses_from_file(root / rel, root, options=options, with_images=listed is None, where_file=t.where("file"))
     if listed is not None:
         if len(listed) != len(Ts):
             raise DatasetError(f"{root / rel}: expected one pose row per listed image ({len(listed)} from {t.where('images')}), "
@@ -222,4 +226,4 @@ def poses_from_table(t: Table, root: Path) -> tuple[list[Path], Array, dict]:
         Ts_arr = np.array([invert_transform(T) for T in Ts_arr])
     declared = {"file": rel, "format": fmt, "unit": options["unit"], "frame": frame,
                 "angles": options["angles"] if fmt in ANGLE_FORMATS else None, "euler": options["euler"]}
-    return images, Ts_arr, declared
+    return images, Ts_arr, declared, np.array(rows)

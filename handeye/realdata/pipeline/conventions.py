@@ -8,7 +8,7 @@ Owns the readings a user might have meant (:func:`pose_readings`), their board-i
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -18,6 +18,9 @@ from ...core.transforms import invert_transforms
 from ...core.validation import Array, MethodRefused
 from ...world.camera import PinholeCamera
 from ..dataset import Dataset
+from ..pose_rows import UNIT_SCALES_MM
+from ..row_readings import (PoseReading, declared_reading, frame_and_unit_readings_of, relative_angles, rotation_readings_of,
+                            rotations_from_values, transforms_from_values)
 from .fitting import solve, target_poses_in_holder
 from .records import JsonReadable, View, WarningRecord
 
@@ -25,6 +28,12 @@ from .records import JsonReadable, View, WarningRecord
 #: scatter over its tolerance) is at least this many times smaller — a wrong convention or unit moves the
 #: board-in-base scatter from a few mm to hundreds, a factor of ~100, while noise moves it by < 2×.
 CONVENTION_FACTOR = 5.0
+#: Rotation readings kept for the board test: mismatch within this factor of the best one's ...
+ANGLE_KEEP_FACTOR = 3.0
+#: ... plus this (deg).
+ANGLE_KEEP_FLOOR_DEG = 0.5
+#: At most this many rotation readings besides the declared one are solved (each in 2 frames × 2 units).
+MAX_ROTATIONS_KEPT = 24
 
 
 class ConventionError(ValueError):
@@ -43,12 +52,15 @@ class Reading(JsonReadable):
         The larger scatter over its tolerance (None when refused).
     refused : str or None
         The solver's refusal.
+    angle_deg : float or None
+        Its rotations' median mismatch of relative angles with the camera's (:func:`rotation_mismatches`, degrees).
     """
 
     translation_mm: float | None
     rotation_deg: float | None
     score: float | None
     refused: str | None = None
+    angle_deg: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON's reading (:func:`handeye.realdata.pipeline.report.reading_json`)."""
@@ -73,6 +85,10 @@ class Conventions(JsonReadable):
         The reading of lowest score (None when none solves).
     declared_ok : bool
         No reading fits :data:`CONVENTION_FACTOR` times better than the declared one.
+    fix : str or None
+        The edits to ``[poses]`` that give the best reading (:meth:`~handeye.realdata.row_readings.PoseReading.fix_from`).
+    rotation_readings_tried : int
+        How many rotation readings :func:`rotation_mismatches` ranked (the format's set, the implausible left out).
     """
 
     method: str
@@ -81,6 +97,8 @@ class Conventions(JsonReadable):
     tolerance_deg: float
     best: str | None
     declared_ok: bool
+    fix: str | None = None
+    rotation_readings_tried: int = 1
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON's ``conventions`` (:func:`handeye.realdata.pipeline.report.conventions_json`)."""
@@ -89,40 +107,100 @@ class Conventions(JsonReadable):
         return conventions_json(self)
 
 
-def pose_readings(dataset: Dataset) -> dict[str, Array]:
-    """The declared reading of the robot poses and the alternatives a user might have meant (mm).
+def rotation_mismatches(dataset: Dataset, views: list[View]) -> dict[PoseReading, float]:
+    """Each rotation reading of the pose file's numbers against the camera: the median mismatch of the views' relative angles.
+
+    Frame-free, unit-free and X-free (:func:`~handeye.realdata.row_readings.relative_angles`): for the right
+    reading a gripper motion turns by the angle its camera motion turns, so no solve is needed.
 
     Parameters
     ----------
     dataset : Dataset
-        The loaded data set: its poses (gripper → base, mm, as declared) and its declared ``[poses]`` unit and frame.
+        Its poses (declared reading), declared ``[poses]`` and raw numbers (``pose_values``; None: the declared reading only).
+    views : list of View
+        Every view; the used ones' PnP poses (target → camera) are compared.
 
     Returns
     -------
-    dict of str to ndarray, shape (n, 4, 4)
-        ``"declared"``, the inverted poses, the other unit (×1000 or ×0.001 on the translations), and both — each
-        named by the ``[poses]`` setting that would give it.
+    dict of PoseReading to float
+        Per rotation reading the numbers allow (:func:`~handeye.realdata.row_readings.rotation_readings_of`, the
+        declared one first), the median over pairs of used views of ``|angle(gripper motion) − angle(camera motion)|``, degrees.
     """
-    G = np.array(dataset.Ts_gripper2base)
-    other = 1e-3 if dataset.declared.get("unit") == "m" else 1e3
-    scaled = G.copy()
-    scaled[:, :3, 3] *= other
-    unit = "mm" if dataset.declared.get("unit") == "m" else "m"
-    frame = "base2gripper" if dataset.declared.get("frame") == "gripper2base" else "gripper2base"
-    return {"declared": G, f"inverted (frame = {frame!r})": invert_transforms(G), f"other unit (unit = {unit!r})": scaled,
-            f"inverted, other unit (frame = {frame!r}, unit = {unit!r})": invert_transforms(scaled)}
+    idx = [k for k, v in enumerate(views) if v.used]
+    camera = relative_angles(np.stack([views[k].T_target2cam[:3, :3] for k in idx]))
+    declared = declared_reading(dataset.declared)
+    out = {}
+    for reading in rotation_readings_of(declared) if dataset.pose_values is not None else [declared]:
+        R = dataset.Ts_gripper2base[:, :3, :3] if reading == declared else rotations_from_values(dataset.pose_values, reading)
+        if R is not None:
+            out[reading] = float(np.degrees(np.median(np.abs(relative_angles(R[idx]) - camera))))
+    return out
 
 
-def check_conventions(dataset: Dataset, views: list[View], camera: PinholeCamera, *, method: str = "park") -> Conventions:
-    """Board-in-fixed-frame consistency of each reading of the poses, solved with `method`.
+def rotations_kept(mismatches: dict[PoseReading, float]) -> list[PoseReading]:
+    """The rotation readings worth a board-consistency test: the declared one (first) and those close to the best.
 
-    The score of a reading is the larger scatter over its tolerance
-    (:data:`~handeye.calibration.solvers.CONSISTENCY_TRANSLATION_MM` plus 1° over the board's distance, and 1°).
+    Parameters
+    ----------
+    mismatches : dict of PoseReading to float
+        :func:`rotation_mismatches` (degrees), the declared reading first.
+
+    Returns
+    -------
+    list of PoseReading
+        The declared reading, then at most :data:`MAX_ROTATIONS_KEPT` others whose mismatch is within
+        :data:`ANGLE_KEEP_FACTOR` × the best plus :data:`ANGLE_KEEP_FLOOR_DEG`, best first.
+    """
+    declared = next(iter(mismatches))
+    limit = ANGLE_KEEP_FACTOR * min(mismatches.values()) + ANGLE_KEEP_FLOOR_DEG
+    close = sorted((r for r, m in mismatches.items() if m <= limit and r != declared), key=mismatches.get)
+    return [declared] + close[:MAX_ROTATIONS_KEPT]
+
+
+def pose_readings(dataset: Dataset, rotations: list[PoseReading] | None = None) -> dict[str, tuple[PoseReading, Array]]:
+    """The declared reading of the robot poses and the alternatives a user might have meant (mm), by name.
 
     Parameters
     ----------
     dataset : Dataset
-        The data set (its poses, :func:`pose_readings`).
+        The loaded data set: its poses (gripper → base, mm, as declared), its declared ``[poses]`` and raw numbers.
+    rotations : list of PoseReading, optional
+        The rotation readings to try (default: the declared one); each is tried in both frames and both units.
+
+    Returns
+    -------
+    dict of str to (PoseReading, ndarray of shape (n, 4, 4))
+        ``"declared"`` first, then each other reading named by what it changes and the ``[poses]`` settings that
+        give it (:meth:`~handeye.realdata.row_readings.PoseReading.name_from`), with its ``T_gripper2base`` per view.
+    """
+    declared = declared_reading(dataset.declared)
+    G = np.array(dataset.Ts_gripper2base)
+    out = {}
+    for rotation in rotations or [declared]:
+        R = G[:, :3, :3] if rotation == declared else rotations_from_values(dataset.pose_values, rotation)
+        for reading in frame_and_unit_readings_of(rotation):
+            if rotation == declared:  # from the loaded poses, exactly as the loader read them
+                T = G.copy()
+                T[:, :3, 3] *= UNIT_SCALES_MM[reading.unit] / UNIT_SCALES_MM[declared.unit]
+                T = invert_transforms(T) if reading.frame != declared.frame else T
+            else:
+                T = transforms_from_values(dataset.pose_values, reading, R)
+            out[reading.name_from(declared)] = (reading, T)
+    return out
+
+
+def check_conventions(dataset: Dataset, views: list[View], camera: PinholeCamera, *, method: str = "park") -> Conventions:
+    """Board-in-fixed-frame consistency of each plausible reading of the poses, solved with `method`.
+
+    The rotation readings are first ranked by :func:`rotation_mismatches` (no solve) and pruned by
+    :func:`rotations_kept`; each kept one is solved in both frames and both units.  The score of a reading is the
+    larger scatter over its tolerance (:data:`~handeye.calibration.solvers.CONSISTENCY_TRANSLATION_MM` plus 1° over
+    the board's distance, and 1°).
+
+    Parameters
+    ----------
+    dataset : Dataset
+        The data set (its poses and raw numbers, :func:`pose_readings`).
     views : list of View
         Every view; the used ones (PnP poses target → camera, mm) are solved.
     camera : PinholeCamera
@@ -133,29 +211,35 @@ def check_conventions(dataset: Dataset, views: list[View], camera: PinholeCamera
     Returns
     -------
     Conventions
-        Per reading its scatter and score (or its refusal), the best reading, whether the declared one is accepted.
+        Per reading solved its scatter and score (or its refusal), the best reading, whether the declared one is accepted.
     """
     used = [v for v in views if v.used]
     distance = float(np.median([np.linalg.norm(v.T_target2cam[:3, 3]) for v in used]))
     tol_mm = CONSISTENCY_TRANSLATION_MM + np.radians(CONSISTENCY_ROTATION_DEG) * distance
+    mismatches = rotation_mismatches(dataset, views)
     readings: dict[str, Reading] = {}
+    settings: dict[str, PoseReading] = {}
     idx = [k for k, v in enumerate(views) if v.used]
-    for name, G in pose_readings(dataset).items():
+    for name, (setting, G) in pose_readings(dataset, rotations_kept(mismatches)).items():
+        settings[name] = setting
+        angle = mismatches.get(replace(setting, unit=dataset.declared["unit"], frame=dataset.declared["frame"]))
         try:
             T, _ = solve(method, setup=dataset.setup, Ts_gripper2base=G[idx], views=used, camera=camera)
         except MethodRefused as exc:  # a reading the method declines (another unit, an inversion OpenCV fails on); a defect propagates
-            readings[name] = Reading(None, None, None, refused=str(exc))
+            readings[name] = Reading(None, None, None, refused=str(exc), angle_deg=angle)
             continue
         mm, deg = pose_spread(target_poses_in_holder(setup=dataset.setup, Ts_gripper2base=G[idx], T_cam2mount=T,
                                            Ts_target2cam=np.stack([v.T_target2cam for v in used])))
-        readings[name] = Reading(mm, deg, max(mm / tol_mm, deg / CONSISTENCY_ROTATION_DEG))
+        readings[name] = Reading(mm, deg, max(mm / tol_mm, deg / CONSISTENCY_ROTATION_DEG), angle_deg=angle)
     # a reading the solver refuses (units that disagree, no rotation found) does not fit: score ∞
     scored = {k: (np.inf if v.score is None else v.score) for k, v in readings.items()}
     best = min(scored, key=scored.get)
     found = best if np.isfinite(scored[best]) else None
     declared = scored["declared"]
     ok = bool(found is None or best == "declared" or not (scored[best] * CONVENTION_FACTOR <= declared and declared > 1.0))
-    return Conventions(method=method, readings=readings, tolerance_mm=tol_mm, tolerance_deg=CONSISTENCY_ROTATION_DEG, best=found, declared_ok=ok)
+    fix = None if found is None else settings[found].fix_from(settings["declared"])
+    return Conventions(method=method, readings=readings, tolerance_mm=tol_mm, tolerance_deg=CONSISTENCY_ROTATION_DEG, best=found,
+                       declared_ok=ok, fix=fix, rotation_readings_tried=len(mismatches))
 
 
 def convention_message(conventions: Conventions, dataset: Dataset) -> str:
@@ -181,7 +265,8 @@ def convention_message(conventions: Conventions, dataset: Dataset) -> str:
     best = conventions.best
     return (f"the robot poses fit far better read as {best}: the board's pose in its holder frame {fit(conventions.readings[best])}, "
             f"while as declared (unit = {dataset.declared.get('unit')!r}, frame = {dataset.declared.get('frame')!r}) it "
-            f"{fit(conventions.readings['declared'])} — fix [poses] in dataset.toml, or pass --force to go on")
+            f"{fit(conventions.readings['declared'])} — in [poses] of {dataset.root / 'dataset.toml'}: {conventions.fix}; "
+            f"or pass --force to go on")
 
 
 
@@ -205,4 +290,5 @@ def forced_warning(conventions: Conventions, dataset: Dataset) -> WarningRecord:
                           "best_score": conventions.readings[conventions.best].score})
 
 
-__all__ = ["CONVENTION_FACTOR", "ConventionError", "Conventions", "Reading", "check_conventions", "convention_message", "forced_warning", "pose_readings"]
+__all__ = ["CONVENTION_FACTOR", "ConventionError", "Conventions", "Reading", "check_conventions", "convention_message", "forced_warning", "pose_readings",
+           "rotation_mismatches", "rotations_kept"]
