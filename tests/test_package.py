@@ -25,7 +25,7 @@ def test_public_modules_without_a_short_name_are_few():
                 "calibration.bundle", "calibration.levenberg_marquardt", "world.projection", "realdata.dataset", "realdata.formats", "realdata.calibrate",
                 "realdata.simulated", "vision.targets", "vision.orientation", "vision.symmetry_choice", "vision.jitter",
                 "vision.opencv_targets", "vision.opencv_handeye",
-                "realdata.pose_rows", "realdata.filestorage", "realdata.writing", "realdata.converters", "realdata.pose_file", "realdata.tables", "realdata.simulated_world", "realdata.simulated_truth", "calibration.names", "calibration.methods",
+                "realdata.pose_rows", "realdata.row_readings", "realdata.filestorage", "realdata.writing", "realdata.converters", "realdata.pose_file", "realdata.tables", "realdata.simulated_world", "realdata.simulated_truth", "calibration.names", "calibration.methods",
                 "calibration.problem", "calibration.fits", "experiments.raw_solvers",
                 *(f"calibration.full_model.{m}" for m in ("priors", "layout", "model", "solver", "bound", "fit")), "paper.audit.findings",
                 "paper.audit.text", "paper.audit.repairs", "paper.audit.physics", "paper.audit.table1", "paper.audit.claims",

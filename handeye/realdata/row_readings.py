@@ -70,9 +70,12 @@ class PoseReading:
         return {"format": self.format, "unit": self.unit, "frame": self.frame, "angles": self.angles, "euler": self.euler,
                 "matrix_order": self.matrix_order}
 
-    def rotation_key(self) -> tuple:
-        """What decides the rotations (format, angles, euler, matrix order): the frame and the unit do not change a motion's angle."""
-        return (self.format, self.angles, self.euler, self.matrix_order)
+    def described(self) -> str:
+        """The reading's ``[poses]`` settings as the user reads them, e.g. ``"format = 'xyz_euler', euler = 'XYZ', angles = 'deg', unit = 'm', frame = 'gripper2base'"``."""
+        shown = {k: v for k, v in self.settings().items() if v is not None and k != "matrix_order"}
+        order = ["format", "euler", "angles", "unit", "frame"]
+        text = ", ".join(f"{k} = {shown[k]!r}" for k in order if k in shown)
+        return text + (", rotation blocks column-major" if self.matrix_order == "column" else "")
 
     def changes_from(self, declared: PoseReading) -> dict[str, tuple[str | None, str | None]]:
         """The settings that differ from `declared`'s, as (declared value, this reading's value), in :meth:`settings` order."""

@@ -1,5 +1,6 @@
 """The convention check tries every reading of the pose file a user can get wrong and names the one that fits."""
 
+import json
 import time
 from pathlib import Path
 
@@ -8,11 +9,13 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from handeye.experiments.designs import rotation_design
+from handeye.output.cli import main
 from handeye.realdata.dataset import Dataset, load_dataset
 from handeye.realdata.pipeline.conventions import CONVENTION_FACTOR, check_conventions, convention_message
 from handeye.realdata.pipeline.measurement import measure_views
 from handeye.realdata.pipeline.records import View
 from handeye.realdata.pose_rows import POSE_COLUMNS, row_from_transform, transform_from_row
+from handeye.realdata.simulated import write_simulated_dataset
 from handeye.realdata.row_readings import EULER_SEQUENCES, PoseReading, relative_angles, rotation_readings_of
 from handeye.world.camera import project_points
 from handeye.world.scene import paper_scene
@@ -142,3 +145,23 @@ def test_the_check_is_fast_on_30_views():
     start = time.perf_counter()
     check_conventions(dataset, views, camera)
     assert time.perf_counter() - start < 2.0
+
+
+@pytest.mark.parametrize(("pose_format", "edit", "fix"), [
+    ("xyz_euler", ('euler = "xyz"', 'euler = "XYZ"'), 'change `euler = "XYZ"` to `euler = "xyz"`'),
+    ("xyz_quat_xyzw", ('format = "xyz_quat_xyzw"', 'format = "xyz_quat_wxyz"'), 'change `format = "xyz_quat_wxyz"` to `format = "xyz_quat_xyzw"`'),
+], ids=["XYZ declared, xyz written", "wxyz declared, xyzw written"])
+def test_calibrate_stops_on_the_issues_slips_and_force_goes_on(tmp_path, capsys, pose_format, edit, fix):
+    """The two slips issue 19 measured (exit 0 with nonsense; the wrong advice "read as inverted"), through the command."""
+    out = write_simulated_dataset(tmp_path / "set", rng=np.random.default_rng(11), n_views=6, pose_format=pose_format,
+                                  angles="deg" if pose_format == "xyz_euler" else "rad",
+                                  euler="xyz" if pose_format == "xyz_euler" else None)
+    toml = (out / "dataset.toml").read_text()
+    assert edit[0] in toml
+    (out / "dataset.toml").write_text(toml.replace(*edit))
+    assert main(["calibrate", str(out), "--bootstrap", "5", "--json", str(tmp_path / "out.json")]) == 2
+    err = capsys.readouterr().err
+    assert fix in err and "inverted" not in err and not (tmp_path / "out.json").exists()
+    assert main(["calibrate", str(out), "--bootstrap", "5", "--force", "--json", str(tmp_path / "out.json")]) == 0
+    assert "forced: the robot poses fit far better" in capsys.readouterr().out
+    assert any(fix in w for w in json.loads((tmp_path / "out.json").read_text())["warnings"])

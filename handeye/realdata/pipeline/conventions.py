@@ -264,7 +264,7 @@ def convention_message(conventions: Conventions, dataset: Dataset) -> str:
 
     best = conventions.best
     return (f"the robot poses fit far better read as {best}: the board's pose in its holder frame {fit(conventions.readings[best])}, "
-            f"while as declared (unit = {dataset.declared.get('unit')!r}, frame = {dataset.declared.get('frame')!r}) it "
+            f"while as declared ({declared_reading(dataset.declared).described()}) it "
             f"{fit(conventions.readings['declared'])} — in [poses] of {dataset.root / 'dataset.toml'}: {conventions.fix}; "
             f"or pass --force to go on")
 
