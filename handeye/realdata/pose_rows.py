@@ -105,7 +105,11 @@ def check_pose_options(*, format: str, unit: str, angles: str, euler: str | None
 def _rotation_from_block(M: Array, name: str) -> Array:
     """The rotation block of a ``matrix`` row, checked (last row, det, orthonormality) and made exact by SVD."""
     if not np.allclose(M[3], [0.0, 0.0, 0.0, 1.0], rtol=0.0, atol=1e-9):
-        raise ValueError(f"{name}: expected the last matrix row (T30, T31, T32, T33) = (0, 0, 0, 1), got {M[3].tolist()}")
+        column_major = np.allclose(M[:, 3], [0.0, 0.0, 0.0, 1.0], rtol=0.0, atol=1e-9)
+        raise ValueError(f"{name}: expected the last matrix row (T30, T31, T32, T33) = (0, 0, 0, 1), got {M[3].tolist()}"
+                         + (" — the translation is in the last row: the file is written column-major (T00, T10, T20, T30, "
+                            "T01, …); write each matrix row-major (T00, T01, T02, T03 first), as format 'matrix' reads it"
+                            if column_major else ""))
     R = M[:3, :3]
     det = float(np.linalg.det(R))
     if det < 0:

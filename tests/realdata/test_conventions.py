@@ -131,6 +131,7 @@ def test_each_format_has_its_own_readings():
     assert all(len(POSE_COLUMNS[r.format]) == 6 for r in six)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["ros-industrial-test_set_10x10", "ros-industrial-test_set_charuco"])
 def test_no_false_alarm_on_the_committed_real_sets(name):
     dataset = load_dataset(ROOT / "datasets" / name)
@@ -147,6 +148,7 @@ def test_the_check_is_fast_on_30_views():
     assert time.perf_counter() - start < 2.0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("pose_format", "edit", "fix"), [
     ("xyz_euler", ('euler = "xyz"', 'euler = "XYZ"'), 'change `euler = "XYZ"` to `euler = "xyz"`'),
     ("xyz_quat_xyzw", ('format = "xyz_quat_xyzw"', 'format = "xyz_quat_wxyz"'), 'change `format = "xyz_quat_wxyz"` to `format = "xyz_quat_xyzw"`'),
@@ -165,3 +167,15 @@ def test_calibrate_stops_on_the_issues_slips_and_force_goes_on(tmp_path, capsys,
     assert main(["calibrate", str(out), "--bootstrap", "5", "--force", "--json", str(tmp_path / "out.json")]) == 0
     assert "forced: the robot poses fit far better" in capsys.readouterr().out
     assert any(fix in w for w in json.loads((tmp_path / "out.json").read_text())["warnings"])
+
+
+def test_a_column_major_matrix_file_is_refused_by_the_loader_with_the_layout_named():
+    """A whole 4 × 4 written column-major puts the translation in the last row: the loader says so (the check never sees it)."""
+    T = np.eye(4)
+    T[:3, :3] = Rotation.from_rotvec([0.1, 0.2, 0.3]).as_matrix()
+    T[:3, 3] = [100.0, 20.0, 300.0]
+    with pytest.raises(ValueError, match=r"the translation is in the last row: the file is written column-major") as info:
+        transform_from_row(T.T.ravel(), format="matrix")
+    assert "row-major (T00, T01, T02, T03 first)" in str(info.value)
+    with pytest.raises(ValueError, match=r"got \[0\.0, 0\.0, 0\.0, 2\.0\]$"):  # a last row that is not a translation: no hint
+        transform_from_row(np.r_[np.eye(4)[:3].ravel(), 0.0, 0.0, 0.0, 2.0], format="matrix")

@@ -28,11 +28,17 @@ from .records import JsonReadable, View, WarningRecord
 #: scatter over its tolerance) is at least this many times smaller — a wrong convention or unit moves the
 #: board-in-base scatter from a few mm to hundreds, a factor of ~100, while noise moves it by < 2×.
 CONVENTION_FACTOR = 5.0
-#: Rotation readings kept for the board test: mismatch within this factor of the best one's ...
+#: Rotation readings kept for the board test: median relative-angle mismatch within this factor of the best one's
+#: plus :data:`ANGLE_KEEP_FLOOR_DEG`.  Measured: the right reading's mismatch is its data's angle noise (0.06° on
+#: simulated 16-view designs with 0.05° arm and camera noise, 0.45° on the committed ChArUco set, 1.95° on the
+#: 10 × 10 set), a wrong Euler sequence's 0.67° on a design whose pairs turn ≤ 20° and 3–100° otherwise; readings
+#: that differ by a fixed axis permutation or an inversion (e.g. ``xyz``, ``yzx``, ``ZYX``; both quaternion orders;
+#: both matrix orders) have the same mismatch, so the board test decides between them.
 ANGLE_KEEP_FACTOR = 3.0
-#: ... plus this (deg).
-ANGLE_KEEP_FLOOR_DEG = 0.5
-#: At most this many rotation readings besides the declared one are solved (each in 2 frames × 2 units).
+#: ... plus this (deg): twice the camera's PnP angle noise, so exact data (best ≈ 0) keeps the right reading's jitter.
+ANGLE_KEEP_FLOOR_DEG = 0.1
+#: At most this many rotation readings besides the declared one are solved (each in 2 frames × 2 units): the largest
+#: class of readings with the same mismatch is 6 (the even axis permutations and the inversions of one order), four classes.
 MAX_ROTATIONS_KEPT = 24
 
 
