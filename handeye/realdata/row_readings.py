@@ -61,13 +61,14 @@ class PoseReading:
     format: str
     unit: str
     frame: str
+    # the settings of the rotation only: a motion's angle does not depend on the unit or the frame (relative_angles)
     angles: str | None = None
     euler: str | None = None
     matrix_order: str | None = None
 
     def settings(self) -> dict[str, str | None]:
         """The reading's settings by ``[poses]`` key (and ``matrix_order``)."""
-        return {"format": self.format, "unit": self.unit, "frame": self.frame, "angles": self.angles, "euler": self.euler,
+        return {"frame": self.frame, "unit": self.unit, "format": self.format, "angles": self.angles, "euler": self.euler,
                 "matrix_order": self.matrix_order}
 
     def described(self) -> str:
