@@ -243,7 +243,7 @@ def check_conventions(dataset: Dataset, views: list[View], camera: PinholeCamera
     found = best if np.isfinite(scored[best]) else None
     declared = scored["declared"]
     ok = bool(found is None or best == "declared" or not (scored[best] * CONVENTION_FACTOR <= declared and declared > 1.0))
-    fix = None if found is None else settings[found].fix_from(settings["declared"])
+    fix = None if found in (None, "declared") else settings[found].fix_from(settings["declared"])
     return Conventions(method=method, readings=readings, tolerance_mm=tol_mm, tolerance_deg=CONSISTENCY_ROTATION_DEG, best=found,
                        declared_ok=ok, fix=fix, rotation_readings_tried=len(mismatches))
 

@@ -232,9 +232,11 @@ def reading_json(reading: Reading) -> dict[str, Any]:
     Returns
     -------
     dict
-        ``translation_mm``, ``rotation_deg``, ``score`` (unrounded, None when refused) and, when refused, ``refused``.
+        ``translation_mm``, ``rotation_deg``, ``score`` (unrounded, None when refused), ``angle_deg`` (the relative-angle
+        mismatch, None when not ranked) and, when refused, ``refused``.
     """
-    out = {"translation_mm": reading.translation_mm, "rotation_deg": reading.rotation_deg, "score": reading.score}
+    out = {"translation_mm": reading.translation_mm, "rotation_deg": reading.rotation_deg, "score": reading.score,
+           "angle_deg": reading.angle_deg}
     return out if reading.refused is None else {**out, "refused": reading.refused}
 
 
@@ -248,11 +250,13 @@ def conventions_json(conventions: Conventions) -> dict[str, Any]:
     Returns
     -------
     dict
-        ``method``, ``readings`` (:func:`reading_json` by name), ``tolerance_mm``, ``tolerance_deg``, ``best``, ``declared_ok``.
+        ``method``, ``readings`` (:func:`reading_json` by name: those solved), ``tolerance_mm``, ``tolerance_deg``, ``best``,
+        ``declared_ok``, ``fix`` (the ``[poses]`` edits that give the best reading) and ``rotation_readings_tried``.
     """
     c = conventions
     return {"method": c.method, "readings": {name: reading_json(r) for name, r in c.readings.items()}, "tolerance_mm": c.tolerance_mm,
-            "tolerance_deg": c.tolerance_deg, "best": c.best, "declared_ok": c.declared_ok}
+            "tolerance_deg": c.tolerance_deg, "best": c.best, "declared_ok": c.declared_ok, "fix": c.fix,
+            "rotation_readings_tried": c.rotation_readings_tried}
 
 
 def correction_row_json(row: ViewCorrection) -> dict[str, Any]:
