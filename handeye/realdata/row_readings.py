@@ -93,20 +93,33 @@ class PoseReading:
         shown = [f"{k} = {v!r}" for k, (_, v) in changes.items() if v is not None and k != "matrix_order"]
         return f"{words} ({', '.join(shown)})" if shown else words
 
-    def fix_from(self, declared: PoseReading) -> str:
-        """The edits to ``[poses]`` in dataset.toml that turn `declared` into this reading (and the rewrite no setting does)."""
-        edits = []
+    def fix_from(self, declared: PoseReading, *, toml: str = "dataset.toml", pose_file: str = "the pose file") -> str:
+        """The edits that turn `declared` into this reading: the ``[poses]`` lines of `toml`, and the rewrite of `pose_file` no setting does.
+
+        Parameters
+        ----------
+        declared : PoseReading
+            The declared reading.
+        toml, pose_file : str
+            How the sentence names the data set's ``dataset.toml`` and its pose file.
+
+        Returns
+        -------
+        str
+            E.g. ``in [poses] of dataset.toml: change `euler = "XYZ"` to `euler = "xyz"```; "" when nothing changes.
+        """
+        edits, rewrite = [], ""
         for key, (old, new) in self.changes_from(declared).items():
             if key == "matrix_order":
-                edits.append("rewrite each pose's rotation block transposed (row-major: T00, T01, T02 is its first row) — "
-                             "no [poses] setting reads a column-major block")
+                rewrite = (f"rewrite each rotation block of {pose_file} transposed (row-major: T00, T01, T02 is its first row; "
+                           "no [poses] setting reads a column-major block)")
             elif old is None:
                 edits.append(f'add `{key} = "{new}"`')
             elif new is None:
                 edits.append(f'delete `{key} = "{old}"`')
             else:
                 edits.append(f'change `{key} = "{old}"` to `{key} = "{new}"`')
-        return "; ".join(edits)
+        return "; ".join(([f"in [poses] of {toml}: " + "; ".join(edits)] if edits else []) + ([rewrite] if rewrite else []))
 
 
 def declared_reading(declared: dict) -> PoseReading:

@@ -1,5 +1,6 @@
 """The convention check tries every reading of the pose file a user can get wrong and names the one that fits."""
 
+import dataclasses
 import json
 import time
 from pathlib import Path
@@ -85,7 +86,7 @@ SLIPS = {
                                     "other quaternion order (format = 'xyz_quat_xyzw')",
                                     'change `format = "xyz_quat_wxyz"` to `format = "xyz_quat_xyzw"`'),
     "row-major declared, column-major written": (PoseReading("matrix", "mm", "gripper2base", matrix_order="column"), MATRIX,
-                                                 "rotation blocks column-major", "rewrite each pose's rotation block transposed"),
+                                                 "rotation blocks column-major", "rewrite each rotation block of /nonexistent/poses.csv transposed"),
     "euler declared, rotvec written": (ROTVEC, PoseReading("xyz_euler", "m", "gripper2base", "rad", "xyz"),
                                        "a rotation vector (format = 'xyz_rotvec')",
                                        'change `format = "xyz_euler"` to `format = "xyz_rotvec"`; delete `euler = "xyz"`'),
@@ -138,6 +139,11 @@ def test_no_false_alarm_on_the_committed_real_sets(name):
     measured = measure_views(dataset, stage=lambda label: None)
     c = check_conventions(dataset, measured.views, measured.camera)
     assert c.declared_ok and c.best == "declared" and c.rotation_readings_tried == 2  # xyzw and wxyz
+    # the same recording declared x, y, z, w → w, x, y, z (eye-in-hand and eye-to-hand): refused, the file's order named
+    wrong = np.stack([transform_from_row(v, format="xyz_quat_wxyz", unit="m") for v in dataset.pose_values])
+    slipped = dataclasses.replace(dataset, Ts_gripper2base=wrong, declared={**dataset.declared, "format": "xyz_quat_wxyz"})
+    c = check_conventions(slipped, measured.views, measured.camera)
+    assert not c.declared_ok and c.best == "other quaternion order (format = 'xyz_quat_xyzw')" and c.readings[c.best].score < 5  # as declared right: 2.69 (10 × 10), 1.15 (ChArUco)
 
 
 def test_the_check_is_fast_on_30_views():

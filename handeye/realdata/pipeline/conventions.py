@@ -243,7 +243,8 @@ def check_conventions(dataset: Dataset, views: list[View], camera: PinholeCamera
     found = best if np.isfinite(scored[best]) else None
     declared = scored["declared"]
     ok = bool(found is None or best == "declared" or not (scored[best] * CONVENTION_FACTOR <= declared and declared > 1.0))
-    fix = None if found in (None, "declared") else settings[found].fix_from(settings["declared"])
+    fix = None if found in (None, "declared") else settings[found].fix_from(
+        settings["declared"], toml=str(dataset.root / "dataset.toml"), pose_file=str(dataset.root / dataset.declared.get("file", "poses.csv")))
     return Conventions(method=method, readings=readings, tolerance_mm=tol_mm, tolerance_deg=CONSISTENCY_ROTATION_DEG, best=found,
                        declared_ok=ok, fix=fix, rotation_readings_tried=len(mismatches))
 
@@ -271,8 +272,7 @@ def convention_message(conventions: Conventions, dataset: Dataset) -> str:
     best = conventions.best
     return (f"the robot poses fit far better read as {best}: the board's pose in its holder frame {fit(conventions.readings[best])}, "
             f"while as declared ({declared_reading(dataset.declared).described()}) it "
-            f"{fit(conventions.readings['declared'])} — in [poses] of {dataset.root / 'dataset.toml'}: {conventions.fix}; "
-            f"or pass --force to go on")
+            f"{fit(conventions.readings['declared'])} — {conventions.fix}; or pass --force to go on")
 
 
 
