@@ -93,7 +93,8 @@ def build_parser() -> argparse.ArgumentParser:
     ds = sim.add_argument_group("--save-dataset: write a simulated data set for `calibrate` instead (with truth.json)")
     ds.add_argument("--save-dataset", metavar="DIR", help="write a data set folder (dataset.toml, poses, images, truth.json) into DIR")
     ds.add_argument("--setup", choices=SETUPS, default=SETUPS[0])
-    ds.add_argument("--target", choices=("chessboard", "charuco"), default="chessboard")
+    ds.add_argument("--target", choices=("chessboard", "charuco", "apriltag"), default="chessboard",
+                    help="apriltag: one 100 mm tag of DICT_APRILTAG_36h11 (its pose from four corners: coarser)")
     ds.add_argument("--design", choices=("rotations", "translations"), default="rotations",
                     help="rotation-rich views, or the paper's translations with the touched origin (eye-in-hand)")
     ds.add_argument("--views", type=int, default=10, help="number of views (default 10)")

@@ -6,11 +6,14 @@
     description = "…"                # optional free text (converters record their source here)
 
     [target]
-    type = "chessboard"              # "chessboard" | "charuco" | "circles" | "asymmetric_circles"
+    type = "chessboard"              # "chessboard" | "charuco" | "circles" | "asymmetric_circles" | "apriltag"
     inner_corners = [8, 6]           # chessboard: inner corners per row, per column
     square_mm = 30.0
     # charuco:  squares = [cols, rows], square_mm, marker_mm, dictionary = "DICT_5X5_100"
     # circles / asymmetric_circles:  grid = [cols, rows], spacing_mm
+    # apriltag, one tag:  dictionary = "DICT_APRILTAG_36h11", tag_mm = 48.0 (side of its black square), id = 0
+    # apriltag, a grid:   dictionary, tag_mm, grid = [cols, rows], gap_mm (white between tags), first_id
+    #                     (the top-left tag's id, the others row by row); origin at the first tag's centre
 
     [camera]                         # optional: omitted = calibrate the intrinsics from the same images
     fx = 1333.3                      # fx, fy, cx, cy in pixels
@@ -80,8 +83,13 @@ __all__ = ["ARUCO_DICTIONARY_SIZES", "CameraSpec", "Dataset", "DatasetError", "T
 TARGET_KEYS = {"chessboard": ("inner_corners", "square_mm"),
                "charuco": ("squares", "square_mm", "marker_mm", "dictionary"),
                "circles": ("grid", "spacing_mm"),
-               "asymmetric_circles": ("grid", "spacing_mm")}
+               "asymmetric_circles": ("grid", "spacing_mm"),
+               "apriltag": ("dictionary", "tag_mm", "id", "grid", "gap_mm", "first_id")}
 TARGET_TYPES = tuple(TARGET_KEYS)
+#: ``[target] type = "apriltag"``: the keys of one tag and of a grid of tags (besides ``type``).
+APRILTAG_KEYS = {"one tag": ("dictionary", "tag_mm", "id"), "grid": ("dictionary", "tag_mm", "grid", "gap_mm", "first_id")}
+#: ``cv2.aruco``'s AprilTag dictionaries, the ones an ``apriltag`` target may name.
+APRILTAG_DICTIONARIES = ("DICT_APRILTAG_16h5", "DICT_APRILTAG_25h9", "DICT_APRILTAG_36h10", "DICT_APRILTAG_36h11")
 #: Markers in OpenCV's predefined ArUco dictionaries (a ChArUco board of c × r squares needs ⌊c·r/2⌋): ArUco's
 #: (S. Garrido-Jurado et al., Pattern Recognition 47(6):2280–2292, 2014) and the AprilTag families
 #: (J. Wang and E. Olson, "AprilTag 2: efficient and robust fiducial detection", IROS 2016).
@@ -213,8 +221,28 @@ class Dataset:
         return self.camera.pinhole_camera(width=width, height=height)
 
 
+def _apriltag_from_table(t: Table) -> TargetSpec:
+    keys = APRILTAG_KEYS["grid" if "grid" in t.doc else "one tag"]
+    t.check_keys(("type", *keys), ("type", *keys), f" for type 'apriltag' ({'a grid of tags' if 'grid' in t.doc else 'one tag; a grid gives grid'})")
+    dictionary, tag = t.enum("dictionary", APRILTAG_DICTIONARIES), t.number("tag_mm", positive=True)
+    size, pitch = (1, 1), tag
+    if "grid" in t.doc:
+        size, pitch = t.int_pair("grid", "tags per row, rows of tags", minimum=1), tag + t.number("gap_mm", positive=True)
+    key = "first_id" if "grid" in t.doc else "id"
+    first = t.doc[key]
+    if isinstance(first, bool) or not isinstance(first, int) or first < 0:
+        raise DatasetError(f"{t.where(key)}: expected a tag id, a whole number ≥ 0, {t.got(first)}")
+    n, available = size[0] * size[1], ARUCO_DICTIONARY_SIZES[dictionary]
+    if first + n > available:
+        raise DatasetError(f"{t.where(key)}: {dictionary} has ids 0–{available - 1}, got {key} = {first}"
+                           + (f" with {n} tags (ids up to {first + n - 1})" if n > 1 else ""))
+    return TargetSpec("apriltag", size, pitch, tag, dictionary, first)
+
+
 def _target_from_table(t: Table) -> TargetSpec:
     kind = t.enum("type", TARGET_TYPES)
+    if kind == "apriltag":
+        return _apriltag_from_table(t)
     keys = TARGET_KEYS[kind]
     t.check_keys(("type", *keys), ("type", *keys), f" for type '{kind}'")
     if kind == "chessboard":

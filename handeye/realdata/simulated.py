@@ -147,9 +147,10 @@ def write_simulated_dataset(out_dir: str | os.PathLike, *, rng: np.random.Genera
     rng : numpy.random.Generator
         The only source of randomness: the same seed writes the same bytes.
     setup : {"eye_in_hand", "eye_to_hand"}
-    target : {"chessboard", "charuco"} or Target
-        :data:`TARGETS` (9 × 6 inner corners of 25 mm; 9 × 7 squares of 25 mm, markers 18 mm, DICT_5X5_100), or
-        another chessboard or ChArUco :class:`~handeye.vision.targets.Target` that fits the views (a chessboard
+    target : {"chessboard", "charuco", "apriltag"} or Target
+        :data:`TARGETS` (9 × 6 inner corners of 25 mm; 9 × 7 squares of 25 mm, markers 18 mm, DICT_5X5_100; one
+        100 mm tag of DICT_APRILTAG_36h11, id 0), or another chessboard, ChArUco or AprilTag
+        :class:`~handeye.vision.targets.Target` that fits the views (a chessboard
         that looks the same turned by 180°, even × even inner corners, is detected up to that turn).
     design : {"rotations", "translations"}
         Rotation-rich views, or the paper's translations with the touched origin (eye-in-hand only).
@@ -265,8 +266,11 @@ def _move_into_place(tmp: Path, path: Path) -> None:
 
 def _description(d: SimulatedDesign, intrinsics: str, noise: NoiseModel, sensor_noise: float) -> str:
     t = d.target
-    what = (f"{t.size[0]} × {t.size[1]} inner corners of {t.pitch_mm:g} mm" if t.type == "chessboard"
-            else f"ChArUco {t.size[0]} × {t.size[1]} squares of {t.pitch_mm:g} mm, markers {t.marker_mm:g} mm, {t.dictionary}")
+    what = {"chessboard": f"{t.size[0]} × {t.size[1]} inner corners of {t.pitch_mm:g} mm",
+            "charuco": f"ChArUco {t.size[0]} × {t.size[1]} squares of {t.pitch_mm:g} mm, markers {t.marker_mm:g} mm, {t.dictionary}",
+            "apriltag": (f"AprilTag {t.dictionary} id {t.first_id} of {t.marker_mm:g} mm" if t.size == (1, 1) else
+                         f"AprilTag grid {t.size[0]} × {t.size[1]} of {t.dictionary} from id {t.first_id}, {t.marker_mm:g} mm tags "
+                         f"{t.pitch_mm:g} mm apart")}[t.type]
     return (f"Simulated by handeye.realdata.simulated: {d.setup}, {what}, {d.design} design ({len(d.Ts_gripper2base)} views), "
             f"intrinsics {intrinsics}; arm repeatability {noise.repeatability_sigma_mm:g} mm, jitter {noise.jitter_sigma_deg:g}°, "
             f"touch {noise.touch_sigma_mm:g} mm, sensor noise {sensor_noise:g} gray levels (σ). Ground truth in truth.json.")

@@ -59,8 +59,9 @@ def target_table(target: Target) -> dict:
     Parameters
     ----------
     target : Target
-        A chessboard (``inner_corners``, ``square_mm``) or a ChArUco board (``squares``, ``square_mm``,
-        ``marker_mm``, ``dictionary``); the simulator draws no circle grids.
+        A chessboard (``inner_corners``, ``square_mm``), a ChArUco board (``squares``, ``square_mm``,
+        ``marker_mm``, ``dictionary``) or AprilTags (``dictionary``, ``tag_mm``, ``id``; a grid ``grid``, ``gap_mm``,
+        ``first_id``); the simulator draws no circle grids.
 
     Returns
     -------
@@ -68,6 +69,11 @@ def target_table(target: Target) -> dict:
     """
     if target.type == "chessboard":
         return {"type": "chessboard", "inner_corners": list(target.size), "square_mm": target.pitch_mm}
+    if target.type == "apriltag":
+        if target.size == (1, 1):
+            return {"type": "apriltag", "dictionary": target.dictionary, "tag_mm": target.marker_mm, "id": target.first_id}
+        return {"type": "apriltag", "dictionary": target.dictionary, "tag_mm": target.marker_mm, "grid": list(target.size),
+                "gap_mm": target.pitch_mm - target.marker_mm, "first_id": target.first_id}
     return {"type": "charuco", "squares": list(target.size), "square_mm": target.pitch_mm, "marker_mm": target.marker_mm,
             "dictionary": target.dictionary}
 

@@ -2,7 +2,7 @@
 
 * the paper's camera (752 × 480 px, f ≈ 1333 px, no distortion; or the `camera` given: :func:`handeye.vision.opencv.render_target`
   draws through a homography) and the UR10 of :func:`handeye.world.scene.paper_scene`;
-* the targets of :data:`TARGETS`, about 250 × 190 mm with a white margin of half a square;
+* the targets of :data:`TARGETS`, about 250 × 190 mm (the single tag 100 mm) with a white margin of half a square (tag);
 * eye-in-hand: the camera on the flange by the scene's ground-truth X (``T_gripper2cam``); the target lies fixed
   in the base frame, placed so that at the paper's position A it faces the camera :data:`DISTANCE_MM` away, tilted
   by 20° (nearer than the paper's 1.25 m: the target fills ~370 × 280 px and PnP recovers its pose to a few
@@ -46,9 +46,15 @@ from .dataset import SETUPS
 
 #: The simulated targets, about 250 × 190 mm each: a chessboard of 9 × 6 inner corners (10 × 7 squares) of 25 mm,
 #: whose colours fix its ordering, and a ChArUco board of 9 × 7 squares of 25 mm with 18 mm markers (48 corners;
-#: 7 × 5 squares of 30 mm give 24 corners and twice the PnP error at 1 m).
+#: 7 × 5 squares of 30 mm give 24 corners and twice the PnP error at 1 m); and a single AprilTag (36h11, id 0) of
+#: :data:`TAG_MM`, whose pose comes from its four corners alone.
+#: The simulated single tag's side (its black square), mm: ~150 px across at :data:`DISTANCE_MM`, as large as the
+#: 200 mm of the boards' printed height allows with its white margin of half a tag (ViSP's tutorial tag is 48 mm,
+#: seen from nearer).
+TAG_MM = 100.0
 TARGETS = {"chessboard": Target("chessboard", (9, 6), 25.0),
-           "charuco": Target("charuco", (9, 7), 25.0, 18.0, "DICT_5X5_100")}
+           "charuco": Target("charuco", (9, 7), 25.0, 18.0, "DICT_5X5_100"),
+           "apriltag": Target("apriltag", (1, 1), TAG_MM, TAG_MM, "DICT_APRILTAG_36h11", 0)}
 DESIGNS = ("rotations", "translations")
 #: Camera → target centre at the reference view, mm.
 DISTANCE_MM = 900.0
@@ -135,6 +141,9 @@ def _outline(target: Target) -> Array:
     p = target.pitch_mm
     if target.type == "chessboard":
         x0, x1, y0, y1 = -p, target.size[0] * p, -p, target.size[1] * p
+    elif target.type == "apriltag":
+        s = float(target.marker_mm) / 2
+        x0, x1, y0, y1 = -s, (target.size[0] - 1) * p + s, -s, (target.size[1] - 1) * p + s
     else:
         x0, x1, y0, y1 = 0.0, target.size[0] * p, 0.0, target.size[1] * p
     m = MARGIN_SQUARES * p
@@ -174,6 +183,9 @@ def target_in_view(camera: PinholeCamera, target: Target, T_target2cam: Array) -
     if not np.all((uv >= m) & (uv <= [camera.width - 1 - m, camera.height - 1 - m])):
         return False
     cols, rows = target.grid
+    if target.type == "apriltag":  # neighbouring points: the corners of each tag
+        uv = project_points(camera, T_target2cam, target.object_points, check_view=False).reshape(-1, 4, 2)
+        return bool(np.linalg.norm(uv - np.roll(uv, 1, axis=1), axis=2).min() >= MIN_SPACING_PX)
     uv = project_points(camera, T_target2cam, target.object_points, check_view=False).reshape(rows, cols, 2)
     spacing = min(np.linalg.norm(np.diff(uv, axis=0), axis=2).min(), np.linalg.norm(np.diff(uv, axis=1), axis=2).min())
     return bool(spacing >= MIN_SPACING_PX)
@@ -250,7 +262,7 @@ def check_choice(value: object, name: str, allowed: tuple[str, ...]) -> str:
 def _check_target(target: object) -> Target:
     if isinstance(target, Target):
         if target.type not in TARGETS:
-            raise ValueError(f"`target`: expected a chessboard or ChArUco Target (the renderer draws no circle grids "
+            raise ValueError(f"`target`: expected a chessboard, ChArUco or AprilTag Target (the renderer draws no circle grids "
                              f"here), got a {target.type!r} target")
         return target
     return TARGETS[check_choice(target, "target", tuple(TARGETS))]
@@ -299,8 +311,8 @@ def simulated_design(*, setup: str = "eye_in_hand", target: str | Target = "ches
     Parameters
     ----------
     setup : {"eye_in_hand", "eye_to_hand"}
-    target : {"chessboard", "charuco"} or Target
-        One of :data:`TARGETS`, or another chessboard or ChArUco target that fits the views.
+    target : {"chessboard", "charuco", "apriltag"} or Target
+        One of :data:`TARGETS`, or another chessboard, ChArUco or AprilTag target that fits the views.
     design : {"rotations", "translations"}
         Rotation-rich views, or the paper's translations (eye-in-hand only).
     n_views : int

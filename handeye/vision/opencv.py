@@ -22,7 +22,7 @@ from ..core.validation import Array, check_array
 from ..world.camera import Checkerboard, PinholeCamera
 from .jitter import JITTER_ENV, JITTER_SEED_ENV, jitter_from_env, jittered_as_env_asks, jittered_points  # noqa: F401
 from .opencv_handeye import HAND_EYE_METHODS, ROBOT_WORLD_METHODS, hand_eye_raw, robot_world_raw  # noqa: F401
-from .opencv_targets import detect_target, render_target, target_picture  # noqa: F401
+from .opencv_targets import detect_target, render_target, tag_pose_solutions, target_picture  # noqa: F401
 from .orientation import CORNER_ORDERS, orient_corners, reorder_corners  # noqa: F401
 
 

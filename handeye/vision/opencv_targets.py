@@ -1,9 +1,9 @@
-"""Every target type through OpenCV: detecting a chessboard, a ChArUco board or a circle grid; drawing and rendering one.
+"""Every target type through OpenCV: detecting a chessboard, a ChArUco board, a circle grid or AprilTags; drawing and rendering one.
 
 This module owns :func:`detect_target` (OpenCV's detector for each type of
 :class:`~handeye.vision.targets.Target`, then the checks and ordering of :mod:`handeye.vision.orientation`),
 :func:`target_picture` (the printed target as an image) and :func:`render_target` (that picture seen by a
-camera, for the simulated data sets).  OpenCV comes from :func:`handeye.vision.opencv.cv2_module` (the
+camera, for the simulated data sets), and the two poses of a single square tag (:func:`tag_pose_solutions`).  OpenCV comes from :func:`handeye.vision.opencv.cv2_module` (the
 package's one ``import cv2``); the public names are re-exported by :mod:`handeye.vision.opencv`.
 """
 
@@ -74,13 +74,105 @@ def _detect_chessboard(img: np.ndarray, target: Target, name: str) -> Detection:
     return Detection(True, None, uv, target.object_points, np.arange(n, dtype=np.int64), notes=notes)
 
 
-def _charuco_board(target: Target):
+def _dictionary(target: Target):
     cv2 = _cv2()
     code = getattr(cv2.aruco, target.dictionary, None)
     if not isinstance(code, int):
         raise ValueError(f"`target.dictionary`: expected one of OpenCV's predefined ArUco dictionaries (e.g. 'DICT_5X5_100'), got {target.dictionary!r}")
-    dictionary = cv2.aruco.getPredefinedDictionary(code)
-    return cv2.aruco.CharucoBoard(target.size, float(target.pitch_mm), float(target.marker_mm), dictionary)
+    return cv2.aruco.getPredefinedDictionary(code)
+
+
+def _charuco_board(target: Target):
+    return _cv2().aruco.CharucoBoard(target.size, float(target.pitch_mm), float(target.marker_mm), _dictionary(target))
+
+
+def _detect_apriltag(img: np.ndarray, target: Target) -> Detection:
+    """The target's tags found by ``ArucoDetector`` (corners refined to sub-pixel), four corners each, in id order."""
+    cv2 = _cv2()
+    params = cv2.aruco.DetectorParameters()
+    params.cornerRefinementMethod = cv2.aruco.CORNER_REFINE_SUBPIX
+    corners, ids, _ = cv2.aruco.ArucoDetector(_dictionary(target), params).detectMarkers(img)
+    seen = [] if ids is None else [int(i) for i in np.ravel(ids)]
+    index = {int(t): k for k, t in enumerate(target.tag_ids)}
+    mine = [(index[i], c.reshape(4, 2)) for i, c in zip(seen, corners) if i in index and seen.count(i) == 1]
+    twice = sorted({i for i in seen if i in index and seen.count(i) > 1})
+    ids_wanted = f"id {target.first_id}" if len(index) == 1 else f"ids {target.first_id}–{target.first_id + len(index) - 1}"
+    if not mine:
+        others = sorted(set(seen) - set(index))
+        return not_found(f"AprilTag: no tag of {ids_wanted} of {target.dictionary} found"
+                         + (f" (other ids of it seen: {others[:10]})" if others else "") + (f" (seen twice: {twice})" if twice else "")
+                         + ": tag not in view, too small or blurred, or another dictionary or id")
+    mine.sort(key=lambda kc: kc[0])
+    k = np.concatenate([4 * t + np.arange(4) for t, _ in mine]).astype(np.int64)
+    uv = jittered_as_env_asks(np.concatenate([c for _, c in mine]).astype(np.float64), img)
+    notes = (f"{len(mine)} of {len(index)} tags",) + ((f"ids seen twice, left out: {twice}",) if twice else ())
+    return Detection(True, None, uv, target.object_points[k], k, orientation="unique", notes=notes)
+
+
+def tag_pose_solutions(image_points: ArrayLike, object_points: ArrayLike, camera: PinholeCamera, *,
+                       refine: bool = True) -> tuple[list[Array], list[float]]:
+    """The two poses of one square tag from its four corners (IPPE), the better first.
+
+    ``solvePnPGeneric`` with ``SOLVEPNP_IPPE_SQUARE`` gives the two poses of a planar square that explain its
+    corners (the second a flip of the tilt about the line of sight); the better one is then refined by
+    Levenberg–Marquardt (``solvePnPRefineLM``; on 180 rendered views of a 48 or 100 mm tag its rotation error
+    drops by up to half near fronto-parallel views).  The second is left as IPPE gives it: refined, it often
+    slides into the first's minimum.  When their reprojection errors are close, the image does not tell which
+    one is the tag's pose.
+
+    Parameters
+    ----------
+    image_points : array_like, shape (4, 2)
+        The tag's corners, pixels, in ``cv2.aruco``'s order (top-left, top-right, bottom-right, bottom-left).
+    object_points : array_like, shape (4, 3)
+        The same corners in the target frame, mm (:attr:`handeye.vision.targets.Target.object_points` of one
+        tag: a square on z = 0, in that order).
+    camera : PinholeCamera
+        Intrinsics and distortion.
+    refine : bool
+        Refine the better solution (default); False returns both as IPPE gives them.
+
+    Returns
+    -------
+    Ts_target2cam : list of ndarray, shape (4, 4)
+        Target frame → camera frame, mm; the better solution first.
+    rms_px : list of float
+        Each solution's RMS reprojection error, pixels (the better first).
+
+    References
+    ----------
+    T. Collins and A. Bartoli, "Infinitesimal plane-based pose estimation", International Journal of Computer
+    Vision 109(3):252–286, 2014 (IPPE, and its two solutions for a plane).
+    """
+    cv2 = _cv2()
+    obj = check_array(object_points, "object_points", (4, 3))
+    uv = check_array(image_points, "image_points", (4, 2))
+    centre = obj.mean(axis=0)
+    flip = np.diag([1.0, -1.0, -1.0])  # IPPE_SQUARE's frame: y up, z out of the tag (ours: y down, z into it)
+    local = (obj - centre) @ flip.T
+    side = float(np.linalg.norm(local[1] - local[0]))
+    if not np.allclose(local[:, :2], 0.5 * side * np.array([[-1, 1], [1, 1], [1, -1], [-1, -1]]), atol=1e-6 * side):
+        raise ValueError("`object_points`: expected one tag's four corners (a square on z = 0, top-left, top-right, "
+                         f"bottom-right, bottom-left), got {obj.tolist()}")
+    dist, criteria = np.array(camera.dist), (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_COUNT, 100, 1e-15)
+    _, rvecs, tvecs, _ = cv2.solvePnPGeneric(local, uv, camera.K, dist, flags=cv2.SOLVEPNP_IPPE_SQUARE)
+    T_target2local = np.eye(4)
+    T_target2local[:3, :3], T_target2local[:3, 3] = flip, -flip @ centre
+    out = []
+    for r, t in zip(rvecs, tvecs):
+        proj, _ = cv2.projectPoints(local, r, t, camera.K, dist)
+        out.append([float(np.sqrt(np.mean(np.sum((proj.reshape(-1, 2) - uv) ** 2, axis=1)))), r, t])
+    out.sort(key=lambda e: e[0])
+    if refine:
+        out[0][1], out[0][2] = cv2.solvePnPRefineLM(local, uv, camera.K, dist, out[0][1], out[0][2], criteria=criteria)
+        proj, _ = cv2.projectPoints(local, out[0][1], out[0][2], camera.K, dist)
+        out[0][0] = float(np.sqrt(np.mean(np.sum((proj.reshape(-1, 2) - uv) ** 2, axis=1))))
+    Ts = []
+    for _, r, t in out:
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = cv2.Rodrigues(r)[0], t.ravel()
+        Ts.append(T @ T_target2local)
+    return Ts, [e for e, _, _ in out]
 
 
 def _detect_charuco(img: np.ndarray, target: Target, *, min_corners: int = 4) -> Detection:
@@ -133,7 +225,8 @@ def detect_target(image: ArrayLike, target: Target, *, name: str = "image") -> D
     corners seen, with their ids).  Circle grids: ``findCirclesGrid`` with a blob detector for small dots
     (dark dots first, then light; strict blob filters first, then tolerant; without clustering, then with),
     each dot's centre then taken from its own pixels (:func:`handeye.vision.orientation.refine_dots`), and an
-    assignment that does not fit a plane refused.  The ordering is then fixed as far
+    assignment that does not fit a plane refused.  AprilTag: ``ArucoDetector.detectMarkers`` with the tag
+    dictionary and sub-pixel corners; the target's own ids kept (at least one tag), four corners each.  The ordering is then fixed as far
     as the image allows (:func:`handeye.vision.orientation.orient_detection`).
 
     Parameters
@@ -173,6 +266,8 @@ def detect_target(image: ArrayLike, target: Target, *, name: str = "image") -> D
         det = _detect_chessboard(img, target, name)
     elif target.type == "charuco":
         det = _detect_charuco(img, target)
+    elif target.type == "apriltag":
+        det = _detect_apriltag(img, target)
     else:
         det = _detect_circles(img, target)
     return orient_detection(det, target, img)
@@ -184,7 +279,9 @@ def target_picture(target: Target, *, px_per_mm: float = 8.0, margin_mm: float |
 
     Pixel centres are at integer coordinates.  Chessboard: squares drawn on a white margin, the square
     at the origin dark (as :class:`~handeye.world.camera.Checkerboard`).  ChArUco:
-    ``CharucoBoard.generateImage``.  Circle grids: black dots drawn with ``cv2.circle`` (anti-aliased,
+    ``CharucoBoard.generateImage``.  AprilTag: ``generateImageMarker`` (one-bit black border) per tag, a tag a
+    whole number of pixels per bit, each placed to the nearest pixel (a grid whose pitch is not a whole number
+    of pixels is drawn up to half a pixel off).  Circle grids: black dots drawn with ``cv2.circle`` (anti-aliased,
     sub-pixel centres) on white.
 
     Parameters
@@ -208,6 +305,19 @@ def target_picture(target: Target, *, px_per_mm: float = 8.0, margin_mm: float |
     cv2 = _cv2()
     p = target.pitch_mm
     m = p if margin_mm is None else float(margin_mm)
+    if target.type == "apriltag":
+        dictionary, s = _dictionary(target), float(target.marker_mm)
+        bits = dictionary.markerSize + 2
+        side = bits * max(1, round(px_per_mm * s / bits))  # a whole number of pixels per bit
+        k, mp = side / s, round(side / s * m)
+        cols, rows = target.size
+        w, h = (round(k * p * (n - 1)) + side + 2 * mp for n in (cols, rows))
+        img = np.full((h, w), 255, np.uint8)
+        for n, tag in enumerate(target.tag_ids):
+            x, y = (mp + round(k * p * c) for c in (n % cols, n // cols))
+            img[y: y + side, x: x + side] = cv2.aruco.generateImageMarker(dictionary, int(tag), side, borderBits=1)
+        c0 = mp - 0.5 + side / 2  # pixel coordinate of the first tag's centre, the target origin
+        return img, np.array([[k, 0.0, c0], [0.0, k, c0], [0.0, 0.0, 1.0]])
     k = round(px_per_mm * p) / p  # a whole number of pixels per square / pitch: edges on pixel boundaries
     if target.type in ("chessboard", "charuco"):
         cols, rows = (target.size[0] + 1, target.size[1] + 1) if target.type == "chessboard" else target.size

@@ -20,7 +20,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..core.validation import Array, check_array
 from ..world.camera import Checkerboard
-from .targets import Detection, Target, not_found, point_symmetries, relabel, square_parity, target_symmetries
+from .targets import ID_TYPES, Detection, Target, not_found, point_symmetries, relabel, square_parity, target_symmetries
 
 def homography_from_points(object_xy: ArrayLike, image_uv: ArrayLike) -> Array:
     """Plane → image homography by the normalised direct linear transform: ``uv ~ H @ (x, y, 1)``.
@@ -224,7 +224,7 @@ def orient_detection(detection: Detection, target: Target, image: NDArray) -> De
     Parameters
     ----------
     detection : Detection
-        A detection of the full grid in the detector's ordering (returned unchanged if not found or ChArUco).
+        A detection of the full grid in the detector's ordering (returned unchanged if not found or ChArUco or AprilTag).
     target : Target
         The detected target.
     image : ndarray, shape (h, w)
@@ -237,7 +237,7 @@ def orient_detection(detection: Detection, target: Target, image: NDArray) -> De
         notes saying what was done; or a detection not found, saying why (points off a plane, colours
         unreadable, a mirrored ordering of a pattern without mirror symmetry).
     """
-    if not detection.found or target.type == "charuco":
+    if not detection.found or target.type in ID_TYPES:
         return detection
     misfit = plane_misfit(detection)
     if misfit > PLANE_MISFIT:

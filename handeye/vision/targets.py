@@ -15,6 +15,12 @@ robot motion.  Where the image itself tells (a chessboard's colours, ROS-Industr
 the symmetries of a pattern (:class:`Symmetry`, :func:`point_symmetries`, :func:`target_symmetries`) and
 relabelling a detection by one (:func:`relabel`).
 
+An AprilTag target (one tag, or a grid of tags of one of OpenCV's AprilTag dictionaries) lists the four
+corners of each tag, tag by tag in id order, each tag's corners as ``cv2.aruco`` reports them: top-left,
+top-right, bottom-right, bottom-left of the tag as printed.  Its origin is the centre of the first tag
+(``first_id``: the single tag, or the top-left tag of a grid), ``x`` along a row of tags, ``y`` down a column,
+``z`` into the target; the ids make every corner unique, so it has no symmetries.
+
 ROS-Industrial's "modified circle grid" frame has the same origin (the big dot) as the one used here,
 with X = our y, Y = our x and Z = −our z (its +Z comes out of the page).
 """
@@ -33,7 +39,9 @@ from ..world.camera import Checkerboard
 from .symmetry_choice import FIT_DEG, FIT_MM, SymmetryChoice, SymmetryResolution, resolve_symmetries  # noqa: F401
 
 #: The target types, as the data-set loader names them.
-TARGET_TYPES = ("chessboard", "charuco", "circles", "asymmetric_circles")
+TARGET_TYPES = ("chessboard", "charuco", "circles", "asymmetric_circles", "apriltag")
+#: Types whose points carry their own ids (decoded markers): one ordering, no symmetries.
+ID_TYPES = ("charuco", "apriltag")
 
 #: How a detection's ordering was fixed (:attr:`Detection.orientation`).
 ORIENTATIONS = ("unique", "origin dot", "up to symmetry")
@@ -49,15 +57,20 @@ class Target:
         One of :data:`TARGET_TYPES`.
     size : tuple of int
         ``(cols, rows)``: inner corners (``chessboard``), squares (``charuco``), dots per row and rows of
-        dots (``circles``, ``asymmetric_circles``; OpenCV's ``patternSize``).
+        dots (``circles``, ``asymmetric_circles``; OpenCV's ``patternSize``), tags per row and rows of tags
+        (``apriltag``; ``(1, 1)`` for a single tag).
     pitch_mm : float
         Side of a square (``chessboard``, ``charuco``), distance between neighbouring dot centres
         (``circles``), or OpenCV's ``squareSize`` of an asymmetric grid: dots in a row are ``2·pitch_mm``
-        apart, rows ``pitch_mm`` apart, odd rows shifted by ``pitch_mm``.
+        apart, rows ``pitch_mm`` apart, odd rows shifted by ``pitch_mm``.  AprilTag: distance between
+        neighbouring tag centres, the tag side plus the gap (a single tag: its side).
     marker_mm : float or None
-        ChArUco only: side of an ArUco marker, smaller than `pitch_mm`.
+        ChArUco: side of an ArUco marker, smaller than `pitch_mm`.  AprilTag: side of a tag's black square
+        (AprilTag's and ``cv2.aruco``'s tag size), less than `pitch_mm` in a grid.
     dictionary : str or None
-        ChArUco only: OpenCV's predefined dictionary, e.g. ``"DICT_5X5_100"``.
+        ChArUco and AprilTag: OpenCV's predefined dictionary, e.g. ``"DICT_5X5_100"``, ``"DICT_APRILTAG_36h11"``.
+    first_id : int or None
+        AprilTag only: the id of the first tag (the single tag's id); a grid's tags are numbered row by row from it.
     """
 
     type: str
@@ -65,6 +78,7 @@ class Target:
     pitch_mm: float
     marker_mm: float | None = None
     dictionary: str | None = None
+    first_id: int | None = None
 
     def __post_init__(self) -> None:
         if self.type not in TARGET_TYPES:
@@ -72,28 +86,43 @@ class Target:
         size = self.size
         if isinstance(size, (str, bytes)) or not hasattr(size, "__len__") or len(size) != 2:
             raise ValueError(f"`size`: expected (cols, rows), two integers, got {size!r}")
-        low = 3 if self.type == "charuco" else 2  # ChArUco: 2 × 2 inner corners at least
+        low = {"charuco": 3, "apriltag": 1}.get(self.type, 2)  # ChArUco: 2 × 2 inner corners at least; one tag
         for k, v in enumerate(size):
             if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Integral) or v < low:
                 raise ValueError(f"`size[{k}]`: expected an integer ≥ {low} for a {self.type} target, got {v!r}")
         object.__setattr__(self, "size", (int(size[0]), int(size[1])))
         object.__setattr__(self, "pitch_mm", _positive(self.pitch_mm, "pitch_mm"))
-        if self.type == "charuco":
+        if self.type in ID_TYPES:
             if self.marker_mm is None or self.dictionary is None:
-                raise ValueError(f"`marker_mm`, `dictionary`: expected both for a ChArUco target, got {self.marker_mm!r}, {self.dictionary!r}")
+                raise ValueError(f"`marker_mm`, `dictionary`: expected both for a {self.type} target, got {self.marker_mm!r}, {self.dictionary!r}")
             marker = _positive(self.marker_mm, "marker_mm")
-            if marker >= self.pitch_mm:
-                raise ValueError(f"`marker_mm`: expected less than the square side pitch_mm = {self.pitch_mm:g}, got {marker:g}")
+            single = self.type == "apriltag" and self.size == (1, 1)
+            if marker > self.pitch_mm or (marker == self.pitch_mm and not single):
+                raise ValueError(f"`marker_mm`: expected less than the {'tag pitch' if self.type == 'apriltag' else 'square side'} "
+                                 f"pitch_mm = {self.pitch_mm:g}, got {marker:g}")
             if not isinstance(self.dictionary, str) or not self.dictionary.startswith("DICT_"):
                 raise ValueError(f"`dictionary`: expected the name of an OpenCV dictionary such as 'DICT_5X5_100', got {self.dictionary!r}")
             object.__setattr__(self, "marker_mm", marker)
         elif self.marker_mm is not None or self.dictionary is not None:
-            raise ValueError(f"`marker_mm`, `dictionary`: expected None for a {self.type} target (ChArUco only), "
+            raise ValueError(f"`marker_mm`, `dictionary`: expected None for a {self.type} target (ChArUco and AprilTag only), "
                              f"got {self.marker_mm!r}, {self.dictionary!r}")
+        if self.type == "apriltag":
+            if isinstance(self.first_id, (bool, np.bool_)) or not isinstance(self.first_id, numbers.Integral) or self.first_id < 0:
+                raise ValueError(f"`first_id`: expected the first tag's id, an integer ≥ 0, for an AprilTag target, got {self.first_id!r}")
+            object.__setattr__(self, "first_id", int(self.first_id))
+        elif self.first_id is not None:
+            raise ValueError(f"`first_id`: expected None for a {self.type} target (AprilTag only), got {self.first_id!r}")
+
+    @property
+    def tag_ids(self) -> NDArray[np.int64]:
+        """AprilTag: the tags' ids in the order of :attr:`object_points` (row by row from `first_id`); else empty."""
+        n = self.size[0] * self.size[1] if self.type == "apriltag" else 0
+        return (self.first_id or 0) + np.arange(n, dtype=np.int64)
 
     @property
     def grid(self) -> tuple[int, int]:
-        """Detected points per row and per column (a ChArUco board of c × r squares has (c − 1) × (r − 1))."""
+        """Detected points per row and per column (a ChArUco board of c × r squares has (c − 1) × (r − 1));
+        AprilTag: tags per row and per column (four corners each)."""
         return (self.size[0] - 1, self.size[1] - 1) if self.type == "charuco" else self.size
 
     def checkerboard(self) -> Checkerboard:
@@ -109,8 +138,17 @@ class Target:
         Chessboard and symmetric grid: ``(i·p, j·p, 0)`` row by row (i fastest).  ChArUco: the inner
         chessboard corners in id order, ``((i + 1)·p, (j + 1)·p, 0)`` (origin at the board's outer corner,
         as ``CharucoBoard.getChessboardCorners``).  Asymmetric grid: ``((2i + j mod 2)·p, j·p, 0)``.
+        AprilTag: tag ``k = j·cols + i`` (id ``first_id + k``) centred at ``(i·p, j·p, 0)``, its corners
+        ``4k … 4k + 3`` at ``(∓s/2, ∓s/2)``, ``(±s/2, ∓s/2)`` … in ``cv2.aruco``'s order (top-left, top-right,
+        bottom-right, bottom-left), s = `marker_mm`.
         """
         cols, rows = self.size
+        if self.type == "apriltag":
+            j, i = np.divmod(np.arange(cols * rows), cols)
+            centres = np.column_stack([i, j]).astype(float) * self.pitch_mm
+            corners = 0.5 * float(self.marker_mm) * np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
+            xy = (centres[:, None, :] + corners[None, :, :]).reshape(-1, 2)
+            return np.column_stack([xy, np.zeros(len(xy))])
         if self.type == "charuco":
             cols, rows = cols - 1, rows - 1
         j, i = np.mgrid[0:rows, 0:cols]
@@ -136,7 +174,8 @@ def target_from_spec(spec: dict) -> Target:
     ----------
     spec : dict
         ``type`` and, by type: ``inner_corners`` + ``square_mm`` (chessboard); ``squares`` + ``square_mm`` +
-        ``marker_mm`` + ``dictionary`` (ChArUco); ``grid`` + ``spacing_mm`` (circle grids).  Lengths in mm.
+        ``marker_mm`` + ``dictionary`` (ChArUco); ``grid`` + ``spacing_mm`` (circle grids); ``dictionary`` +
+        ``tag_mm`` and ``id`` (one AprilTag) or ``grid`` + ``gap_mm`` + ``first_id`` (a grid of tags).  Lengths in mm.
 
     Returns
     -------
@@ -149,6 +188,15 @@ def target_from_spec(spec: dict) -> Target:
         An unknown type or a missing key, naming the keys expected and those given.
     """
     kind = spec.get("type")
+    if kind == "apriltag":
+        single = "grid" not in spec
+        missing = [k for k in (("dictionary", "tag_mm", "id") if single else ("dictionary", "tag_mm", "grid", "gap_mm", "first_id"))
+                   if k not in spec]
+        if missing:
+            raise ValueError(f"`spec`: expected the keys {missing} for an apriltag target, got {sorted(spec)}")
+        tag = float(spec["tag_mm"])
+        size, pitch = ((1, 1), tag) if single else (tuple(spec["grid"]), tag + float(spec["gap_mm"]))
+        return Target("apriltag", size, pitch, tag, spec["dictionary"], spec["id" if single else "first_id"])
     keys = {"chessboard": ("inner_corners", "square_mm"), "charuco": ("squares", "square_mm"),
             "circles": ("grid", "spacing_mm"), "asymmetric_circles": ("grid", "spacing_mm")}
     if kind not in keys:
@@ -297,7 +345,7 @@ def target_symmetries(target: Target, *, include_flips: bool = False) -> list[Sy
     exactly when nx + ny is even (squares (nx + 1) × (ny + 1): both odd or both even), and, when square
     (nx = ny), 90° ones when nx is even; the other turns swap the colours, which the detector reads off
     the image.  A symmetric circle grid has 180° (any size) and 90°/270° (square); an asymmetric grid
-    has 180° when its number of rows is even.  ChArUco has none (the markers are unique).
+    has 180° when its number of rows is even.  ChArUco and AprilTag targets have none (the markers' ids are read).
 
     Parameters
     ----------
@@ -312,7 +360,7 @@ def target_symmetries(target: Target, *, include_flips: bool = False) -> list[Sy
     list of Symmetry
         The identity first; a group (closed under composition).
     """
-    if target.type == "charuco":
+    if target.type in ID_TYPES:
         syms = [Symmetry("identity", np.eye(4), np.arange(len(target.object_points), dtype=np.int64))]
     else:
         syms = point_symmetries(target)

@@ -21,6 +21,23 @@ from ...world.camera import PinholeCamera
 from ..dataset import Dataset
 from .records import View, WarningRecord
 
+#: A single AprilTag's pose against a board's at the same pixel noise, measured on rendered images
+#: (``benchmarks/bench_tag_pose.py --views 40 --seed 0``: the eye-in-hand rotation design's 40 views, 900 mm away,
+#: tilted 25°, 2 gray levels of sensor noise): RMS rotation error (deg) and RMS error of the target centre's position
+#: (mm) of each view's pose, for the simulated 100 mm tag (128 px across, median) and the 9 × 7 ChArUco board of 25 mm
+#: squares.  The tag's corners are L-shaped (not saddles: ~0.12 px RMS after sub-pixel refinement) and only four;
+#: their refinement pulls them inwards, so the tag looks 0.125 % smaller in every view (std 0.035 %): of the 1.2 mm,
+#: 1.16 mm is a bias along the line of sight common to all views (std 0.41 mm), which more views do not average out.
+SINGLE_TAG_POSE_ERROR = {"tag_mm": 100.0, "tag_px": 128.0, "rotation_deg": 0.101, "translation_mm": 1.227, "depth_bias_pct": 0.125}
+#: Zhang's intrinsics from a single tag (four corners a view): ``simulate --save-dataset DIR --target apriltag`` (its
+#: default seed, 10 views, intrinsics calibrated) gave fx 1.7 % low and X 13.5 mm off along z (truth in truth.json).
+SINGLE_TAG_ZHANG = {"fx_pct": 1.7, "x_error_mm": 13.5}
+BOARD_POSE_ERROR = {"board": "a 9 × 7 ChArUco board of 25 mm squares", "rotation_deg": 0.024, "translation_mm": 0.080}
+#: A single tag's view is ambiguous when IPPE's second solution reprojects within this factor of the first's RMS:
+#: on 360 rendered views of 48 and 100 mm tags at 0–25° of tilt (2 gray levels of noise), every view where the
+#: unrefined better solution was the wrong one had a ratio ≤ 2.2, and correct views went down to 1.2.
+AMBIGUITY_RATIO = 3.0
+
 #: Threads that read and detect images at once: OpenCV's decoding and detection release the GIL, so two
 #: threads keep both cores of a two-core machine busy; more would only queue.
 DETECTION_THREADS = 2
@@ -192,6 +209,8 @@ def measure_views(dataset: Dataset, *, stage: Callable[[str], None] | None = Non
     for v in used:
         v.T_target2cam = opencv.extrinsics_from_points(v.image_points, v.object_points, camera)
         v.reprojection_px = opencv.reprojection_rms(v.image_points, v.object_points, camera, v.T_target2cam)
+    if target.type == "apriltag":
+        warnings += single_tag_poses(used, camera, zhang=intrinsics.source == "zhang")
     idx = [k for k, v in enumerate(views) if v.used]
     G = np.array(dataset.Ts_gripper2base)[idx]
     # symmetric orderings, consistently across views
@@ -215,4 +234,58 @@ def measure_views(dataset: Dataset, *, stage: Callable[[str], None] | None = Non
                         symmetry_summary=summary, warnings=tuple(warnings), Ts_gripper2base=G)
 
 
-__all__ = ["DETECTION_THREADS", "Intrinsics", "Measurements", "detect_views", "intrinsics_for", "measure_views"]
+def single_tag_poses(used: list[View], camera: PinholeCamera, *, zhang: bool = False) -> list[WarningRecord]:
+    """Views that see one tag: their pose from its four corners (IPPE), and the warnings a single tag deserves.
+
+    Parameters
+    ----------
+    used : list of View
+        The used views of an AprilTag target; those with four points (one tag) get ``T_target2cam`` (target →
+        camera, mm) and ``reprojection_px`` from :func:`handeye.vision.opencv.tag_pose_solutions`.
+    camera : PinholeCamera
+        The camera the views were taken with.
+    zhang : bool
+        The intrinsics were calibrated from these views (the warning then says how poorly, :data:`SINGLE_TAG_ZHANG`).
+
+    Returns
+    -------
+    list of WarningRecord
+        ``single-tag-pose`` (how coarsely one tag determines a view's pose, with :data:`SINGLE_TAG_POSE_ERROR`
+        and this data set's tag size in pixels) when any view sees one tag, and ``single-tag-ambiguous`` for each
+        view whose two IPPE solutions reproject within :data:`AMBIGUITY_RATIO` of each other.
+    """
+    single = [v for v in used if len(v.image_points) == 4]
+    if not single:
+        return []
+    warnings, sides = [], []
+    for v in single:
+        Ts, rms = opencv.tag_pose_solutions(v.image_points, v.object_points, camera)
+        v.T_target2cam, v.reprojection_px = Ts[0], rms[0]
+        sides.append(float(np.linalg.norm(v.image_points - np.roll(v.image_points, 1, axis=0), axis=1).mean()))
+        ratio = rms[1] / max(rms[0], 1e-12)
+        if ratio < AMBIGUITY_RATIO:
+            R = Ts[0][:3, :3].T @ Ts[1][:3, :3]
+            apart = float(np.degrees(np.arccos(np.clip((np.trace(R) - 1) / 2, -1.0, 1.0))))
+            warnings.append(WarningRecord("single-tag-ambiguous", f"target: the tag's pose in {v.image} may be flipped: IPPE's two "
+                                          f"solutions reproject at {rms[0]:.2f} and {rms[1]:.2f} px (ratio {ratio:.1f} < {AMBIGUITY_RATIO:g}), "
+                                          f"{apart:.1f}° apart — the tag is seen nearly face-on or small; tilt it more (≥ 15°) or "
+                                          "bring it nearer, or drop this view", {"image": v.image, "rms_px": rms[0], "second_rms_px": rms[1],
+                                                                                  "ratio": ratio, "apart_deg": apart}))
+    t, b, side = SINGLE_TAG_POSE_ERROR, BOARD_POSE_ERROR, float(np.median(sides))
+    warnings.insert(0, WarningRecord("single-tag-pose", (
+        f"target: {len(single)} of {len(used)} views see a single tag, whose pose comes from its four corners alone (IPPE): on "
+        f"simulated images at the same pixel noise a {t['tag_mm']:g} mm tag {t['tag_px']:.0f} px across is off by "
+        f"{t['rotation_deg']:.2f}° / {t['translation_mm']:.1f} mm RMS, {b['board']} by {b['rotation_deg']:.3f}° / "
+        f"{b['translation_mm']:.2f} mm ({t['rotation_deg'] / b['rotation_deg']:.0f}× / {t['translation_mm'] / b['translation_mm']:.0f}× "
+        f"better), mostly a bias: the corners' refinement makes the tag look {t['depth_bias_pct']:g} % smaller in every view, which "
+        f"no interval here includes and more views do not average out; here the tag is {side:.0f} px across (median), and the error "
+        "grows as it shrinks — expect X to be determined correspondingly coarsely; a grid of tags or a ChArUco board determines "
+        "each view far better"
+        + (f"; and the intrinsics calibrated from four corners a view are poorly determined (on a simulated set fx came out "
+           f"{SINGLE_TAG_ZHANG['fx_pct']:g} % off and X {SINGLE_TAG_ZHANG['x_error_mm']:g} mm off): give them in [camera]" if zhang else "")),
+        {"views": len(single), "tag_px": side, "zhang": zhang, **{f"simulated_{k}": v for k, v in t.items()}}))
+    return warnings
+
+
+__all__ = ["AMBIGUITY_RATIO", "BOARD_POSE_ERROR", "DETECTION_THREADS", "Intrinsics", "Measurements", "SINGLE_TAG_POSE_ERROR", "SINGLE_TAG_ZHANG",
+           "detect_views", "intrinsics_for", "measure_views", "single_tag_poses"]

@@ -20,6 +20,8 @@ WARNING_CODES = {
     "intrinsics-few-views": "fewer views than a 5-coefficient distortion model asks for",
     "intrinsics-view-outlier": "one view reprojects far worse than the others under Zhang's intrinsics",
     "target-ordering": "a view's symmetric target ordering could not be resolved from the robot motion",
+    "single-tag-pose": "views see a single AprilTag, whose pose from four corners is far coarser than a board's",
+    "single-tag-ambiguous": "a single tag's two IPPE poses reproject nearly alike: its pose may be flipped",
     "conventions-forced": "the declared reading of the poses fits far worse than another, and --force went on",
     "observability": "the motions do not determine X well (the observability report is not healthy)",
     "rotation-poor": "the views take few distinct orientations",
