@@ -266,11 +266,13 @@ def _move_into_place(tmp: Path, path: Path) -> None:
 
 def _description(d: SimulatedDesign, intrinsics: str, noise: NoiseModel, sensor_noise: float) -> str:
     t = d.target
-    what = {"chessboard": f"{t.size[0]} × {t.size[1]} inner corners of {t.pitch_mm:g} mm",
-            "charuco": f"ChArUco {t.size[0]} × {t.size[1]} squares of {t.pitch_mm:g} mm, markers {t.marker_mm:g} mm, {t.dictionary}",
-            "apriltag": (f"AprilTag {t.dictionary} id {t.first_id} of {t.marker_mm:g} mm" if t.size == (1, 1) else
-                         f"AprilTag grid {t.size[0]} × {t.size[1]} of {t.dictionary} from id {t.first_id}, {t.marker_mm:g} mm tags "
-                         f"{t.pitch_mm:g} mm apart")}[t.type]
+    if t.type == "chessboard":
+        what = f"{t.size[0]} × {t.size[1]} inner corners of {t.pitch_mm:g} mm"
+    elif t.type == "charuco":
+        what = f"ChArUco {t.size[0]} × {t.size[1]} squares of {t.pitch_mm:g} mm, markers {t.marker_mm:g} mm, {t.dictionary}"
+    else:
+        what = (f"AprilTag {t.dictionary} id {t.first_id} of {t.marker_mm:g} mm" if t.size == (1, 1) else
+                f"AprilTags {t.size[0]} × {t.size[1]} of {t.dictionary} from id {t.first_id}, {t.marker_mm:g} mm, {t.pitch_mm:g} mm apart")
     return (f"Simulated by handeye.realdata.simulated: {d.setup}, {what}, {d.design} design ({len(d.Ts_gripper2base)} views), "
             f"intrinsics {intrinsics}; arm repeatability {noise.repeatability_sigma_mm:g} mm, jitter {noise.jitter_sigma_deg:g}°, "
             f"touch {noise.touch_sigma_mm:g} mm, sensor noise {sensor_noise:g} gray levels (σ). Ground truth in truth.json.")

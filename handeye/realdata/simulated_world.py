@@ -46,14 +46,10 @@ from .dataset import SETUPS
 
 #: The simulated targets, about 250 × 190 mm each: a chessboard of 9 × 6 inner corners (10 × 7 squares) of 25 mm,
 #: whose colours fix its ordering, and a ChArUco board of 9 × 7 squares of 25 mm with 18 mm markers (48 corners;
-#: 7 × 5 squares of 30 mm give 24 corners and twice the PnP error at 1 m); and a single AprilTag (36h11, id 0) of
-#: :data:`TAG_MM`, whose pose comes from its four corners alone.
-#: The simulated single tag's side (its black square), mm: ~150 px across at :data:`DISTANCE_MM`, as large as the
-#: 200 mm of the boards' printed height allows with its white margin of half a tag (ViSP's tutorial tag is 48 mm,
-#: seen from nearer).
+#: 7 × 5 squares of 30 mm give 24 corners and twice the PnP error at 1 m); and one AprilTag (36h11, id 0) of :data:`TAG_MM`.
+#: The simulated tag's side, mm: ~150 px at :data:`DISTANCE_MM`, as large as the boards' printed height (200 mm) allows with its margin.
 TAG_MM = 100.0
-TARGETS = {"chessboard": Target("chessboard", (9, 6), 25.0),
-           "charuco": Target("charuco", (9, 7), 25.0, 18.0, "DICT_5X5_100"),
+TARGETS = {"chessboard": Target("chessboard", (9, 6), 25.0), "charuco": Target("charuco", (9, 7), 25.0, 18.0, "DICT_5X5_100"),
            "apriltag": Target("apriltag", (1, 1), TAG_MM, TAG_MM, "DICT_APRILTAG_36h11", 0)}
 DESIGNS = ("rotations", "translations")
 #: Camera → target centre at the reference view, mm.
@@ -141,9 +137,8 @@ def _outline(target: Target) -> Array:
     p = target.pitch_mm
     if target.type == "chessboard":
         x0, x1, y0, y1 = -p, target.size[0] * p, -p, target.size[1] * p
-    elif target.type == "apriltag":
-        s = float(target.marker_mm) / 2
-        x0, x1, y0, y1 = -s, (target.size[0] - 1) * p + s, -s, (target.size[1] - 1) * p + s
+    elif target.type == "apriltag":  # the tags' corners are the outline's
+        (x0, y0), (x1, y1) = target.object_points[:, :2].min(axis=0), target.object_points[:, :2].max(axis=0)
     else:
         x0, x1, y0, y1 = 0.0, target.size[0] * p, 0.0, target.size[1] * p
     m = MARGIN_SQUARES * p
@@ -183,10 +178,10 @@ def target_in_view(camera: PinholeCamera, target: Target, T_target2cam: Array) -
     if not np.all((uv >= m) & (uv <= [camera.width - 1 - m, camera.height - 1 - m])):
         return False
     cols, rows = target.grid
+    uv = project_points(camera, T_target2cam, target.object_points, check_view=False)
     if target.type == "apriltag":  # neighbouring points: the corners of each tag
-        uv = project_points(camera, T_target2cam, target.object_points, check_view=False).reshape(-1, 4, 2)
-        return bool(np.linalg.norm(uv - np.roll(uv, 1, axis=1), axis=2).min() >= MIN_SPACING_PX)
-    uv = project_points(camera, T_target2cam, target.object_points, check_view=False).reshape(rows, cols, 2)
+        return bool(np.linalg.norm(uv.reshape(-1, 4, 2) - np.roll(uv.reshape(-1, 4, 2), 1, axis=1), axis=2).min() >= MIN_SPACING_PX)
+    uv = uv.reshape(rows, cols, 2)
     spacing = min(np.linalg.norm(np.diff(uv, axis=0), axis=2).min(), np.linalg.norm(np.diff(uv, axis=1), axis=2).min())
     return bool(spacing >= MIN_SPACING_PX)
 
@@ -262,8 +257,7 @@ def check_choice(value: object, name: str, allowed: tuple[str, ...]) -> str:
 def _check_target(target: object) -> Target:
     if isinstance(target, Target):
         if target.type not in TARGETS:
-            raise ValueError(f"`target`: expected a chessboard, ChArUco or AprilTag Target (the renderer draws no circle grids "
-                             f"here), got a {target.type!r} target")
+            raise ValueError(f"`target`: expected a chessboard, ChArUco or AprilTag Target (the renderer draws no circle grids here), got a {target.type!r} target")
         return target
     return TARGETS[check_choice(target, "target", tuple(TARGETS))]
 

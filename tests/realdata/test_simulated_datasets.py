@@ -275,8 +275,8 @@ def test_a_failure_leaves_no_half_written_folder(tmp_path, monkeypatch):
 BAD = [
     (dict(rng=12345), ValueError, r"`rng`: expected a numpy.random.Generator .*got int"),
     (dict(setup="eye_on_hand"), ValueError, r"`setup`: expected one of 'eye_in_hand', 'eye_to_hand', got 'eye_on_hand'"),
-    (dict(target="circles"), ValueError, r"`target`: expected one of 'chessboard', 'charuco', got 'circles'"),
-    (dict(target=Target("circles", (7, 5), 30.0)), ValueError, r"`target`: expected a chessboard or ChArUco Target .*got a 'circles'"),
+    (dict(target="circles"), ValueError, r"`target`: expected one of 'chessboard', 'charuco', 'apriltag', got 'circles'"),
+    (dict(target=Target("circles", (7, 5), 30.0)), ValueError, r"`target`: expected a chessboard, ChArUco or AprilTag Target .*got a 'circles'"),
     (dict(target=Target("chessboard", (15, 11), 30.0)), ValueError, r"`n_views`: could place only 0 views of the 15 × 11 chessboard .*smaller target"),
     (dict(design="spiral"), ValueError, r"`design`: expected one of 'rotations', 'translations', got 'spiral'"),
     (dict(design="translations", setup="eye_to_hand"), ValueError, r"`design`: 'translations' is the paper's eye-in-hand .*eye_to_hand"),

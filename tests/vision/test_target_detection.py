@@ -149,7 +149,7 @@ def test_asymmetric_grid_with_even_rows_is_never_misassigned():
     (dict(type="circles", size=(4, 4), pitch_mm=-1.0), "`pitch_mm`"),
     (dict(type="charuco", size=(5, 4), pitch_mm=30.0), "`dictionary`"),
     (dict(type="charuco", size=(5, 4), pitch_mm=30.0, marker_mm=35.0, dictionary="DICT_5X5_100"), "`marker_mm`"),
-    (dict(type="chessboard", size=(8, 6), pitch_mm=30.0, dictionary="DICT_5X5_100"), "ChArUco only"),
+    (dict(type="chessboard", size=(8, 6), pitch_mm=30.0, dictionary="DICT_5X5_100"), "ChArUco and AprilTag only"),
 ])
 def test_target_validation_names_the_argument(bad, match):
     with pytest.raises(ValueError, match=match):
