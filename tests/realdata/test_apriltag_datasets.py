@@ -22,7 +22,7 @@ ROWS = "image,x,y,z,rx,ry,rz\n" + "".join(f"images/{k}.png,0.5,0.{k},0.8,0.1,3.0
 
 
 def _folder(tmp_path, target_table):
-    (tmp_path / "images").mkdir()
+    (tmp_path / "images").mkdir(parents=True)
     for k in range(3):
         (tmp_path / "images" / f"{k}.png").write_bytes(b"")
     (tmp_path / "poses.csv").write_text(ROWS, encoding="utf-8")
