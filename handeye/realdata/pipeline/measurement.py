@@ -1,7 +1,8 @@
 """Steps 2–4 of ``calibrate``: the target detected in every image, the intrinsics, every view's PnP pose, and the
 target's symmetric orderings resolved consistently across views.
 
-Owns :func:`detect_views`, :func:`intrinsics_for`, :func:`measure_views` and their results (:class:`Intrinsics`,
+Owns :func:`detect_views`, :func:`intrinsics_for`, :func:`measure_views`, :func:`single_tag_poses` (a single AprilTag's
+pose from its four corners, and what that costs) and their results (:class:`Intrinsics`,
 :class:`Measurements`); their warnings are records (:class:`~handeye.realdata.pipeline.records.WarningRecord`)
 in those results.  Frames: ``T_target2cam`` target → camera, mm; image points in px.
 """
@@ -155,7 +156,7 @@ class Measurements:
     symmetry_summary : str
         The table of :func:`handeye.vision.targets.resolve_symmetries` ("" for a target without symmetries).
     warnings : tuple of WarningRecord
-        The intrinsics' and the orderings' warnings.
+        The intrinsics', the single tag's (:func:`single_tag_poses`) and the orderings' warnings.
     Ts_gripper2base : ndarray, shape (n_used, 4, 4)
         The robot poses of the used views, gripper → base, mm.
     """
