@@ -84,7 +84,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="std per axis of the arm's orientation error, degrees (default %(default)s)")
     sim.add_argument("--corners", choices=("rendered", "projected"), default="rendered",
                      help="detect corners in rendered images, or use exact projections")
-    sim.add_argument("--intrinsics", choices=("zhang", "true"), default="zhang", help="Zhang calibration or the true intrinsics")
+    sim.add_argument("--intrinsics", choices=("zhang", "true"), default=None,
+                     help="Zhang calibration or the true intrinsics (default zhang; with --save-dataset --target apriltag, the "
+                          "given intrinsics: Zhang from one tag's four corners a view is poor)")
     sim.add_argument("--orthonormalisation", default="polar", choices=("paper", "gram_schmidt", "gram_schmidt_reversed", "polar"),
                      help="how eq. 11's R is made a rotation (paper: not at all, as printed; default polar)")
     sim.add_argument("--no-distortion", action="store_true", help="a lens without distortion")

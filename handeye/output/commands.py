@@ -62,6 +62,14 @@ def _noise_from_args(args: argparse.Namespace):
                       jitter_sigma_rad=float(np.radians(args.jitter_deg)))
 
 
+def _dataset_intrinsics(args: argparse.Namespace) -> str:
+    """``--intrinsics`` for a saved data set: as asked, else Zhang — but given for a single tag, from whose four corners a
+    view Zhang is poor (:data:`handeye.realdata.pipeline.measurement.SINGLE_TAG_ZHANG`: fx 1.7 % off, X 13.5 mm)."""
+    if args.intrinsics is None:
+        return "given" if args.target == "apriltag" else "zhang"
+    return "zhang" if args.intrinsics == "zhang" else "given"
+
+
 def _save_dataset(args: argparse.Namespace) -> int:
     """``simulate --save-dataset DIR``: a simulated data set in the folder format of ``calibrate``, with its truth."""
     import numpy as np
@@ -74,7 +82,7 @@ def _save_dataset(args: argparse.Namespace) -> int:
                          f"{noise.pixel_sigma_px:g} px (use --sensor-noise)")
     out = write_simulated_dataset(args.save_dataset, rng=np.random.default_rng(args.seed), setup=args.setup, target=args.target,
                                   design=args.design, n_views=args.views, pose_format=args.pose_format, unit=args.unit,
-                                  angles=args.angles, frame=args.frame, intrinsics="zhang" if args.intrinsics == "zhang" else "given",
+                                  angles=args.angles, frame=args.frame, intrinsics=_dataset_intrinsics(args),
                                   noise=noise, sensor_noise=args.sensor_noise, overwrite=args.overwrite)
     print(f"simulated data set written to {out}")  # the paths not wrapped: one with spaces stays on one line
     _print(f"  {args.setup}, {args.target}, {args.design}, {args.views} views, poses as {args.pose_format} in {args.unit}, {args.frame}")
@@ -142,7 +150,7 @@ def simulate_command(args: argparse.Namespace) -> int:
     from ..experiments.simulate import SimulationConfig, check_move, simulate_protocol
 
     config = SimulationConfig(move_mm=check_move(args.move_mm), noise=_noise_from_args(args), corners=args.corners,
-                              intrinsics=args.intrinsics, sensor_noise=args.sensor_noise, distortion=not args.no_distortion,
+                              intrinsics=args.intrinsics or "zhang", sensor_noise=args.sensor_noise, distortion=not args.no_distortion,
                               orthonormalisation=args.orthonormalisation)
     res = simulate_protocol(config, rng=np.random.default_rng(args.seed))
     fmt = lambda M: "\n".join("    " + " ".join(f"{x + 0.0:10.4f}" for x in row) for row in np.asarray(M))  # noqa: E731

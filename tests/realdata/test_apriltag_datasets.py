@@ -63,7 +63,8 @@ TOL_MM = 2 * SINGLE_TAG_POSE_ERROR["translation_mm"]
 
 def test_simulate_apriltag_then_calibrate_recovers_the_truth_and_says_the_tag_is_coarse(tmp_path, capsys):
     out = tmp_path / "tag"
-    assert main(["simulate", "--save-dataset", str(out), "--target", "apriltag", "--intrinsics", "true", "--seed", "1"]) == 0
+    assert main(["simulate", "--save-dataset", str(out), "--target", "apriltag", "--seed", "1"]) == 0  # intrinsics given by default
+    assert "[camera]" in (out / "dataset.toml").read_text()
     assert main(["calibrate", str(out), "--bootstrap", "20", "--json", str(tmp_path / "cal.json")]) == 0
     d = json.loads((tmp_path / "cal.json").read_text())
     e = he.x_error(estimate=np.array(d["T_cam2gripper"]), truth=read_truth(out)["T_cam2gripper"])
