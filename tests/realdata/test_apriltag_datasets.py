@@ -103,3 +103,19 @@ def test_a_face_on_tag_is_warned_as_possibly_flipped():
 def test_the_single_tag_fits_both_setups_views():
     for setup in ("eye_in_hand", "eye_to_hand"):
         assert len(simulated_design(setup=setup, target="apriltag", n_views=10).Ts_gripper2base) == 10
+
+
+def test_a_simulated_grid_of_tags_is_measured_like_a_board(tmp_path):
+    grid = Target("apriltag", (4, 3), 55.0, 45.0, "DICT_APRILTAG_36h11", 3)
+    out = write_simulated_dataset(tmp_path / "grid", rng=np.random.default_rng(6), target=grid, intrinsics="given", n_views=6,
+                                  setup="eye_to_hand")
+    assert load_dataset(out).target == grid
+    m = measure_views(load_dataset(out))
+    truth = read_truth(out)
+    assert len(m.used) == 6 and not [w for w in m.warnings if w.code.startswith("single-tag")]
+    for v, record in zip(m.used, truth["views"]):
+        assert len(v.image_points) == 48  # every tag's four corners
+        E = np.linalg.inv(np.array(record["T_target2cam_true"])) @ v.T_target2cam
+        # this grid's pose error on 40 rendered views of the eye-in-hand design (pose_errors, seed 0): 0.064° and 0.65 mm RMS,
+        # worst 0.12° (its L-shaped corners: 1.6× better than the 100 mm single tag, 2.7× worse than the ChArUco board)
+        assert np.degrees(np.arccos(np.clip((np.trace(E[:3, :3]) - 1) / 2, -1, 1))) < 2 * 0.064 and np.linalg.norm(E[:3, 3]) < 2 * 0.65
