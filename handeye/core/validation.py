@@ -267,8 +267,14 @@ def check_transforms(Ts: ArrayLike, name: str, *, n: int | None = None, atol: fl
         float64, unchanged.
     """
     arr = check_array(Ts, name, (n, 4, 4))
-    for i, T in enumerate(arr):
-        check_transform(T, f"{name}[{i}]", atol=atol)
+    # the stack at once (one np.allclose per 4 × 4 cost ~10 s per calibrate of 60 views, issue 19): the first entry
+    # failing any of check_transform's tests is then checked alone, so the refusal is check_transform's own, naming it
+    R = arr[:, :3, :3]
+    last_row_bad = np.abs(arr[:, 3] - np.array([0.0, 0.0, 0.0, 1.0])).max(axis=1, initial=0.0) > atol
+    orth_bad = np.abs(np.swapaxes(R, 1, 2) @ R - np.eye(3)).max(axis=(1, 2), initial=0.0) > atol
+    det_bad = np.abs(np.linalg.det(R) - 1.0) > max(atol, 1e-9) if len(arr) else np.zeros(0, bool)
+    for i in np.flatnonzero(last_row_bad | orth_bad | det_bad):  # raises at the first (rounding at the bound: the next)
+        check_transform(arr[i], f"{name}[{int(i)}]", atol=atol)
     return arr
 
 

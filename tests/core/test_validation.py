@@ -71,6 +71,56 @@ def test_check_transforms_names_the_bad_element(rng):
         he.check_transforms(Ts, "Ts_gripper2base")
 
 
+def _one_by_one(Ts, name, atol):
+    """check_transforms as it was before the stack was checked at once (issue 19 item 6): each entry alone."""
+    arr = he.check_array(Ts, name, (None, 4, 4))
+    for i, T in enumerate(arr):
+        he.check_transform(T, f"{name}[{i}]", atol=atol)
+    return arr
+
+
+def _spoil(kind):
+    """A stack of 5 rigid transforms with entries spoiled by `kind` (entries 1 and 3 where two are spoiled)."""
+    def spoil(Ts):
+        if kind == "last-row":
+            Ts[3, 3, 0] = 0.5
+        elif kind == "last-row-just-beyond":
+            Ts[3, 3, 3] = 1.0 + 2e-5
+        elif kind == "scaled":
+            Ts[3, :3, :3] *= 1.01
+        elif kind == "reflection":
+            Ts[3, :3, 0] *= -1.0
+        elif kind == "two-bad":  # the first one is named, whatever its fault
+            Ts[1, :3, :3] *= 1.01
+            Ts[3, 3, 0] = 0.5
+        elif kind == "last-row-then-rotation":  # one entry, two faults: the last row is named first, as before
+            Ts[3, 3, 0] = 0.5
+            Ts[3, :3, :3] *= 1.01
+        elif kind == "within-tolerance":  # accepted, as before
+            Ts[3, :3, :3] *= 1.0 + 2e-6
+        return Ts
+    return spoil
+
+
+@pytest.mark.parametrize("kind", ["last-row", "last-row-just-beyond", "scaled", "reflection", "two-bad", "last-row-then-rotation",
+                                  "within-tolerance"])
+@pytest.mark.parametrize("atol", [he.validation.ROTATION_ATOL, he.validation.POSE_ATOL])
+def test_check_transforms_at_once_gives_the_one_by_one_verdict(rng, kind, atol):
+    Ts = _spoil(kind)(np.stack([he.synthetic.random_transform(rng) for _ in range(5)]))
+    try:
+        expected = _one_by_one(Ts, "Ts_gripper2base", atol)
+    except ValueError as exc:
+        with pytest.raises(ValueError) as info:
+            he.check_transforms(Ts, "Ts_gripper2base", atol=atol)
+        assert str(info.value) == str(exc)
+    else:
+        np.testing.assert_array_equal(he.check_transforms(Ts, "Ts_gripper2base", atol=atol), expected)
+
+
+def test_check_transforms_accepts_an_empty_stack():
+    assert he.check_transforms(np.zeros((0, 4, 4)), "Ts").shape == (0, 4, 4)
+
+
 @pytest.mark.parametrize("v", [[0.0, 1.0, 0.0], [0.0, -2.0, 0.0], [1e-3, 1.0, 0.0]])
 def test_parallel_directions_are_degenerate(v):
     with pytest.raises(he.DegenerateMotionError, match=r"`a` and `a2`: expected two non-parallel translation directions") as info:
