@@ -1,24 +1,32 @@
-"""Speed and memory of `calibrate` on a large data set (the issue's target: 30 views ≤ 30 s and ≤ 1 GB on 2 cores).
+"""Speed and memory of `calibrate` on large data sets (issue 19's target: 200 views ≤ 60 s wall and ≤ 1 GB on 2 cores).
 
-The data set: :func:`handeye.realdata.simulated.write_simulated_dataset`, eye-in-hand, rotation design, a
-1920 × 1200 px camera with f = 1800 px (no distortion) and a chessboard of 24 × 17 inner corners of 20 mm
-(520 × 380 mm printed; at the design's 0.8–1.0 m it fills about 1040 × 760 px, neighbouring corners ≥ 30 px
-apart), no ``[camera]`` table, so the intrinsics are calibrated (Zhang) from the same images.  Then
-``calibrate_dataset(..., bootstrap=100)``: every method with its leave-one-view-out cross-validation.
+Two image sizes (``--size``), each a data set of :func:`handeye.realdata.simulated.write_simulated_dataset`,
+eye-in-hand, rotation design:
+
+* ``752x480``: what ``python -m handeye simulate --save-dataset DIR --views N`` writes (the paper's camera, f ≈
+  1333 px, the 9 × 6 chessboard of 25 mm, the intrinsics given in ``[camera]``), the set the issue timed at 833 s.
+* ``1920x1200``: a 1920 × 1200 px camera with f = 1800 px (no distortion) and a chessboard of 24 × 17 inner corners
+  of 20 mm (520 × 380 mm printed; at the design's 0.8–1.0 m it fills about 1040 × 760 px, neighbouring corners
+  ≥ 30 px apart), no ``[camera]`` table, so the intrinsics are calibrated (Zhang) from the same images.
+
+Then ``calibrate_dataset(..., bootstrap=100)``: every method with its cross-validation (leave-one-view-out up to
+:data:`~handeye.realdata.pipeline.fitting.KFOLD_ABOVE` views, K-fold beyond) and the bootstrap.
 
 The data set is written in a child process (outside the timing, and outside the peak memory: rendering a
 1920 × 1200 image at 4× supersampling takes ~200 MB), so the peak RSS printed is the calibrating process's.
 Stages are timed in CPU seconds (``time.process_time``: every thread of the process, so the figures do not
-depend on what else the machine runs; the total is printed as wall time too, with the machine's load) by wrapping the pipeline's steps (``detect_views``, ``intrinsics_for``, ``check_conventions``,
-``evaluate`` — one method on all views plus its cross-validation —, ``model_uncertainty``,
-``uncertainty_from_bootstrap``) where :func:`~handeye.realdata.calibrate.calibrate_dataset` looks them up (its stage modules);
-the rest (PnP per view, symmetry resolution, observability) is "other".
+depend on what else the machine runs; the total is printed as wall time too, with the machine's load) by wrapping
+the pipeline's steps (``detect_views``, ``intrinsics_for``, ``check_conventions``, ``evaluate`` — one method on all
+views plus its cross-validation —, ``model_uncertainty``, ``uncertainty_from_bootstrap``) where
+:func:`~handeye.realdata.calibrate.calibrate_dataset` looks them up (its stage modules); the rest (PnP per view,
+symmetry resolution, observability) is "other".
 
-With ``--views`` above :data:`MAX_DIRECT` (e.g. the issue's 200) the benchmark times 15 and 30 views and prints
-each stage's power-law projection of its CPU time, labelled as such (``--direct`` runs it anyway; it takes long: the
-cross-validation refits every method n times, and OpenCV's solvers take all n(n − 1)/2 pairs of views).
+``--compare-cv N`` instead measures what the K-fold's held-out errors mean: on one set of N views it prints, for a
+few methods, the leave-one-out RMS and the K-fold RMS over several random fold assignments (their mean and
+scatter), so the two can be compared (docs/calibrate.md quotes the run).
 
-Run:  python benchmarks/bench_calibrate.py [--views 30] [--seed 0] [--bootstrap 100] [--keep DIR] [--direct]
+Run:  python benchmarks/bench_calibrate.py [--views 30 100 200] [--size 752x480 1920x1200] [--seed 0] [--bootstrap 100]
+      [--keep DIR] [--compare-cv 60]
 Prints measured figures; asserts nothing (timings are not tests).
 """
 
@@ -38,23 +46,21 @@ from pathlib import Path
 
 import numpy as np
 
-#: The benchmark's camera and board (module docstring).
-CAMERA = dict(width=1920, height=1200, fx=1800.0, fy=1800.0, cx=959.5, cy=599.5)
-BOARD = ("chessboard", (24, 17), 20.0)
-TARGET_S, TARGET_GB = 30.0, 1.0
-#: Beyond this many views the run is projected from runs at :data:`PROJECT_FROM` views (unless ``--direct``):
-#: the leave-one-out cross-validation refits every method n times on n − 1 views, so its time grows as ~n².
-MAX_DIRECT = 60
-PROJECT_FROM = (15, 30)
+#: The benchmark's cameras and boards, by image size (module docstring); None: the simulator's defaults.
+SIZES = {"752x480": (None, None, "given"),
+         "1920x1200": (dict(width=1920, height=1200, fx=1800.0, fy=1800.0, cx=959.5, cy=599.5), ("chessboard", (24, 17), 20.0), "zhang")}
+VIEWS = (30, 100, 200)
+TARGET_S, TARGET_GB = 60.0, 1.0
 
 
-def write(folder: Path, views: int, seed: int) -> None:
+def write(folder: Path, views: int, seed: int, size: str) -> None:
     from handeye.realdata.simulated import write_simulated_dataset
     from handeye.vision.targets import Target
     from handeye.world.camera import PinholeCamera
 
-    write_simulated_dataset(folder, rng=np.random.default_rng(seed), setup="eye_in_hand", target=Target(*BOARD),
-                            design="rotations", n_views=views, intrinsics="zhang", camera=PinholeCamera(**CAMERA))
+    camera, board, intrinsics = SIZES[size]
+    write_simulated_dataset(folder, rng=np.random.default_rng(seed), setup="eye_in_hand", target="chessboard" if board is None else Target(*board),
+                            design="rotations", n_views=views, intrinsics=intrinsics, camera=None if camera is None else PinholeCamera(**camera))
 
 
 def _cpu_seconds() -> float:
@@ -100,7 +106,7 @@ def calibrate(folder: Path, seed: int, bootstrap: int) -> dict[str, float]:
             return evaluate(name, **kwargs)
         finally:
             per_method[name] = time.process_time() - t0
-            seconds["evaluate (all views + leave-one-out)"] += per_method[name]
+            seconds["evaluate (all views + held out)"] += per_method[name]
 
     pipeline.evaluate = timed_evaluate
     cpu0, load0 = _cpu_seconds(), os.getloadavg()[0]
@@ -118,8 +124,11 @@ def calibrate(folder: Path, seed: int, bootstrap: int) -> dict[str, float]:
 
     truth = read_truth(folder)
     n_used = sum(v.used for v in result.views)
-    print(f"calibrate: {n_used} of {len(result.views)} views of {CAMERA['width']} × {CAMERA['height']} px, "
-          f"{BOARD[1][0]} × {BOARD[1][1]} corners, intrinsics {result.intrinsics_source}, bootstrap {bootstrap}")
+    folds = {m.holdout_folds for m in result.methods if m.T_cam2mount is not None}
+    print(f"calibrate: {n_used} of {len(result.views)} views of {result.camera.width} × {result.camera.height} px, "
+          f"{len(result.views[0].object_points) if result.views[0].used else '?'} corners, intrinsics {result.intrinsics_source}, "
+          f"held out {'leave-one-view-out' if folds == {None} else f'{folds.pop()}-fold'}, bootstrap {bootstrap} asked, "
+          f"{result.uncertainty['bootstrap'].get('resamples', '?')} drawn")
     print(f"  total {total:.1f} s wall (target ≤ {TARGET_S:g} s), {cpu:.1f} s CPU (all threads), peak RSS {peak_gb:.2f} GB "
           f"(target ≤ {TARGET_GB:g} GB); machine load average {load0:.1f} → {load1:.1f} on {os.cpu_count()} cores")
     if max(load0, load1) > (os.cpu_count() or 1):
@@ -173,57 +182,76 @@ def _worst_case_bootstrap(cal, dataset, result, seed: int, bootstrap: int, measu
           "(not in the figures below)")
 
 
-def run(views: int, seed: int, bootstrap: int, keep: Path | None = None) -> dict[str, float]:
+def run(views: int, seed: int, bootstrap: int, size: str, keep: Path | None = None) -> dict[str, float]:
     """Write a data set of `views` views (child process, untimed), then calibrate it in another child; its figures."""
     with tempfile.TemporaryDirectory() as tmp:
         folder = keep if keep is not None else Path(tmp) / "dataset"
         t0 = time.perf_counter()
-        subprocess.run([sys.executable, __file__, "--write-only", str(folder), "--views", str(views), "--seed", str(seed)], check=True)
-        print(f"wrote {views} views into {folder} in {time.perf_counter() - t0:.1f} s (not timed below)", flush=True)
+        subprocess.run([sys.executable, __file__, "--write-only", str(folder), "--views", str(views), "--seed", str(seed), "--size", size],
+                       check=True)
+        print(f"wrote {views} views of {size} px into {folder} in {time.perf_counter() - t0:.1f} s (not timed below)", flush=True)
         out = subprocess.run([sys.executable, __file__, "--calibrate-only", str(folder), "--seed", str(seed), "--bootstrap", str(bootstrap)],
                              check=True, stdout=subprocess.PIPE, text=True).stdout
-        *report, figures = out.splitlines()  # the child's last line: its figures as JSON, for the projection
+        *report, figures = out.splitlines()  # the child's last line: its figures as JSON, for the summary
         print("\n".join(report), flush=True)
         return json.loads(figures.removeprefix("figures: "))
 
 
-def project(views: int, seed: int, bootstrap: int, sizes: tuple[int, int] = PROJECT_FROM) -> None:
-    """Time at `sizes` and print each stage's power-law projection to `views` (a direct run would take too long)."""
-    a, b = (run(n, seed, bootstrap) for n in sizes)
-    print(f"\nPROJECTED, not measured: {views} views from the runs at {sizes[0]} and {sizes[1]} views "
-          f"(each stage's CPU time s(n) = s({sizes[1]}) · (n / {sizes[1]})^p, p from the two runs)")
-    total = 0.0
-    for name in a:
-        if name in ("total", "cpu", "peak_gb"):
-            continue
-        p = np.log(max(b[name], 1e-3) / max(a[name], 1e-3)) / np.log(sizes[1] / sizes[0])
-        s = b[name] * (views / sizes[1]) ** p
-        total += s
-        print(f"    {name:40s} {s:9.0f} s  (p = {p:.2f})")
-    peak = b["peak_gb"] + (b["peak_gb"] - a["peak_gb"]) * (views - sizes[1]) / (sizes[1] - sizes[0])
-    print(f"  total ≈ {total:.0f} s ≈ {total / 60:.0f} min of CPU (target ≤ {TARGET_S:g} s); peak RSS ≈ {peak:.2f} GB (linear in views)")
+def compare_cv(views: int, seed: int, methods: tuple[str, ...] = ("park", "ba_reprojection", "ba_full"), assignments: int = 5) -> None:
+    """Leave-one-out against K-fold on one simulated set of `views` views (752 × 480): held-out RMS per method."""
+    from handeye.realdata.dataset import load_dataset
+    from handeye.realdata.pipeline import fitting
+    from handeye.realdata.pipeline.measurement import measure_views
+    from handeye.realdata.pipeline.priors import full_model_priors
+
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp) / "dataset"
+        write(folder, views, seed, "752x480")
+        dataset = load_dataset(folder)
+        m = measure_views(dataset, stage=lambda label: None)
+    used, G = m.used, m.Ts_gripper2base
+    priors = full_model_priors(dataset, used)
+    rng = np.random.default_rng(seed)
+    orders = [rng.permutation(len(used)) for _ in range(assignments)]  # K-fold's interleaved folds on a shuffled order
+    print(f"held-out RMS on {len(used)} views, leave-one-out vs {fitting.KFOLDS}-fold over {assignments} random fold assignments "
+          "(mean ± standard deviation over the assignments)")
+    for name in methods:
+        def rms(order, kfold_above):
+            r = fitting.evaluate(name, setup=dataset.setup, Ts_gripper2base=G[order], views=[used[i] for i in order], camera=m.camera,
+                                 priors=priors, kfold_above=kfold_above)
+            return np.array([r.holdout_translation_mm, r.holdout_rotation_deg, r.holdout_reprojection_px])
+        loo = rms(np.arange(len(used)), len(used))
+        k = np.array([rms(order, 0) for order in orders])
+        mean, sd = k.mean(axis=0), k.std(axis=0, ddof=1)
+        print(f"  {name:16s} " + ", ".join(f"{label} LOO {a:.3f}, K-fold {b:.3f} ± {c:.3f} ({(b - a) / c:+.1f} sd)"
+                                           for label, a, b, c in zip(("mm", "deg", "px"), loo, mean, sd)), flush=True)
 
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--views", type=int, default=30)
+    parser.add_argument("--views", type=int, nargs="+", default=list(VIEWS))
+    parser.add_argument("--size", choices=list(SIZES), nargs="+", default=list(SIZES))
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--bootstrap", type=int, default=100)
-    parser.add_argument("--keep", type=Path, default=None, help="write the data set here and keep it")
+    parser.add_argument("--keep", type=Path, default=None, help="write the data set here and keep it (one size, one number of views)")
     parser.add_argument("--write-only", type=Path, default=None, help=argparse.SUPPRESS)
     parser.add_argument("--calibrate-only", type=Path, default=None, help="calibrate an already written data set")
-    parser.add_argument("--direct", action="store_true", help=f"run more than {MAX_DIRECT} views directly instead of projecting")
+    parser.add_argument("--compare-cv", type=int, default=None, metavar="N", help="compare leave-one-out and K-fold on N views instead")
     args = parser.parse_args(argv)
     if args.write_only is not None:
-        write(args.write_only, args.views, args.seed)
+        write(args.write_only, args.views[0], args.seed, args.size[0])
         return
     if args.calibrate_only is not None:
         print("figures: " + json.dumps(calibrate(args.calibrate_only, args.seed, args.bootstrap)))
         return
-    if args.views > MAX_DIRECT and not args.direct:
-        project(args.views, args.seed, args.bootstrap)
+    if args.compare_cv is not None:
+        compare_cv(args.compare_cv, args.seed)
         return
-    run(args.views, args.seed, args.bootstrap, args.keep)
+    rows = [(size, n, run(n, args.seed, args.bootstrap, size, args.keep)) for size in args.size for n in args.views]
+    print(f"\nsummary (targets: ≤ {TARGET_S:g} s wall and ≤ {TARGET_GB:g} GB at 200 views on 2 cores; "
+          "wall time is inflated when the machine is busy, see each run's load):")
+    for size, n, f in rows:
+        print(f"  {size:>9s} px, {n:4d} views: {f['total']:6.1f} s wall, {f['cpu']:6.1f} s CPU, peak RSS {f['peak_gb']:.2f} GB")
 
 
 if __name__ == "__main__":

@@ -14,7 +14,7 @@ from ...core.metrics import x_error
 from ...core.validation import Array, MethodRefused
 from ...world.camera import PinholeCamera
 from ..dataset import Dataset
-from .fitting import solve
+from .fitting import KFOLD_ABOVE, solve
 from .records import View, WarningRecord
 from .uncertainty import Sigma, sigma_multiplier
 
@@ -48,6 +48,40 @@ def bootstrap_dof(n_views: int, resamples: int) -> float:
     if n_views < 2 or resamples < 2:
         raise ValueError(f"`n_views`, `resamples`: expected at least 2 of each, got {n_views!r} and {resamples!r}")
     return 1.0 / (1.0 / (n_views - 1) + 1.0 / (resamples - 1))
+
+
+#: Beyond :data:`~handeye.realdata.pipeline.fitting.KFOLD_ABOVE` views the bootstrap draws at most this many
+#: view-refits in all (resamples × views): 100 resamples of 40 views, the most the leave-one-out sizes draw.
+#: A refit costs about its number of views, so the bootstrap's time stays that of 40 views; fewer resamples make
+#: the σ coarser, not wrong — their ν enters the t multiplier (:func:`bootstrap_dof`), so the interval widens
+#: instead (200 views: 20 resamples, ν = 17.3, ×3.62 instead of ×3.04 with 100: 19 % wider).
+BOOTSTRAP_VIEW_BUDGET = 4000
+#: The fewest resamples a capped bootstrap draws: the coverage tests' 20 (tests/realdata/test_calibrate_coverage.py,
+#: 8 views, 20 resamples: the interval held the truth in every seeded run).
+BOOTSTRAP_MIN_RESAMPLES = 20
+
+
+def resamples_for(asked: int, n_views: int, *, kfold_above: int = KFOLD_ABOVE) -> int:
+    """The bootstrap's resample count: `asked` up to `kfold_above` views, capped by :data:`BOOTSTRAP_VIEW_BUDGET` beyond.
+
+    Parameters
+    ----------
+    asked : int
+        Resamples asked for (``--bootstrap``, ≥ 2).
+    n_views : int
+        Views used.
+    kfold_above : int
+        As :func:`~handeye.realdata.pipeline.fitting.holdout_folds`: at or below it nothing is capped, so the
+        committed sets' outputs do not move.
+
+    Returns
+    -------
+    int
+        ``asked``, or ``min(asked, max(BOOTSTRAP_MIN_RESAMPLES, BOOTSTRAP_VIEW_BUDGET // n_views))`` beyond `kfold_above`.
+    """
+    if n_views <= kfold_above:
+        return asked
+    return min(asked, max(BOOTSTRAP_MIN_RESAMPLES, BOOTSTRAP_VIEW_BUDGET // n_views))
 
 
 def uncertainty_from_bootstrap(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View], camera: PinholeCamera,
@@ -151,4 +185,4 @@ def touch_warning(recommended: str, dataset: Dataset) -> WarningRecord | None:
                          "not in the bootstrap: declare it as [touch] sigma_mm (1σ per axis, mm)", {"method": recommended})
 
 
-__all__ = ["bootstrap_dof", "touch_warning", "uncertainty_from_bootstrap"]
+__all__ = ["BOOTSTRAP_MIN_RESAMPLES", "BOOTSTRAP_VIEW_BUDGET", "bootstrap_dof", "resamples_for", "touch_warning", "uncertainty_from_bootstrap"]

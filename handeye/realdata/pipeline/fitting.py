@@ -1,5 +1,6 @@
 """The methods on a data set's views, through the method registry: one method solved (:func:`solve`), and one
-method cross-validated (:func:`evaluate`: all views, the board-in-holder consistency, leave-one-view-out refits).
+method cross-validated (:func:`evaluate`: all views, the board-in-holder consistency, leave-one-view-out refits —
+K-fold beyond :data:`KFOLD_ABOVE` views, :func:`holdout_folds`).
 
 Every method runs as :func:`handeye.calibration.registry.fit_method` runs it, on a
 :class:`~handeye.calibration.problem.Problem` made from the views (:func:`problem_from_views`); which methods take
@@ -169,9 +170,53 @@ def predicted_target2cam(*, setup: str, T_gripper2base: Array, T_cam2mount: Arra
                                                    T_target2holder=T_target2holder)[0]
 
 
+#: Up to this many views every method is cross-validated leave-one-view-out (n refits); beyond it K-fold
+#: (:data:`KFOLDS` refits).  LOO refits every method n times — OpenCV's solvers over all n(n − 1)/2 pairs —, 833 s
+#: wall for 200 views on 2 cores (issue 19).  40: the committed real sets (15, 16 views) and every simulated set
+#: of the tests and the notebooks (≤ 30 views) keep LOO, so their outputs do not move; at 40 views LOO costs
+#: 41 fits of each method, ~7 × K-fold's.
+KFOLD_ABOVE = 40
+#: K of the K-fold cross-validation beyond :data:`KFOLD_ABOVE` views.  A held-out view is predicted from a fit
+#: on (K − 1)/K of the views instead of n − 1: the part of its error that comes from the fit's own error grows
+#: as 1/(training views), by n/((K − 1)/K · n) − 1 ≈ 1/(K − 1) relative — 25 % of a term that is itself small
+#: beside the view's own PnP scatter once n > 40 (its share ~p/n for p ≈ 6–12 parameters).  Measured on a
+#: simulated set of 60 views (benchmarks/bench_calibrate.py --compare-cv, docs/calibrate.md): LOO and 5-fold
+#: held-out RMS agree within the scatter of 5-fold over fold assignments.  5 keeps 200 views within a minute.
+KFOLDS = 5
+
+
+def holdout_folds(n_views: int, *, kfold_above: int = KFOLD_ABOVE, folds: int = KFOLDS) -> list[list[int]]:
+    """The held-out sets of the cross-validation: one view each up to `kfold_above` views, else `folds` sets.
+
+    Parameters
+    ----------
+    n_views : int
+        Views used (n).
+    kfold_above : int
+        Beyond this many views, K-fold (:data:`KFOLD_ABOVE`).
+    folds : int
+        K (:data:`KFOLDS`).
+
+    Returns
+    -------
+    list of list of int
+        The views held out by each refit: ``[[0], [1], …, [n − 1]]`` (leave-one-view-out), or K interleaved sets
+        ``[[0, K, 2K, …], [1, K + 1, …], …]`` — views in capture order, so each fold spans the whole capture
+        (deterministic: the held-out errors need no random draw, and a re-run gives the same numbers).
+    """
+    if n_views <= kfold_above:
+        return [[j] for j in range(n_views)]
+    return [list(range(k, n_views, folds)) for k in range(folds)]
+
+
 def evaluate(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View], camera: PinholeCamera,
-             p_touch_base_mm: Array | None = None, priors: FullModelPriors | None = None) -> MethodResult:
-    """A method on all views, its board-in-fixed-frame consistency, and its leave-one-view-out errors.
+             p_touch_base_mm: Array | None = None, priors: FullModelPriors | None = None,
+             kfold_above: int = KFOLD_ABOVE, folds: int = KFOLDS) -> MethodResult:
+    """A method on all views, its board-in-fixed-frame consistency, and its held-out errors.
+
+    Up to `kfold_above` views the held-out errors are leave-one-view-out; beyond it, K-fold (:func:`holdout_folds`):
+    each view is still held out once and predicted from a fit without it, so every per-view and RMS figure
+    means the same (:data:`KFOLDS` says how close).
 
     Parameters
     ----------
@@ -179,6 +224,8 @@ def evaluate(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View]
         A registered method.
     setup, Ts_gripper2base, views, camera, p_touch_base_mm, priors
         As :func:`problem_from_views`.
+    kfold_above, folds : int
+        As :func:`holdout_folds`.
 
     Returns
     -------
@@ -186,8 +233,8 @@ def evaluate(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View]
         The all-views answer, its board-in-holder spread (mm, °) and the held-out errors (px, mm, °; RMS and per
         view).  A method whose fit carries a detail (``ba_full``'s per-view robot-pose corrections) keeps it in
         ``fit``.  A method that declines the views (:class:`~handeye.core.validation.MethodRefused`) is returned with
-        ``refused`` set, and a held-out refit it declines counts as missing; any other exception is a defect and
-        propagates.
+        ``refused`` set, and a held-out refit it declines counts as missing for its views; any other exception is
+        a defect and propagates.
     """
     out = MethodResult(name)
     problem = problem_from_views(setup=setup, Ts_gripper2base=Ts_gripper2base, views=views, camera=camera,
@@ -202,24 +249,25 @@ def evaluate(name: str, *, setup: str, Ts_gripper2base: Array, views: list[View]
     out.T_cam2mount, out.T_target2holder = fit.T_cam2mount, fit.T_target2holder
     out.consistency_translation_mm, out.consistency_rotation_deg = pose_spread(problem.setup.targets_in_holder(
         Ts_gripper2base=Ts_gripper2base, T_cam2mount=fit.T_cam2mount, Ts_target2cam=problem.Ts_target2cam))
-    px, mm, deg = [], [], []
-    for j in range(len(views)):
+    n = len(views)
+    px, mm, deg = np.full(n, np.nan), np.full(n, np.nan), np.full(n, np.nan)
+    out.holdout_folds = None if n <= kfold_above else folds
+    for held_out in holdout_folds(n, kfold_above=kfold_above, folds=folds):
         try:
-            held = fit_method(name, problem.subset([i for i in range(len(views)) if i != j]), start)
+            held = fit_method(name, problem.subset(np.setdiff1d(np.arange(n), held_out).tolist()), start)
         except MethodRefused:
-            px.append(np.nan), mm.append(np.nan), deg.append(np.nan)
-            continue
-        W_pred = predicted_target2cam(setup=setup, T_gripper2base=Ts_gripper2base[j], T_cam2mount=held.T_cam2mount,
-                                      T_target2holder=held.T_target2holder)
-        px.append(opencv.reprojection_rms(views[j].image_points, views[j].object_points, camera, W_pred))
-        e = x_error(estimate=W_pred, truth=views[j].T_target2cam)
-        deg.append(float(np.degrees(np.linalg.norm(e[:3]))))
-        mm.append(float(np.linalg.norm(e[3:])))
+            continue  # its views count as missing
+        for j in held_out:
+            W_pred = predicted_target2cam(setup=setup, T_gripper2base=Ts_gripper2base[j], T_cam2mount=held.T_cam2mount,
+                                          T_target2holder=held.T_target2holder)
+            px[j] = opencv.reprojection_rms(views[j].image_points, views[j].object_points, camera, W_pred)
+            e = x_error(estimate=W_pred, truth=views[j].T_target2cam)
+            deg[j], mm[j] = float(np.degrees(np.linalg.norm(e[:3]))), float(np.linalg.norm(e[3:]))
     out.holdout_per_view_px = [float(x) for x in px]
     rms = lambda x: float(np.sqrt(np.nanmean(np.square(x)))) if np.isfinite(x).any() else None  # noqa: E731
     out.holdout_reprojection_px, out.holdout_translation_mm, out.holdout_rotation_deg = rms(px), rms(mm), rms(deg)
     return out
 
 
-__all__ = ["FULL_BA", "ROBUST_BA", "ROBUST_SCALE_PX", "TargetPoints", "board_from_views", "evaluate", "predicted_target2cam",
+__all__ = ["FULL_BA", "KFOLDS", "KFOLD_ABOVE", "ROBUST_BA", "ROBUST_SCALE_PX", "TargetPoints", "board_from_views", "evaluate", "holdout_folds", "predicted_target2cam",
            "mean_transform", "problem_from_views", "solve", "solve_full_model", "target_poses_in_holder"]

@@ -98,6 +98,9 @@ class MethodResult:
     consistency_rotation_deg: float | None = None
     holdout_per_view_px: list[float] = field(default_factory=list)
     fit: Any = None
+    #: K of the K-fold cross-validation the held-out errors come from; None: leave-one-view-out
+    #: (:func:`~handeye.realdata.pipeline.fitting.holdout_folds`).
+    holdout_folds: int | None = None
 
 
 class JsonReadable:

@@ -7,6 +7,8 @@ the recommendation and the outlier views → the uncertainty → :class:`~handey
 
 from __future__ import annotations
 
+import dataclasses
+
 from collections.abc import Callable
 from typing import Any
 
@@ -19,11 +21,11 @@ from ...calibration.observability import observability_report
 from ...core.console import progress_bar
 from ...core.setups import setup_named
 from ..dataset import Dataset
-from .bootstrap import touch_warning, uncertainty_from_bootstrap
+from .bootstrap import BOOTSTRAP_VIEW_BUDGET, resamples_for, touch_warning, uncertainty_from_bootstrap
 from .conventions import ConventionError, check_conventions, convention_message, forced_warning
 from .corrections import correction_warnings, robot_corrections
 from .crossval import CRITERIA, DEFAULT_CRITERION, holdout_outliers, observability_warning, recommend, rotation_richness_warning
-from .fitting import FULL_BA, ROBUST_BA, evaluate
+from .fitting import FULL_BA, KFOLD_ABOVE, ROBUST_BA, evaluate, holdout_folds
 from .measurement import measure_views
 from .priors import full_model_priors, prior_warnings
 from .report import CalibrationResult
@@ -132,7 +134,7 @@ def _calibrate_stages(dataset: Dataset, names: list[str], *, method: str, force:
     warnings += prior_warnings(dataset)
     results = []
     for m in names:
-        stage(f"{m} and its {len(used)} leave-one-out refits")
+        stage(f"{m} and its {len(holdout_folds(len(used)))} held-out refits")
         results.append(evaluate(m, setup=setup, Ts_gripper2base=G, views=used, camera=camera, p_touch_base_mm=touch, priors=priors))
     stage(f"{FULL_BA}'s robot-pose corrections")
     full = next((m for m in results if m.name == FULL_BA), None)
@@ -151,11 +153,15 @@ def _calibrate_stages(dataset: Dataset, names: list[str], *, method: str, force:
     warnings += found
     for v in used:
         v.correction_flag, v.holdout_flag = correction_flags.get(v.image), holdout_flags.get(v.image)
-    stage(f"the uncertainty ({bootstrap} bootstrap resamples of {recommended})")
+    resamples = resamples_for(bootstrap, len(used))  # beyond KFOLD_ABOVE views capped, with the reason in the source
+    stage(f"the uncertainty ({resamples} bootstrap resamples of {recommended})")
     model = model_uncertainty(dataset, used, G, camera, priors, full=full)
     boot = uncertainty_from_bootstrap(recommended, setup=setup, Ts_gripper2base=G, views=used, camera=camera, T_ref=best.T_cam2mount,
-                                      board_ref=best.T_target2holder, rng=rng, resamples=bootstrap, p_touch_base_mm=touch,
+                                      board_ref=best.T_target2holder, rng=rng, resamples=resamples, p_touch_base_mm=touch,
                                       touch_sigma_mm=dataset.touch_sigma_mm, priors=priors)
+    if resamples < bootstrap and boot.dof is not None:
+        boot = dataclasses.replace(boot, source=f"{boot.source}; {resamples} of the {bootstrap} asked: beyond {KFOLD_ABOVE} views at most "
+                                   f"{BOOTSTRAP_VIEW_BUDGET} view-refits, the fewer resamples' scatter in the degrees of freedom")
     # the full model's σ describes ba_full's answer: the interval around another method's answer is its own bootstrap's
     uncertainty = Uncertainty(model=model, bootstrap=boot, interval=interval_from(model if recommended == FULL_BA else None, boot))
     if recommended == FULL_BA:
