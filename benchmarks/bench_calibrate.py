@@ -127,8 +127,8 @@ def calibrate(folder: Path, seed: int, bootstrap: int) -> dict[str, float]:
     folds = {m.holdout_folds for m in result.methods if m.T_cam2mount is not None}
     print(f"calibrate: {n_used} of {len(result.views)} views of {result.camera.width} × {result.camera.height} px, "
           f"{len(result.views[0].object_points) if result.views[0].used else '?'} corners, intrinsics {result.intrinsics_source}, "
-          f"held out {'leave-one-view-out' if folds == {None} else f'{folds.pop()}-fold'}, bootstrap {bootstrap} asked, "
-          f"{result.uncertainty['bootstrap'].get('resamples', '?')} drawn")
+          f"held out {'leave-one-view-out' if folds == {None} else f'{folds.pop()}-fold'}, bootstrap {bootstrap} asked")
+    print(f"  {result.uncertainty.bootstrap.source}")
     print(f"  total {total:.1f} s wall (target ≤ {TARGET_S:g} s), {cpu:.1f} s CPU (all threads), peak RSS {peak_gb:.2f} GB "
           f"(target ≤ {TARGET_GB:g} GB); machine load average {load0:.1f} → {load1:.1f} on {os.cpu_count()} cores")
     if max(load0, load1) > (os.cpu_count() or 1):
@@ -142,7 +142,8 @@ def calibrate(folder: Path, seed: int, bootstrap: int) -> dict[str, float]:
         print(f"    {name:40s} {s:7.2f} s")
     cam, true_cam = result.camera, truth["camera"]
     print(f"  intrinsics vs truth: fx {cam.fx - true_cam['fx']:+.2f} px, fy {cam.fy - true_cam['fy']:+.2f} px, "
-          f"cx {cam.cx - true_cam['cx']:+.2f} px, cy {cam.cy - true_cam['cy']:+.2f} px (Zhang RMS {result.intrinsics_rms_px:.3f} px)")
+          f"cx {cam.cx - true_cam['cx']:+.2f} px, cy {cam.cy - true_cam['cy']:+.2f} px ({result.intrinsics_source}"
+          + (f", Zhang RMS {result.intrinsics_rms_px:.3f} px)" if result.intrinsics_rms_px is not None else ")"))
     T_true = truth["T_cam2gripper"]
     b = result.uncertainty["bootstrap"]
     print(f"  error vs truth (rotation deg, translation mm, per axis; recommended {result.recommended}):")
@@ -168,13 +169,15 @@ def _worst_case_bootstrap(cal, dataset, result, seed: int, bootstrap: int, measu
     full = next((m for m in result.methods if m.name == cal.FULL_BA and m.T_cam2mount is not None), None)
     if full is None:
         return
+    from handeye.realdata.pipeline.bootstrap import resamples_for
+
     used = [v for v in result.views if v.used]
     G = np.array(dataset.Ts_gripper2base)[[k for k, v in enumerate(result.views) if v.used]]
     priors = cal.full_model_priors(dataset, used)
     t0, w0 = time.process_time(), time.perf_counter()
     cal.uncertainty_from_bootstrap(cal.FULL_BA, setup=dataset.setup, Ts_gripper2base=G, views=used, camera=result.camera,
                                    T_ref=full.T_cam2mount, board_ref=full.T_target2holder, rng=np.random.default_rng(seed),
-                                   resamples=bootstrap, p_touch_base_mm=dataset.p_touch_base_mm, touch_sigma_mm=dataset.touch_sigma_mm,
+                                   resamples=resamples_for(bootstrap, len(used)), p_touch_base_mm=dataset.p_touch_base_mm, touch_sigma_mm=dataset.touch_sigma_mm,
                                    priors=priors)
     s, w = time.process_time() - t0, time.perf_counter() - w0
     print(f"  had {cal.FULL_BA} been recommended (the slowest method to refit): its bootstrap takes {s:.1f} s CPU ({w:.1f} s wall) "
