@@ -56,9 +56,10 @@ def test_k_fold_beyond_the_threshold(monkeypatch, measured):
     assert calls[0] == n and len(calls) == 1 + 3 and sum(n - c for c in calls[1:]) == n  # each view left out by one refit
     assert out.holdout_folds == 3 and len(out.holdout_per_view_px) == n and np.isfinite(out.holdout_per_view_px).all()
     loo, _ = _evaluate_counting_fits(monkeypatch, measured)
-    # a view predicted from 2/3 of the views instead of n − 1: a different number, of the same size
+    # a view predicted from 2/3 of the views instead of n − 1: a different number, of the same size (measured: park
+    # 21.05 mm 3-fold, 20.05 mm 5-fold, 19.63 mm leave-one-out on this set: 7 % apart at 3 folds, so 10 %)
     assert out.holdout_per_view_px != loo.holdout_per_view_px
-    assert 0.5 < out.holdout_translation_mm / loo.holdout_translation_mm < 2.0
+    assert abs(out.holdout_translation_mm / loo.holdout_translation_mm - 1.0) < 0.10
 
 
 @pytest.mark.parametrize(("asked", "n", "drawn"), [(100, 16, 100), (100, 40, 100), (100, 41, 97), (100, 100, 40), (100, 200, 20),
