@@ -52,9 +52,9 @@ def bootstrap_dof(n_views: int, resamples: int) -> float:
 
 #: Beyond :data:`~handeye.realdata.pipeline.fitting.KFOLD_ABOVE` views the bootstrap draws at most this many
 #: view-refits in all (resamples × views): 100 resamples of 40 views, the most the leave-one-out sizes draw.
-#: A refit costs about its number of views, so the bootstrap's time stays that of 40 views; fewer resamples make
-#: the σ coarser, not wrong — their ν enters the t multiplier (:func:`bootstrap_dof`), so the interval widens
-#: instead (200 views: 20 resamples, ν = 17.3, ×3.62 instead of ×3.04 with 100: 19 % wider).
+#: A bundle adjustment's refit costs ∝ its views, so its bootstrap costs what it does at 40 views (OpenCV's, over
+#: all pairs, ∝ n).  Fewer resamples make the σ coarser, not wrong — their ν enters the t multiplier
+#: (:func:`bootstrap_dof`), so the interval widens instead (200 views: 20 resamples, ν = 17.3, ×3.50 instead of ×3.12 with 100: 12 % wider).
 BOOTSTRAP_VIEW_BUDGET = 4000
 #: The fewest resamples a capped bootstrap draws: the coverage tests' 20 (tests/realdata/test_calibrate_coverage.py,
 #: 8 views, 20 resamples: the interval held the truth in every seeded run).
