@@ -4,7 +4,7 @@ Two image sizes (``--size``), each a data set of :func:`handeye.realdata.simulat
 eye-in-hand, rotation design:
 
 * ``752x480``: what ``python -m handeye simulate --save-dataset DIR --views N`` writes (the paper's camera, f ≈
-  1333 px, the 9 × 6 chessboard of 25 mm, the intrinsics given in ``[camera]``), the set the issue timed at 833 s.
+  1333 px, the 9 × 6 chessboard of 25 mm, no ``[camera]``: Zhang from the images), the set the issue timed at 833 s.
 * ``1920x1200``: a 1920 × 1200 px camera with f = 1800 px (no distortion) and a chessboard of 24 × 17 inner corners
   of 20 mm (520 × 380 mm printed; at the design's 0.8–1.0 m it fills about 1040 × 760 px, neighbouring corners
   ≥ 30 px apart), no ``[camera]`` table, so the intrinsics are calibrated (Zhang) from the same images.
@@ -47,7 +47,7 @@ from pathlib import Path
 import numpy as np
 
 #: The benchmark's cameras and boards, by image size (module docstring); None: the simulator's defaults.
-SIZES = {"752x480": (None, None, "given"),
+SIZES = {"752x480": (None, None, "zhang"),
          "1920x1200": (dict(width=1920, height=1200, fx=1800.0, fy=1800.0, cx=959.5, cy=599.5), ("chessboard", (24, 17), 20.0), "zhang")}
 VIEWS = (30, 100, 200)
 TARGET_S, TARGET_GB = 60.0, 1.0
