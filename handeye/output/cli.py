@@ -84,7 +84,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="std per axis of the arm's orientation error, degrees (default %(default)s)")
     sim.add_argument("--corners", choices=("rendered", "projected"), default="rendered",
                      help="detect corners in rendered images, or use exact projections")
-    sim.add_argument("--intrinsics", choices=("zhang", "true"), default="zhang", help="Zhang calibration or the true intrinsics")
+    sim.add_argument("--intrinsics", choices=("zhang", "true"), default=None,
+                     help="Zhang calibration or the true intrinsics (default zhang; with --save-dataset --target apriltag, the "
+                          "given intrinsics: Zhang from one tag's four corners a view is poor)")
     sim.add_argument("--orthonormalisation", default="polar", choices=("paper", "gram_schmidt", "gram_schmidt_reversed", "polar"),
                      help="how eq. 11's R is made a rotation (paper: not at all, as printed; default polar)")
     sim.add_argument("--no-distortion", action="store_true", help="a lens without distortion")
@@ -93,7 +95,8 @@ def build_parser() -> argparse.ArgumentParser:
     ds = sim.add_argument_group("--save-dataset: write a simulated data set for `calibrate` instead (with truth.json)")
     ds.add_argument("--save-dataset", metavar="DIR", help="write a data set folder (dataset.toml, poses, images, truth.json) into DIR")
     ds.add_argument("--setup", choices=SETUPS, default=SETUPS[0])
-    ds.add_argument("--target", choices=("chessboard", "charuco"), default="chessboard")
+    ds.add_argument("--target", choices=("chessboard", "charuco", "apriltag"), default="chessboard",
+                    help="apriltag: one 100 mm tag of DICT_APRILTAG_36h11 (its pose from four corners: coarser)")
     ds.add_argument("--design", choices=("rotations", "translations"), default="rotations",
                     help="rotation-rich views, or the paper's translations with the touched origin (eye-in-hand)")
     ds.add_argument("--views", type=int, default=10, help="number of views (default 10)")
