@@ -55,8 +55,7 @@ class CalibrationResult:
     design : RotationContent or None
         The rotation content of the views' motions and X's translation factor
         (:func:`~handeye.calibration.design_strength.rotation_content_from_poses`).
-    disagreements : tuple of Disagreement
-        Consistent methods beyond their difference's σ (:func:`~handeye.realdata.pipeline.disagreement.disagreements`).
+    disagreements : tuple of Disagreement (:func:`~handeye.realdata.pipeline.disagreement.disagreements`)
     """
 
     dataset: Dataset
@@ -367,8 +366,7 @@ def format_result(result: CalibrationResult) -> str:
     vec = lambda v: "[" + ", ".join(f"{x + 0.0:.6f}" for x in v) + "]"  # noqa: E731
     lines += [f"{key} as the JSON holds it:", f"    translation_m   (x, y, z; m)  {vec(d['translation_m'])}",
               f"    quaternion_xyzw (x, y, z, w)  {vec(d['quaternion_xyzw'])}"]
-    model = "full model" if result.recommended == FULL_BA else f"full model, {FULL_BA}'s answer"
-    boot = "bootstrap" if result.recommended == FULL_BA else f"bootstrap of {result.recommended}"
+    model, boot = ("full model", "bootstrap") if result.recommended == FULL_BA else (f"full model, {FULL_BA}'s answer", f"bootstrap of {result.recommended}")
     lines += [f"1σ rotation (deg, per axis): {fmt3(u.rotation_deg)} ({model}) / {fmt3(b.rotation_deg)} ({boot})",
               f"1σ translation (mm, per axis): {fmt3(u.translation_mm)} ({model}) / {fmt3(b.translation_mm)} ({boot})",
               (f"{100 * iv.probability:.2f} % per axis: rotation ±{fmt3(iv.rotation_deg)}°, translation ±{fmt3(iv.translation_mm)} mm "
@@ -393,10 +391,9 @@ def _corrections_lines(rc: RobotCorrections) -> list[str]:
     for row in rc.views:
         lines.append(f"  {row.image:{w}s} {row.position_norm_mm:8.3f} {row.rotation_norm_deg:8.4f} "
                      f"{f(row.mahalanobis, 1):>11s}" + ("  flagged" if row.flagged else ""))
-    lines.append(f"  {correction_rule(rc)}; {len(rc.flagged)} of {len(rc.views)} views flagged")
-    lines.append(f"  whole fit: χ² = {rc.chi2:.0f} for {rc.chi2_dof} degrees of freedom ({100 * CORRECTION_QUANTILE:g} % limit "
-                 f"{rc.chi2_limit:.0f}): " + ("passes" if rc.fit_ok else "fails"))
-    return lines
+    return lines + [f"  {correction_rule(rc)}; {len(rc.flagged)} of {len(rc.views)} views flagged",
+                    f"  whole fit: χ² = {rc.chi2:.0f} for {rc.chi2_dof} degrees of freedom ({100 * CORRECTION_QUANTILE:g} % limit "
+                    f"{rc.chi2_limit:.0f}): " + ("passes" if rc.fit_ok else "fails")]
 
 
 __all__ = ["CalibrationResult", "conventions_json", "correction_row_json", "correction_rule", "corrections_json", "format_result", "interval_json", "method_json",
