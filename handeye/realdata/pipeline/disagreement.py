@@ -21,9 +21,9 @@ from .records import MethodResult, WarningRecord
 from .uncertainty import Interval, sigma_multiplier
 
 #: A method is consistent with the data when its held-out board-pose error is at most this multiple of the lowest.
-#: Measured (H, issue 19): on the committed 10x10 set the methods within 1.40× of ``ba_full`` (tsai, park, horaud,
-#: andreff, shah, ba_reprojection) are consistent, Li (5.1×) and Daniilidis (15.6×) far off; on the ChArUco
-#: eye-to-hand set every method is within 1.43×.  On 25 simulated sets of 10 views with 25° turns (good designs, bad
+#: Measured (H, issue 19): on the committed 10x10 set, with the solvers in millimetres, Li (5.1×) and Daniilidis
+#: (15.6×) were far off and the others within 1.40× of ``ba_full``; with the unit-invariant solvers (item 5) every
+#: method is within 1.84× (Li), on the ChArUco eye-to-hand set within 1.48× (Andreff).  On 25 simulated sets of 10 views with 25° turns (good designs, bad
 #: poses, an arm 3× worse than declared; eye-in-hand and eye-to-hand) every method but Li was within 2.8× of the lowest, Li at 3.0–25×.
 #: Whether they disagree is then their difference against its own jackknife σ (:func:`disagreements`), so the factor
 #: only keeps out methods that the held-out error already rejects.  Measured on 26 runs (15 with 25° turns, 11 with
@@ -31,6 +31,9 @@ from .uncertainty import Interval, sigma_multiplier
 #: ``ba_reprojection`` 4.4 mm along x at 4.3σ), and the recommended answer's 99.73 % interval held the truth in all
 #: 26 runs (largest |error| / half-width 1.00, on that same weak run), while the methods outside the interval had
 #: errors of 1–19 half-widths: the methods outside are the wrong ones, so the interval is not widened to cover them.
+#: On the real sets: ChArUco, Andreff −27 mm along y at 5.5σ (the interval ±3.4 mm) is stated; on 10x10 the
+#: methods lie 35–67 mm along z from ``ba_full`` (3–6× the interval) but within 2.3σ of their leave-one-out scatter
+#: (a rotation-poor design: each view moves them far), so nothing is stated there.
 CONSISTENT_FACTOR = 3.0
 AXES = ("about x", "about y", "about z", "along x", "along y", "along z")
 
