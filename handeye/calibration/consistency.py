@@ -357,8 +357,14 @@ def mixup_hint(G: Array, W: Array, *, setup: Setup, method: str, rotation_only: 
     return "; the lists do fit read another way, likely mix-up: " + "; or ".join(names)
 
 
+#: A spread below this (mm, deg) is floating-point rounding of an exact fit, not data: its digits differ between
+#: CPUs and with the solvers' length unit (2.59e-12 vs 2.62e-12 mm when the unit changed), so it shows as "< 1e-6".
+ROUNDING_SPREAD = 1e-6
+
+
 def _spreads(c: ConsistencyCheck) -> str:
-    return f"{c.translation_mm:.3g} mm / {c.rotation_deg:.3g}° RMS"
+    shown = lambda x: "< 1e-6 " if abs(x) < ROUNDING_SPREAD else f"{x:.3g} "  # noqa: E731
+    return f"{shown(c.translation_mm)}mm / {shown(c.rotation_deg).rstrip()}° RMS"
 
 
 def _mixup_message(check: ConsistencyCheck, tried: dict[str, ConsistencyCheck], setup: Setup, method: str, n: int) -> str:

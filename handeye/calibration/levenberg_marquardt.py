@@ -247,7 +247,7 @@ def posterior_from_normal_equations(ne: BlockNormalEquations) -> Posterior:
     n, l = H_oo.shape[0], H_oo.shape[1]
     # W_iᵀ Σ_ss W_j for every pair as one product of the stacked W (np.einsum of the three operands at once
     # summed over k and m for every (i, j): 1.1 s of a 200-view ba_full fit, issue 19)
-    W_stacked = W.transpose(0, 2, 1).reshape(n * l, -1)
+    W_stacked = W.transpose(0, 2, 1).reshape(n * l, W.shape[1])
     C_oo = (W_stacked @ C @ W_stacked.T).reshape(n, l, n, l)
     for i in range(n):
         C_oo[i, :, i, :] += Hoo_inv[i]
