@@ -37,7 +37,7 @@ def test_public_modules_without_a_short_name_are_few():
                                                      "uncertainty", "bootstrap", "report", "run", "design", "bad_views",
                                                      "disagreement")),
                 *(f"output.figures.{m}" for m in ("canvas", "style", "drawing", "paper", "study", "calibration", "schematic")),
-                "output.commands", "output.outputs", "output.book_pages", "output.book_links", "output.book_render",
+                "output.commands", "output.outputs", "vision.pose_noise", "output.book_pages", "output.book_links", "output.book_render",
                 "paper.constraints"}
     found = set()
     for info in pkgutil.walk_packages(he.__path__, prefix="handeye."):
