@@ -86,7 +86,7 @@ SLIPS = {
                                     "other quaternion order (format = 'xyz_quat_xyzw')",
                                     'change `format = "xyz_quat_wxyz"` to `format = "xyz_quat_xyzw"`'),
     "row-major declared, column-major written": (PoseReading("matrix", "mm", "gripper2base", matrix_order="column"), MATRIX,
-                                                 "rotation blocks column-major", "rewrite each rotation block of /nonexistent/poses.csv transposed"),
+                                                 "rotation blocks column-major", "rewrite each rotation block of nonexistent/poses.csv transposed"),
     "euler declared, rotvec written": (ROTVEC, PoseReading("xyz_euler", "m", "gripper2base", "rad", "xyz"),
                                        "a rotation vector (format = 'xyz_rotvec')",
                                        'change `format = "xyz_euler"` to `format = "xyz_rotvec"`; delete `euler = "xyz"`'),

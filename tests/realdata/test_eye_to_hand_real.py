@@ -41,7 +41,7 @@ def test_calibrate_lands_near_the_sets_own_guess():
     assert len(res.views) == 16 and all(v.used for v in res.views)  # every board found
     e = he.x_error(estimate=res.best.T_cam2mount, truth=_guess_T_cam2base())
     # the guess is the upstream solver's hand-set start, not a result: only "near" can be asked of it.
-    # Measured: 0.19° and 9.7 mm from it; 1° / 25 mm leave room for a change of method, not for a wrong frame
+    # Measured: 0.20° and 9.7 mm from it; 1° / 25 mm leave room for a change of method, not for a wrong frame
     # (the inverse, or the board's frame, lands metres away)
     assert np.degrees(np.linalg.norm(e[:3])) < 1.0 and np.linalg.norm(e[3:]) < 25.0
     # the board in the gripper across the views: 11.4 mm / 1.21° apart (measured). Six of the 16 robot poses need ~1°

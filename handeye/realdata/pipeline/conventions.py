@@ -244,7 +244,8 @@ def check_conventions(dataset: Dataset, views: list[View], camera: PinholeCamera
     declared = scored["declared"]
     ok = bool(found is None or best == "declared" or not (scored[best] * CONVENTION_FACTOR <= declared and declared > 1.0))
     fix = None if found in (None, "declared") else settings[found].fix_from(
-        settings["declared"], toml=str(dataset.root / "dataset.toml"), pose_file=str(dataset.root / dataset.declared.get("file", "poses.csv")))
+        # named from the data set's folder (the folder the user passed), not by an absolute path that differs per machine
+        settings["declared"], toml=f"{dataset.root.name}/dataset.toml", pose_file=f"{dataset.root.name}/{dataset.declared.get('file', 'poses.csv')}")
     return Conventions(method=method, readings=readings, tolerance_mm=tol_mm, tolerance_deg=CONSISTENCY_ROTATION_DEG, best=found,
                        declared_ok=ok, fix=fix, rotation_readings_tried=len(mismatches))
 
