@@ -178,7 +178,7 @@ def test_charuco_points_are_inner_corners_from_the_board_corner():
     (("square", (8, 6), 30.0), r"`type`: expected one of"),
     (("chessboard", (1, 6), 30.0), r"`size\[0\]`: expected an integer ≥ 2 for a chessboard target, got 1"),
     (("circles", (4, 4), -2.0), r"`pitch_mm`: expected a positive length"),
-    (("chessboard", (8, 6), 30.0, 20.0, "DICT_4X4_50"), r"`marker_mm`, `dictionary`: expected None for a chessboard target \(ChArUco only\)"),
+    (("chessboard", (8, 6), 30.0, 20.0, "DICT_4X4_50"), r"`marker_mm`, `dictionary`: expected None for a chessboard target \(ChArUco and AprilTag only\)"),
 ])
 def test_target_spec_validates(args, match):
     with pytest.raises(ValueError, match=match):
